@@ -1,0 +1,220 @@
+//! Hysteretic TMD: the Bouc–Wen law modified to harden (MODEL.md §7, paper section 3).
+//!
+//! f = c ẏ + k_b y + k_3 y³ + z,  ż = [(k_a − k_b) − (γ_h + β_h sgn(ẏ z)) |z|^n] ẏ.
+//!
+//! Physical parametrization (all validated in [`crate::design`]):
+//! k_a = μ ω_t² (initial tangent, set by the tuning frequency), k_b = r_k k_a with
+//! 0 ≤ r_k < 1, yield displacement y_y > 0 so that z saturates at z_max = (k_a − k_b) y_y,
+//! loop shape r_β = β_h/(β_h + γ_h) ∈ [0.5, 1] (β_h ≥ |γ_h|, β_h + γ_h > 0: the admissibility
+//! conditions that make the loop dissipative and bounded), cubic hardening k_3 = h k_a / y_y²
+//! with h ≥ 0, exponent n ≥ 1, viscous ratio ζ_t (c = 2μζ_tω_t). Then
+//! β_h + γ_h = (k_a − k_b)/z_max^n and the rate is written without overflow as
+//! ż = (k_a − k_b) ẏ [1 − (r_β sgn(ẏ z) + 1 − r_β) |z/z_max|^n].
+
+use super::RestoringLaw;
+
+/// Modified Bouc–Wen law (nondimensional).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoucWen {
+    /// Initial tangent stiffness k_a.
+    pub initial_stiffness: f64,
+    /// Post-yield stiffness k_b.
+    pub post_yield_stiffness: f64,
+    /// Cubic hardening k_3.
+    pub cubic_stiffness: f64,
+    /// Viscous damping c.
+    pub damping: f64,
+    /// Saturation force z_max = (k_a − k_b) y_y.
+    pub z_max: f64,
+    /// r_β = β_h/(β_h + γ_h).
+    pub loop_shape: f64,
+    /// Exponent n ≥ 1.
+    pub exponent: f64,
+    integer_exponent: Option<i32>,
+}
+
+/// Physical parameters of a hysteretic device (already nondimensional lengths and rates).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoucWenParameters {
+    /// Device mass ratio μ.
+    pub mu: f64,
+    /// Nondimensional tuning circular frequency ω_t.
+    pub omega_t: f64,
+    /// Viscous damping ratio ζ_t.
+    pub damping_ratio: f64,
+    /// k_b/k_a ∈ [0, 1).
+    pub post_yield_stiffness_ratio: f64,
+    /// Yield displacement y_y/l > 0.
+    pub yield_displacement: f64,
+    /// β_h/(β_h+γ_h) ∈ [0.5, 1].
+    pub loop_shape: f64,
+    /// h = k_3 y_y²/k_a ≥ 0.
+    pub hardening_ratio: f64,
+    /// n ≥ 1.
+    pub exponent: f64,
+}
+
+impl BoucWen {
+    /// Builds the law from its physical parametrization.
+    pub fn new(p: BoucWenParameters) -> BoucWen {
+        let ka = p.mu * p.omega_t * p.omega_t;
+        let kb = p.post_yield_stiffness_ratio * ka;
+        let integer_exponent = if p.exponent.fract() == 0.0 && p.exponent <= 64.0 {
+            Some(p.exponent as i32)
+        } else {
+            None
+        };
+        BoucWen {
+            initial_stiffness: ka,
+            post_yield_stiffness: kb,
+            cubic_stiffness: p.hardening_ratio * ka / (p.yield_displacement * p.yield_displacement),
+            damping: 2.0 * p.mu * p.damping_ratio * p.omega_t,
+            z_max: (ka - kb) * p.yield_displacement,
+            loop_shape: p.loop_shape,
+            exponent: p.exponent,
+            integer_exponent,
+        }
+    }
+
+    /// β_h and γ_h of the classical form ż = [(k_a−k_b) − (γ_h + β_h sgn(ẏz))|z|^n] ẏ.
+    pub fn beta_gamma(&self) -> (f64, f64) {
+        let sum =
+            (self.initial_stiffness - self.post_yield_stiffness) / self.z_max.powf(self.exponent);
+        (self.loop_shape * sum, (1.0 - self.loop_shape) * sum)
+    }
+
+    #[inline(always)]
+    fn normalized_power(&self, z: f64) -> f64 {
+        let r = (z / self.z_max).abs();
+        match self.integer_exponent {
+            Some(1) => r,
+            Some(2) => r * r,
+            Some(n) => r.powi(n),
+            None => r.powf(self.exponent),
+        }
+    }
+}
+
+impl RestoringLaw for BoucWen {
+    fn name(&self) -> &'static str {
+        "hysteretic"
+    }
+    fn has_hysteretic_state(&self) -> bool {
+        true
+    }
+    fn linearized(&self) -> (f64, f64) {
+        // At rest z ≈ (k_a − k_b) y, so the tangent stiffness is k_a.
+        (self.initial_stiffness, self.damping)
+    }
+    #[inline]
+    fn evaluate(&self, y: f64, y_dot: f64, z: f64) -> (f64, f64) {
+        let f = self.damping * y_dot
+            + self.post_yield_stiffness * y
+            + self.cubic_stiffness * y * y * y
+            + z;
+        let sign = if y_dot * z > 0.0 {
+            1.0
+        } else if y_dot * z < 0.0 {
+            -1.0
+        } else {
+            0.0
+        };
+        let shape = self.loop_shape * sign + 1.0 - self.loop_shape;
+        let z_dot = (self.initial_stiffness - self.post_yield_stiffness)
+            * y_dot
+            * (1.0 - shape * self.normalized_power(z));
+        (f, z_dot)
+    }
+    fn stored_energy(&self, y: f64, z: f64) -> f64 {
+        let kh = self.initial_stiffness - self.post_yield_stiffness;
+        0.5 * self.post_yield_stiffness * y * y
+            + 0.25 * self.cubic_stiffness * y.powi(4)
+            + if kh > 0.0 { 0.5 * z * z / kh } else { 0.0 }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn law() -> BoucWen {
+        BoucWen::new(BoucWenParameters {
+            mu: 3.3e-5,
+            omega_t: 615.0,
+            damping_ratio: 0.0,
+            post_yield_stiffness_ratio: 0.1,
+            yield_displacement: 0.2 / 1490.0,
+            loop_shape: 0.75,
+            hardening_ratio: 0.0,
+            exponent: 2.0,
+        })
+    }
+
+    /// Integrates z under an imposed stroke y = A sin(t) with small RK4 steps; returns
+    /// (max |z|, ∮ z dy over the last cycle).
+    fn drive(law: &BoucWen, amplitude: f64) -> (f64, f64, f64) {
+        let steps = 20_000;
+        let h = 2.0 * std::f64::consts::PI / steps as f64;
+        let mut z = 0.0;
+        let (mut zmax, mut area, mut max_linear_err) = (0.0f64, 0.0, 0.0f64);
+        let kh = law.initial_stiffness - law.post_yield_stiffness;
+        for cycle in 0..4 {
+            for i in 0..steps {
+                let t = i as f64 * h;
+                let rate = |t: f64, z: f64| {
+                    let yd = amplitude * t.cos();
+                    law.evaluate(amplitude * t.sin(), yd, z).1
+                };
+                let k1 = rate(t, z);
+                let k2 = rate(t + h / 2.0, z + h / 2.0 * k1);
+                let k3 = rate(t + h / 2.0, z + h / 2.0 * k2);
+                let k4 = rate(t + h, z + h * k3);
+                let z_new = z + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+                if cycle == 3 {
+                    let dy = amplitude * ((t + h).sin() - t.sin());
+                    area += 0.5 * (z + z_new) * dy;
+                    zmax = zmax.max(z_new.abs());
+                }
+                if cycle == 0 && i < steps / 4 {
+                    let lin = kh * amplitude * (t + h).sin();
+                    max_linear_err = max_linear_err.max((z_new - lin).abs() / (kh * amplitude));
+                }
+                z = z_new;
+            }
+        }
+        (zmax, area, max_linear_err)
+    }
+
+    /// Large strokes: z saturates at z_max (MODEL.md §7) and the loop area is positive.
+    #[test]
+    fn saturates_at_z_max_with_positive_loop_area() {
+        let law = law();
+        let yy = law.z_max / (law.initial_stiffness - law.post_yield_stiffness);
+        let (zmax, area, _) = drive(&law, 20.0 * yy);
+        assert!(zmax <= law.z_max * (1.0 + 1e-6), "{zmax} > {}", law.z_max);
+        assert!(zmax > 0.98 * law.z_max, "{zmax} vs {}", law.z_max);
+        assert!(area > 0.0);
+        // A nearly rigid-plastic loop: area ≈ 4 z_max A (upper bound).
+        assert!(area < 4.0 * law.z_max * 20.0 * yy);
+    }
+
+    /// Tiny strokes give the linear law z ≈ (k_a − k_b) y (relative error ~ (A/y_y)^n).
+    #[test]
+    fn tiny_strokes_are_linear() {
+        let law = law();
+        let yy = law.z_max / (law.initial_stiffness - law.post_yield_stiffness);
+        let (_, _, err) = drive(&law, 1e-4 * yy);
+        assert!(err < 1e-6, "{err}");
+    }
+
+    /// β_h ≥ |γ_h| and β_h + γ_h > 0 for the whole loop-shape range.
+    #[test]
+    fn admissible_beta_gamma() {
+        for r in [0.5, 0.75, 1.0] {
+            let mut l = law();
+            l.loop_shape = r;
+            let (b, g) = l.beta_gamma();
+            assert!(b >= g.abs() && b + g > 0.0);
+        }
+    }
+}

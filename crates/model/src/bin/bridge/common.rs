@@ -1,0 +1,65 @@
+//! Helpers shared by the subcommands: loading the bridge with a `--modes` override, reading a
+//! design, checking wind-speed ranges, and mapping errors to exit codes.
+
+use anyhow::Result;
+use model::config::spec::MODES;
+use model::{Bridge, BridgeConfig, DesignConfig, ModelError};
+use std::path::Path;
+
+/// Loads and validates the bridge configuration, applying `--modes N` if given.
+pub fn load_bridge(path: &Path, modes: Option<usize>) -> Result<(BridgeConfig, Bridge)> {
+    let mut cfg = BridgeConfig::load(path)?;
+    if let Some(n) = modes {
+        MODES.check_count_at("--modes", n)?;
+        cfg.analysis.modes_per_field = n;
+    }
+    let bridge = Bridge::new(&cfg)?;
+    Ok((cfg, bridge))
+}
+
+/// Loads a design and validates it against the bridge.
+pub fn load_design(path: &Path, bridge: &Bridge) -> Result<DesignConfig> {
+    let d = DesignConfig::load(path)?;
+    d.validate(bridge)
+        .map_err(|e| e.in_document(&path.display().to_string()))?;
+    Ok(d)
+}
+
+/// Checks a wind-speed range given on the command line.
+pub fn check_speed_range(from: f64, to: f64, step: f64) -> Result<()> {
+    let bad = |f: &str, v: f64, valid: String| model::error::invalid(f, v, "m/s", valid);
+    if !(from.is_finite() && (0.0..=300.0).contains(&from)) {
+        return Err(bad("--from", from, "0 ≤ x ≤ 300".into()).into());
+    }
+    if !(to.is_finite() && to <= 300.0) || to <= from {
+        return Err(bad("--to", to, format!("--from ({from}) < x ≤ 300")).into());
+    }
+    if !(step.is_finite() && step > 0.0) || (to - from) / step > 100_000.0 {
+        return Err(bad(
+            "--step",
+            step,
+            format!("> 0 and ≥ (to − from)/100000 = {}", (to - from) / 100_000.0),
+        )
+        .into());
+    }
+    Ok(())
+}
+
+/// Exit code of an error: 2 for bad input, 1 for failed computations.
+pub fn exit_code(e: &anyhow::Error) -> u8 {
+    match e.downcast_ref::<ModelError>() {
+        Some(ModelError::Invalid(_) | ModelError::Parse { .. } | ModelError::Io { .. }) => 2,
+        _ => 1,
+    }
+}
+
+/// The error chain on one line.
+pub fn one_line(e: &anyhow::Error) -> String {
+    let s: Vec<String> = e.chain().map(|c| c.to_string()).collect();
+    s.join(": ").replace('\n', " ")
+}
+
+/// Formats a number for CSV output.
+pub fn num(x: f64) -> String {
+    format!("{x:.6e}")
+}

@@ -1,0 +1,264 @@
+//! `bridge flutter`: frequency and damping loci over a wind-speed range and every flutter
+//! condition (MODEL.md §6, paper Fig. 4), uncontrolled and with an absorber design.
+
+use crate::common::{check_speed_range, load_bridge, load_design, num};
+use anyhow::Result;
+use model::absorber::AbsorberArray;
+use model::figures::{write_svg, Panel, Series, Style};
+use model::flutter::{speed_grid, FlutterAnalysis, FlutterReport};
+use model::io::{prepare_output_dir, write_json, Csv};
+use model::modes::Symmetry;
+use model::{Bridge, DesignConfig};
+use serde_json::json;
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Bridge configuration (JSON).
+    config: PathBuf,
+    /// Absorber design (JSON); the uncontrolled bridge is always analysed too.
+    #[arg(long)]
+    design: Option<PathBuf>,
+    /// Lowest wind speed [m/s].
+    #[arg(long, default_value_t = 0.0)]
+    from: f64,
+    /// Highest wind speed [m/s].
+    #[arg(long, default_value_t = 80.0)]
+    to: f64,
+    /// Wind-speed step of the loci [m/s]; flutter speeds are then refined to 0.01 m/s.
+    #[arg(long, default_value_t = 0.5)]
+    step: f64,
+    /// Galerkin modes per field (overrides analysis.modes_per_field).
+    #[arg(long)]
+    modes: Option<usize>,
+    /// Output folder for loci.csv, flutter.json and loci.svg.
+    #[arg(long, default_value = "out/flutter")]
+    out: PathBuf,
+    /// Print the result as JSON on stdout instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+struct Case {
+    name: String,
+    report: FlutterReport,
+    seconds: f64,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    check_speed_range(a.from, a.to, a.step)?;
+    let (_, bridge) = load_bridge(&a.config, a.modes)?;
+    let design = match &a.design {
+        Some(p) => Some(load_design(p, &bridge)?),
+        None => None,
+    };
+    prepare_output_dir(&a.out)?;
+    let speeds = speed_grid(a.from, a.to, a.step);
+    let mut cases = vec![analyse(
+        &bridge,
+        "uncontrolled",
+        &AbsorberArray::empty(),
+        &speeds,
+    )?];
+    if let Some(d) = &design {
+        cases.push(analyse(&bridge, &d.name, &d.build(&bridge)?, &speeds)?);
+    }
+    let doc = document(&bridge, &cases, design.as_ref(), &a);
+    write_json(&a.out.join("flutter.json"), &doc)?;
+    write_loci_csv(&a.out.join("loci.csv"), &cases)?;
+    write_loci_svg(&a.out.join("loci.svg"), &cases)
+        .map_err(|e| anyhow::anyhow!("cannot draw loci.svg: {e}"))?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+    } else {
+        print_table(&bridge, &cases, &a);
+    }
+    Ok(())
+}
+
+fn analyse(bridge: &Bridge, name: &str, array: &AbsorberArray, speeds: &[f64]) -> Result<Case> {
+    let t = Instant::now();
+    let report = FlutterAnalysis::new(bridge, array).analyse(speeds)?;
+    Ok(Case {
+        name: name.to_string(),
+        report,
+        seconds: t.elapsed().as_secs_f64(),
+    })
+}
+
+fn document(
+    bridge: &Bridge,
+    cases: &[Case],
+    design: Option<&DesignConfig>,
+    a: &Args,
+) -> serde_json::Value {
+    let main = cases.last().expect("at least the uncontrolled case");
+    let unc = &cases[0];
+    let mut doc = json!({
+        "bridge": bridge.name,
+        "modes_per_field": bridge.modes_per_field(),
+        "range_m_s": {"from": a.from, "to": a.to, "step": a.step},
+        "configuration": main.name,
+        "flutter_speed_m_s": main.report.flutter_speed(),
+        "flutter": main.report.conditions,
+        "unstable_at_start": main.report.unstable_at_start,
+        "restabilizations_m_s": main.report.restabilizations_m_s,
+    });
+    if let Some(d) = design {
+        let ratio = match (main.report.flutter_speed(), unc.report.flutter_speed()) {
+            (Some(c), Some(u)) => Some(c / u),
+            _ => None,
+        };
+        doc["design"] = json!(d.name);
+        doc["design_total_mass_kg"] = json!(d.total_mass_kg());
+        doc["uncontrolled_flutter_speed_m_s"] = json!(unc.report.flutter_speed());
+        doc["uncontrolled_flutter"] = json!(unc.report.conditions);
+        doc["flutter_speed_ratio"] = json!(ratio);
+    }
+    doc
+}
+
+fn write_loci_csv(path: &std::path::Path, cases: &[Case]) -> model::Result<()> {
+    let mut csv = Csv::new(&[
+        "configuration",
+        "wind_speed_m_s",
+        "mode",
+        "frequency_hz",
+        "damping_ratio",
+        "real_part_rad_s",
+        "field",
+        "symmetry",
+        "deck_share",
+    ]);
+    for c in cases {
+        for t in &c.report.tracks {
+            for p in &t.points {
+                csv.row(&[
+                    c.name.replace(',', ";"),
+                    format!("{:.4}", p.speed_m_s),
+                    t.label.clone(),
+                    num(p.frequency_hz),
+                    num(p.damping_ratio),
+                    num(p.real_part_rad_s),
+                    format!("{:?}", p.field).to_lowercase(),
+                    p.symmetry.name().into(),
+                    format!("{:.4}", p.deck_share),
+                ]);
+            }
+        }
+    }
+    csv.write(path)
+}
+
+/// The two panels of paper Fig. 4: frequency and damping (−Re λ, rad/s) of the lowest skew
+/// and symmetric torsional-branch modes against U_w.
+fn write_loci_svg(path: &std::path::Path, cases: &[Case]) -> Result<(), String> {
+    let mut freq = Vec::new();
+    let mut damp = Vec::new();
+    for (ci, c) in cases.iter().enumerate() {
+        for (si, sym) in [Symmetry::Skew, Symmetry::Symmetric]
+            .into_iter()
+            .enumerate()
+        {
+            let Some(t) = c.report.torsional_branch(sym) else {
+                continue;
+            };
+            let style = match (ci, si) {
+                (0, 0) => Style::Black,
+                (0, _) => Style::Palette(0),
+                (_, 0) => Style::Grey,
+                _ => Style::Palette(1),
+            };
+            let name = format!("{} θ {}", c.name, sym.name());
+            freq.push(Series {
+                name: name.clone(),
+                points: t
+                    .points
+                    .iter()
+                    .map(|p| (p.speed_m_s, p.frequency_hz))
+                    .collect(),
+                style,
+                markers: false,
+            });
+            damp.push(Series {
+                name,
+                points: t
+                    .points
+                    .iter()
+                    .map(|p| (p.speed_m_s, -p.real_part_rad_s))
+                    .collect(),
+                style,
+                markers: false,
+            });
+        }
+    }
+    let panels = [
+        Panel {
+            title: "Frequency of the torsional branches".into(),
+            x_label: "U_w [m/s]".into(),
+            y_label: "f [Hz]".into(),
+            series: freq,
+            zero_line: false,
+        },
+        Panel {
+            title: "Damping (−Re λ)".into(),
+            x_label: "U_w [m/s]".into(),
+            y_label: "−σ [rad/s]".into(),
+            series: damp,
+            zero_line: true,
+        },
+    ];
+    write_svg(path, &panels, false)
+}
+
+fn print_table(bridge: &Bridge, cases: &[Case], a: &Args) {
+    println!(
+        "{} — linear flutter analysis, N = {} per field, U_w = {}..{} m/s step {}",
+        bridge.name,
+        bridge.modes_per_field(),
+        a.from,
+        a.to,
+        a.step
+    );
+    for c in cases {
+        println!("\n[{}]  ({:.0} ms)", c.name, c.seconds * 1e3);
+        if c.report.unstable_at_start {
+            println!("  already unstable at U_w = {} m/s", a.from);
+        }
+        if c.report.conditions.is_empty() {
+            println!("  no flutter condition up to {} m/s", a.to);
+            continue;
+        }
+        println!(
+            "  {:>10} {:>10} {:<10} {:<10} {:>6} {:<24}",
+            "U_f [m/s]", "f [Hz]", "symmetry", "field", "deck", "mode"
+        );
+        for f in &c.report.conditions {
+            println!(
+                "  {:>10.2} {:>10.4} {:<10} {:<10} {:>6.3} {:<24}",
+                f.speed_m_s,
+                f.frequency_hz,
+                f.symmetry.name(),
+                format!("{:?}", f.dominant_field).to_lowercase(),
+                f.deck_share,
+                f.mode
+            );
+        }
+    }
+    if let (Some(u), Some(c)) = (
+        cases[0].report.flutter_speed(),
+        cases.get(1).and_then(|c| c.report.flutter_speed()),
+    ) {
+        println!(
+            "\nflutter speed {:.2} → {:.2} m/s ({:+.1} %)",
+            u,
+            c,
+            (c / u - 1.0) * 100.0
+        );
+    }
+    println!(
+        "\nwrote {}/{{flutter.json, loci.csv, loci.svg}}",
+        a.out.display()
+    );
+}

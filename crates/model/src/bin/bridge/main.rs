@@ -1,0 +1,47 @@
+//! `bridge`: analyses of the aeroelastic bridge model (MODEL.md): natural modes, linear
+//! flutter loci and conditions, nonlinear time histories and bifurcation sweeps.
+//!
+//! Exit codes: 0 success, 2 bad input (usage, configuration, design, unwritable output),
+//! 1 a computation that failed.
+
+mod common;
+mod flutter_cmd;
+mod modes_cmd;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "bridge",
+    version,
+    about = "Aeroelastic analysis of suspension bridges with tuned mass damper arrays (MODEL.md)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Natural modes without wind: frequencies, field, symmetry (MODEL.md §4).
+    Modes(modes_cmd::Args),
+    /// Linear flutter analysis: loci over a wind-speed range and every flutter condition
+    /// (MODEL.md §6, paper Fig. 4).
+    Flutter(flutter_cmd::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Modes(a) => modes_cmd::run(a),
+        Command::Flutter(a) => flutter_cmd::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", common::one_line(&e));
+            ExitCode::from(common::exit_code(&e))
+        }
+    }
+}

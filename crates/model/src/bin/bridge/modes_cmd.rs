@@ -1,0 +1,77 @@
+//! `bridge modes`: the natural modes of the deck without wind (MODEL.md §4).
+
+use crate::common::load_bridge;
+use anyhow::Result;
+use model::modes::{natural_modes, sample_shape};
+use serde_json::json;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Bridge configuration (JSON).
+    config: PathBuf,
+    /// Galerkin modes per field (overrides analysis.modes_per_field).
+    #[arg(long)]
+    modes: Option<usize>,
+    /// How many of the lowest modes to list (default: all 2N).
+    #[arg(long)]
+    count: Option<usize>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let (_, bridge) = load_bridge(&a.config, a.modes)?;
+    let modes = natural_modes(&bridge);
+    let count = a.count.unwrap_or(modes.len()).min(modes.len());
+    let xs: Vec<f64> = (0..=20).map(|i| i as f64 / 20.0).collect();
+    if a.json {
+        let list: Vec<_> = modes[..count]
+            .iter()
+            .map(|m| {
+                json!({
+                    "field": m.field,
+                    "symmetry": m.symmetry,
+                    "order": m.order,
+                    "wavenumber": m.wavenumber,
+                    "frequency_hz": m.frequency_hz,
+                    "period_s": 1.0 / m.frequency_hz,
+                    "shape": {
+                        "x_m": xs.iter().map(|x| x * bridge.scales.length_m).collect::<Vec<_>>(),
+                        "amplitude": sample_shape(&m.coefficients, &xs),
+                    },
+                })
+            })
+            .collect();
+        let doc = json!({
+            "bridge": bridge.name,
+            "modes_per_field": bridge.modes_per_field(),
+            "modes": list,
+        });
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+    } else {
+        println!(
+            "{} — natural modes (N = {} per field, no wind)",
+            bridge.name,
+            bridge.modes_per_field()
+        );
+        println!(
+            "{:>3}  {:<10} {:<10} {:>5} {:>3} {:>14} {:>10}",
+            "#", "field", "symmetry", "order", "k", "frequency [Hz]", "period [s]"
+        );
+        for (i, m) in modes[..count].iter().enumerate() {
+            println!(
+                "{:>3}  {:<10} {:<10} {:>5} {:>3} {:>14.4} {:>10.2}",
+                i + 1,
+                format!("{:?}", m.field).to_lowercase(),
+                m.symmetry.name(),
+                m.order,
+                m.wavenumber,
+                m.frequency_hz,
+                1.0 / m.frequency_hz
+            );
+        }
+    }
+    Ok(())
+}
