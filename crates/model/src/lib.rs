@@ -19,6 +19,7 @@
 
 pub mod absorber;
 pub mod aero;
+pub mod assembly;
 pub mod bridge;
 pub mod cable;
 pub mod config;
@@ -30,11 +31,14 @@ pub mod figures;
 pub mod fit;
 pub mod flutter;
 pub mod galerkin;
+pub mod integrate;
 pub mod io;
 pub mod json;
 pub mod linear;
 pub mod modes;
 pub mod quadrature;
+pub mod response;
+pub mod simulate;
 pub mod units;
 
 pub use bridge::Bridge;

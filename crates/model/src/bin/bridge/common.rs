@@ -25,6 +25,39 @@ pub fn load_design(path: &Path, bridge: &Bridge) -> Result<DesignConfig> {
     Ok(d)
 }
 
+/// Loads several designs, each validated against the bridge.
+pub fn load_designs(paths: &[std::path::PathBuf], bridge: &Bridge) -> Result<Vec<DesignConfig>> {
+    paths.iter().map(|p| load_design(p, bridge)).collect()
+}
+
+/// Checks one wind speed given on the command line.
+pub fn check_speed(flag: &str, speed: f64) -> Result<()> {
+    if !(speed.is_finite() && speed > 0.0 && speed <= 300.0) {
+        return Err(model::error::invalid(flag, speed, "m/s", "0 < x ≤ 300").into());
+    }
+    Ok(())
+}
+
+/// The configuration's simulation settings with the command-line overrides, validated.
+pub fn settings_with_overrides(
+    cfg: &BridgeConfig,
+    duration: Option<f64>,
+    rtol: Option<f64>,
+) -> Result<model::config::SimulationSettings> {
+    use model::config::spec::{DURATION, RTOL};
+    let mut s = cfg.simulation.clone();
+    if let Some(d) = duration {
+        DURATION.check_at("--duration", d)?;
+        s.duration_s = d;
+    }
+    if let Some(r) = rtol {
+        RTOL.check_at("--rtol", r)?;
+        s.relative_tolerance = r;
+    }
+    s.validate()?;
+    Ok(s)
+}
+
 /// Checks a wind-speed range given on the command line.
 pub fn check_speed_range(from: f64, to: f64, step: f64) -> Result<()> {
     let bad = |f: &str, v: f64, valid: String| model::error::invalid(f, v, "m/s", valid);

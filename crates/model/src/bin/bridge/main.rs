@@ -7,6 +7,7 @@
 mod common;
 mod flutter_cmd;
 mod modes_cmd;
+mod simulate_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -29,6 +30,8 @@ enum Command {
     /// Linear flutter analysis: loci over a wind-speed range and every flutter condition
     /// (MODEL.md §6, paper Fig. 4).
     Flutter(flutter_cmd::Args),
+    /// Nonlinear time histories at l/4 at one wind speed (MODEL.md §8, paper Fig. 6).
+    Simulate(simulate_cmd::Args),
 }
 
 fn main() -> ExitCode {
@@ -36,6 +39,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Modes(a) => modes_cmd::run(a),
         Command::Flutter(a) => flutter_cmd::run(a),
+        Command::Simulate(a) => simulate_cmd::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

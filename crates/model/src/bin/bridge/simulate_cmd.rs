@@ -1,0 +1,214 @@
+//! `bridge simulate`: nonlinear time histories at l/4 at one wind speed (MODEL.md §8, paper
+//! Fig. 6), uncontrolled and with each `--design`, run in parallel.
+
+use crate::common::{check_speed, load_bridge, load_designs, num, settings_with_overrides};
+use anyhow::Result;
+use model::absorber::AbsorberArray;
+use model::figures::{write_svg, Panel, Series, Style};
+use model::io::{prepare_output_dir, write_json, Csv};
+use model::simulate::{SimulationResult, Simulator};
+use rayon::prelude::*;
+use serde_json::json;
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Bridge configuration (JSON).
+    config: PathBuf,
+    /// Absorber design (JSON); repeat for several designs. The uncontrolled bridge is always
+    /// simulated too unless --no-uncontrolled.
+    #[arg(long)]
+    design: Vec<PathBuf>,
+    /// Wind speed U_w [m/s].
+    #[arg(long)]
+    speed: f64,
+    /// Simulated time [s] (overrides simulation.duration_s).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Relative tolerance (overrides simulation.relative_tolerance).
+    #[arg(long)]
+    rtol: Option<f64>,
+    /// Galerkin modes per field (overrides analysis.modes_per_field).
+    #[arg(long)]
+    modes: Option<usize>,
+    /// Skip the uncontrolled bridge.
+    #[arg(long)]
+    no_uncontrolled: bool,
+    /// Output folder for history.csv, history.svg and simulation.json.
+    #[arg(long, default_value = "out/simulate")]
+    out: PathBuf,
+    /// Print the summary as JSON on stdout instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    check_speed("--speed", a.speed)?;
+    let (cfg, bridge) = load_bridge(&a.config, a.modes)?;
+    let settings = settings_with_overrides(&cfg, a.duration, a.rtol)?;
+    let designs = load_designs(&a.design, &bridge)?;
+    prepare_output_dir(&a.out)?;
+    let mut cases: Vec<(String, AbsorberArray)> = Vec::new();
+    if !a.no_uncontrolled || designs.is_empty() {
+        cases.push(("uncontrolled".into(), AbsorberArray::empty()));
+    }
+    for d in &designs {
+        cases.push((d.name.clone(), d.build(&bridge)?));
+    }
+    let results: Vec<SimulationResult> = cases
+        .par_iter()
+        .map(|(_, arr)| Simulator::new(&bridge, arr, &settings)?.run(a.speed, true, None))
+        .collect::<model::Result<_>>()?;
+    let names: Vec<&str> = cases.iter().map(|c| c.0.as_str()).collect();
+    // The main case: the first design if any, else the uncontrolled bridge.
+    let main = if designs.is_empty() {
+        0
+    } else {
+        cases.len() - designs.len()
+    };
+    let mut doc = serde_json::to_value(&results[main].summary)?;
+    doc["configuration"] = json!(names[main]);
+    doc["bridge"] = json!(bridge.name);
+    doc["modes_per_field"] = json!(bridge.modes_per_field());
+    doc["relative_tolerance"] = json!(settings.relative_tolerance);
+    doc["cases"] = json!(names
+        .iter()
+        .zip(&results)
+        .map(|(n, r)| {
+            let mut v = serde_json::to_value(&r.summary).unwrap_or_default();
+            v["configuration"] = json!(n);
+            v
+        })
+        .collect::<Vec<_>>());
+    write_json(&a.out.join("simulation.json"), &doc)?;
+    write_history_csv(&a.out.join("history.csv"), &names, &results)?;
+    write_history_svg(&a.out.join("history.svg"), &names, &results, a.speed)
+        .map_err(|e| anyhow::anyhow!("cannot draw history.svg: {e}"))?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+    } else {
+        print_table(&names, &results, &a);
+    }
+    Ok(())
+}
+
+fn write_history_csv(
+    path: &std::path::Path,
+    names: &[&str],
+    results: &[SimulationResult],
+) -> model::Result<()> {
+    let mut csv = Csv::new(&[
+        "configuration",
+        "t_s",
+        "u_m",
+        "theta_deg",
+        "u_dot_m_s",
+        "theta_dot_deg_s",
+        "traveled_m",
+    ]);
+    for (n, r) in names.iter().zip(results) {
+        let Some(h) = &r.history else { continue };
+        for i in 0..h.t_s.len() {
+            csv.row(&[
+                n.replace(',', ";"),
+                format!("{:.3}", h.t_s[i]),
+                num(h.u_m[i]),
+                num(h.theta_deg[i]),
+                num(h.u_dot_m_s[i]),
+                num(h.theta_dot_deg_s[i]),
+                num(h.traveled_m[i]),
+            ]);
+        }
+    }
+    csv.write(path)
+}
+
+/// u and θ at l/4 against time, one curve per configuration (paper Fig. 6).
+fn write_history_svg(
+    path: &std::path::Path,
+    names: &[&str],
+    results: &[SimulationResult],
+    speed: f64,
+) -> Result<(), String> {
+    let style = |i: usize, n: &str| {
+        if n == "uncontrolled" {
+            Style::Black
+        } else if i <= 1 {
+            Style::Grey
+        } else {
+            Style::Palette(i)
+        }
+    };
+    let series = |f: &dyn Fn(&model::simulate::History, usize) -> f64| -> Vec<Series> {
+        names
+            .iter()
+            .zip(results)
+            .enumerate()
+            .filter_map(|(i, (n, r))| {
+                let h = r.history.as_ref()?;
+                Some(Series {
+                    name: n.to_string(),
+                    points: (0..h.t_s.len()).map(|k| (h.t_s[k], f(h, k))).collect(),
+                    style: style(i, n),
+                    markers: false,
+                })
+            })
+            .collect()
+    };
+    let panels = [
+        Panel {
+            title: format!("u(l/4) at U_w = {speed} m/s"),
+            x_label: "t [s]".into(),
+            y_label: "u [m]".into(),
+            series: series(&|h, k| h.u_m[k]),
+            zero_line: true,
+        },
+        Panel {
+            title: format!("θ(l/4) at U_w = {speed} m/s"),
+            x_label: "t [s]".into(),
+            y_label: "θ [deg]".into(),
+            series: series(&|h, k| h.theta_deg[k]),
+            zero_line: true,
+        },
+    ];
+    write_svg(path, &panels, true)
+}
+
+fn print_table(names: &[&str], results: &[SimulationResult], a: &Args) {
+    println!("time-domain simulation at U_w = {} m/s", a.speed);
+    println!(
+        "  {:<34} {:>9} {:>11} {:>8} {:>12} {:>9} {:>10} {:>8}",
+        "configuration", "u [m]", "θ [deg]", "settled", "D [m]", "steps", "rhs evals", "time [s]"
+    );
+    for (n, r) in names.iter().zip(results) {
+        let s = &r.summary;
+        let amp = |x: Option<f64>| x.map(|v| format!("{v:.4}")).unwrap_or("diverged".into());
+        println!(
+            "  {:<34} {:>9} {:>11} {:>8} {:>12.2} {:>9} {:>10} {:>8.2}",
+            n,
+            amp(s.u_amplitude_m),
+            amp(s.theta_amplitude_deg),
+            s.settled,
+            s.traveled_distance_m,
+            s.steps,
+            s.rhs_evaluations,
+            s.wall_time_s
+        );
+        if let Some(d) = &s.divergence {
+            println!(
+                "    diverged at t = {:.1} s (U = {} m/s): {}",
+                d.time_s, d.speed_m_s, d.reason
+            );
+        }
+        for c in &s.clusters {
+            println!(
+                "    {:<30} {:<12} max stroke {:.3} m, dissipated {:.3e} J",
+                c.name, c.law, c.max_stroke_m, c.dissipated_energy_j
+            );
+        }
+    }
+    println!(
+        "\nwrote {}/{{simulation.json, history.csv, history.svg}}",
+        a.out.display()
+    );
+}
