@@ -55,9 +55,12 @@ pub fn run(name: &str, args: &[&str]) -> Output {
         .expect("spawn binary")
 }
 
-/// A fresh temporary folder for one test.
+/// A fresh temporary folder, unique per call.
 pub fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("e2e-{tag}-{}", std::process::id()));
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static NEXT: AtomicUsize = AtomicUsize::new(0);
+    let k = NEXT.fetch_add(1, Ordering::SeqCst);
+    let d = std::env::temp_dir().join(format!("e2e-{tag}-{}-{k}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).expect("create temp dir");
     d

@@ -311,7 +311,9 @@ impl AeroelasticSystem {
         dx[l.work_struct()] = p_struct;
     }
 
-    /// Mechanical energy (kinetic + elastic, deck and devices) of a state, nondimensional.
+    /// Mechanical energy of the deck (kinetic + elastic) and the device masses (kinetic) of a
+    /// state, nondimensional. The devices' spring energy is not included: it is part of the
+    /// work ∫ f ẏ done on them, so that W_aero = W_struct + W_dev + ΔE exactly.
     pub fn mechanical_energy(&mut self, x: &[f64]) -> f64 {
         let l = self.layout;
         let n = l.n;
@@ -324,17 +326,13 @@ impl AeroelasticSystem {
             e += 0.5 * (g.mass_vertical * qd * qd + g.mass_torsional * pd * pd);
             e += 0.5 * (x[l.q() + k] * self.kq[k] + x[l.p() + k] * self.kp[k]);
         }
-        for (law, range) in &self.laws {
-            for i in range.clone() {
-                let dev = &self.devices[i];
-                let row = &self.phi_dev[i * n..(i + 1) * n];
-                let mut abs_vel = x[l.y_dot() + i];
-                for k in 0..n {
-                    abs_vel += row[k] * (x[l.q_dot() + k] + dev.side * x[l.p_dot() + k]);
-                }
-                let z = dev.z.map(|j| x[j]).unwrap_or(0.0);
-                e += 0.5 * dev.mu * abs_vel * abs_vel + law.stored_energy(x[l.y() + i], z);
+        for (i, dev) in self.devices.iter().enumerate() {
+            let row = &self.phi_dev[i * n..(i + 1) * n];
+            let mut abs_vel = x[l.y_dot() + i];
+            for k in 0..n {
+                abs_vel += row[k] * (x[l.q_dot() + k] + dev.side * x[l.p_dot() + k]);
             }
+            e += 0.5 * dev.mu * abs_vel * abs_vel;
         }
         e
     }

@@ -171,6 +171,9 @@ pub struct SimulationSettings {
     pub absolute_tolerance: f64,
     /// A run whose |u| anywhere on the deck exceeds this bound is reported as diverged.
     pub divergence_bound_m: f64,
+    /// A run whose |θ| anywhere on the deck exceeds this bound is reported as diverged (the
+    /// quasi-steady coefficients are fitted within about ±20°; far beyond they are meaningless).
+    pub divergence_bound_deg: f64,
     /// Step budget; a run that needs more steps stops with an error.
     pub max_steps: usize,
     /// Smallest allowed time step; a run that needs a smaller one stops with an error.
@@ -189,6 +192,7 @@ impl Default for SimulationSettings {
             relative_tolerance: 1e-7,
             absolute_tolerance: 1e-9,
             divergence_bound_m: 150.0,
+            divergence_bound_deg: 45.0,
             max_steps: 5_000_000,
             min_step_s: 1e-7,
             initial_vertical_amplitude_m: 0.01,
@@ -310,6 +314,11 @@ pub mod spec {
         "m",
         Bound::LeftOpen(0.0, 1e5),
     );
+    pub const DIVERGENCE_DEG: FieldSpec = FieldSpec::new(
+        "simulation.divergence_bound_deg",
+        "deg",
+        Bound::LeftOpen(0.0, 180.0),
+    );
     pub const MAX_STEPS: FieldSpec =
         FieldSpec::new("simulation.max_steps", "-", Bound::Count(10, 1_000_000_000));
     pub const MIN_STEP: FieldSpec =
@@ -355,6 +364,7 @@ pub mod spec {
             RTOL,
             ATOL,
             DIVERGENCE,
+            DIVERGENCE_DEG,
             MAX_STEPS,
             MIN_STEP,
             INIT_U,
@@ -531,6 +541,7 @@ impl SimulationSettings {
         RTOL.check(self.relative_tolerance)?;
         ATOL.check(self.absolute_tolerance)?;
         DIVERGENCE.check(self.divergence_bound_m)?;
+        DIVERGENCE_DEG.check(self.divergence_bound_deg)?;
         MAX_STEPS.check_count_at(MAX_STEPS.path, self.max_steps)?;
         MIN_STEP.check(self.min_step_s)?;
         INIT_U.check(self.initial_vertical_amplitude_m)?;

@@ -46,6 +46,16 @@ pub struct Series {
     pub markers: bool,
 }
 
+/// Where a panel's legend goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Legend {
+    UpperLeft,
+    #[default]
+    LowerLeft,
+    UpperRight,
+    LowerRight,
+}
+
 /// One panel (axes).
 #[derive(Debug, Clone)]
 pub struct Panel {
@@ -55,6 +65,8 @@ pub struct Panel {
     pub series: Vec<Series>,
     /// Draw a horizontal line at y = 0 (stability boundary of the damping panel).
     pub zero_line: bool,
+    /// Legend position.
+    pub legend: Legend,
 }
 
 /// Writes `panels` side by side (or stacked when `stacked`) into an SVG file.
@@ -158,7 +170,12 @@ where
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK.mix(0.5))
-            .position(SeriesLabelPosition::LowerLeft)
+            .position(match panel.legend {
+                Legend::UpperLeft => SeriesLabelPosition::UpperLeft,
+                Legend::LowerLeft => SeriesLabelPosition::LowerLeft,
+                Legend::UpperRight => SeriesLabelPosition::UpperRight,
+                Legend::LowerRight => SeriesLabelPosition::LowerRight,
+            })
             .draw()?;
     }
     Ok(())

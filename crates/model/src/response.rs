@@ -76,7 +76,8 @@ pub struct ClusterResponse {
 }
 
 /// Energy balance over the final quarter of a run (J): aerodynamic work = structural
-/// dissipation + work on the devices + change of mechanical energy.
+/// dissipation + work on the devices + change of the mechanical energy of the deck and of the
+/// device masses (the devices' spring energy is inside their work).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq, Default)]
 pub struct EnergyBalance {
     pub aero_work_j: f64,

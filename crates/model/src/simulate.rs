@@ -158,11 +158,34 @@ impl<'a> Simulator<'a> {
         record: bool,
         interrupt: Option<&AtomicBool>,
     ) -> Result<SimulationResult> {
+        self.run_from(speed_m_s, None, record, interrupt)
+    }
+
+    /// As [`Simulator::run`], from a given nondimensional initial state (the layout of
+    /// [`AeroelasticSystem`]; running integrals should start at zero) instead of MODEL.md §8's.
+    pub fn run_from(
+        &self,
+        speed_m_s: f64,
+        initial: Option<&[f64]>,
+        record: bool,
+        interrupt: Option<&AtomicBool>,
+    ) -> Result<SimulationResult> {
         let started = Instant::now();
         let sc = &self.bridge.scales;
         let mut system = AeroelasticSystem::new(self.bridge, self.array, sc.speed(speed_m_s));
         let layout = system.layout;
-        let mut x = self.initial_state(&system);
+        let mut x = match initial {
+            Some(x0) if x0.len() == layout.len() => x0.to_vec(),
+            Some(x0) => {
+                return Err(crate::error::invalid(
+                    "initial state",
+                    format!("{} entries", x0.len()),
+                    "-",
+                    format!("{} entries", layout.len()),
+                ))
+            }
+            None => self.initial_state(&system),
+        };
         let t_end = sc.time(self.settings.duration_s);
         let dt = sc.time(self.settings.sample_interval_s);
         let settings = Settings {
@@ -176,6 +199,7 @@ impl<'a> Simulator<'a> {
         };
         let n = layout.n;
         let bound = sc.length(self.settings.divergence_bound_m);
+        let bound_rad = self.settings.divergence_bound_deg.to_radians();
         let phi_check: Vec<Vec<f64>> = (0..=64)
             .map(|i| (1..=n).map(|k| basis(k, i as f64 / 64.0)).collect())
             .collect();
@@ -225,26 +249,28 @@ impl<'a> Simulator<'a> {
             if y[..layout.dynamic()].iter().any(|a| !a.is_finite()) {
                 return Control::Stop("the state became non-finite".into());
             }
-            // Divergence: |u| anywhere on the deck (Σ|q_k| bounds it; check exactly if needed).
-            let sum: f64 = y[..n].iter().map(|a| a.abs()).sum();
-            if sum > bound {
-                let worst = phi_check
+            // Divergence: |u| or |θ| anywhere on the deck (Σ|q_k| bounds max|u|; check on a
+            // fine grid only when the bound is reached).
+            let worst = |coef: &[f64]| -> f64 {
+                phi_check
                     .iter()
-                    .map(|row| {
-                        row.iter()
-                            .zip(&y[..n])
-                            .map(|(a, b)| a * b)
-                            .sum::<f64>()
-                            .abs()
-                    })
-                    .fold(0.0, f64::max);
-                if worst > bound {
-                    return Control::Stop(format!(
-                        "|u| = {:.1} m exceeded simulation.divergence_bound_m = {} m",
-                        sc.metres(worst),
-                        sc.metres(bound)
-                    ));
-                }
+                    .map(|row| row.iter().zip(coef).map(|(a, b)| a * b).sum::<f64>().abs())
+                    .fold(0.0, f64::max)
+            };
+            let (qs, ps) = (&y[..n], &y[n..2 * n]);
+            if qs.iter().map(|a| a.abs()).sum::<f64>() > bound && worst(qs) > bound {
+                return Control::Stop(format!(
+                    "|u| = {:.1} m exceeded simulation.divergence_bound_m = {} m",
+                    sc.metres(worst(qs)),
+                    self.settings.divergence_bound_m
+                ));
+            }
+            if ps.iter().map(|a| a.abs()).sum::<f64>() > bound_rad && worst(ps) > bound_rad {
+                return Control::Stop(format!(
+                    "|θ| = {:.1}° exceeded simulation.divergence_bound_deg = {}°",
+                    worst(ps).to_degrees(),
+                    self.settings.divergence_bound_deg
+                ));
             }
             // Amplitudes at the accepted step ends.
             let [u, th, _, _] = quarter(y);

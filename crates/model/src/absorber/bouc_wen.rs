@@ -207,6 +207,58 @@ mod tests {
         assert!(err < 1e-6, "{err}");
     }
 
+    /// The loop area ∮ f dy under an imposed stroke y = A sin t equals the energy dissipated
+    /// over the cycle, ∫ f ẏ dt (the elastic k_b, k_3 parts return their energy), and is
+    /// positive; with viscous damping and hardening included. Both integrated independently:
+    /// the area by the trapezoid rule in y, the work by RK4 in t.
+    #[test]
+    fn loop_area_equals_dissipated_energy() {
+        let mut law = law();
+        law.damping = 0.02 * law.initial_stiffness;
+        let yy = law.z_max / (law.initial_stiffness - law.post_yield_stiffness);
+        law.cubic_stiffness = 0.05 * law.initial_stiffness / (yy * yy);
+        let a = 5.0 * yy;
+        let steps = 40_000;
+        let h = 2.0 * std::f64::consts::PI / steps as f64;
+        let rate = |t: f64, s: [f64; 2]| -> [f64; 2] {
+            let (y, yd) = (a * t.sin(), a * t.cos());
+            let (f, zd) = law.evaluate(y, yd, s[0]);
+            [zd, f * yd]
+        };
+        let mut s = [0.0, 0.0];
+        let (mut area, mut work0) = (0.0, 0.0);
+        for cycle in 0..3 {
+            if cycle == 2 {
+                work0 = s[1];
+            }
+            for i in 0..steps {
+                let t = i as f64 * h;
+                let add = |s: [f64; 2], k: [f64; 2], c: f64| [s[0] + c * k[0], s[1] + c * k[1]];
+                let k1 = rate(t, s);
+                let k2 = rate(t + h / 2.0, add(s, k1, h / 2.0));
+                let k3 = rate(t + h / 2.0, add(s, k2, h / 2.0));
+                let k4 = rate(t + h, add(s, k3, h));
+                let new = [
+                    s[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+                    s[1] + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+                ];
+                if cycle == 2 {
+                    let (y0, y1) = (a * t.sin(), a * (t + h).sin());
+                    let f0 = law.evaluate(y0, a * t.cos(), s[0]).0;
+                    let f1 = law.evaluate(y1, a * (t + h).cos(), new[0]).0;
+                    area += 0.5 * (f0 + f1) * (y1 - y0);
+                }
+                s = new;
+            }
+        }
+        let work = s[1] - work0;
+        assert!(area > 0.0);
+        assert!(
+            (work / area - 1.0).abs() < 1e-4,
+            "work {work} vs loop area {area}"
+        );
+    }
+
     /// β_h ≥ |γ_h| and β_h + γ_h > 0 for the whole loop-shape range.
     #[test]
     fn admissible_beta_gamma() {

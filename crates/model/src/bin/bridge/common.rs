@@ -78,10 +78,26 @@ pub fn check_speed_range(from: f64, to: f64, step: f64) -> Result<()> {
     Ok(())
 }
 
+/// A flag set by Ctrl-C (the handler is installed on first use).
+pub fn interrupt_flag() -> &'static std::sync::atomic::AtomicBool {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::OnceLock;
+    static FLAG: AtomicBool = AtomicBool::new(false);
+    static INSTALLED: OnceLock<()> = OnceLock::new();
+    INSTALLED.get_or_init(|| {
+        let _ = ctrlc::set_handler(|| {
+            eprintln!("\ninterrupted: finishing, keeping the computed points");
+            FLAG.store(true, Ordering::SeqCst);
+        });
+    });
+    &FLAG
+}
+
 /// Exit code of an error: 2 for bad input, 1 for failed computations.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
     match e.downcast_ref::<ModelError>() {
         Some(ModelError::Invalid(_) | ModelError::Parse { .. } | ModelError::Io { .. }) => 2,
+        Some(ModelError::Interrupted) => 130,
         _ => 1,
     }
 }

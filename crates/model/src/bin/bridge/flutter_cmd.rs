@@ -4,7 +4,7 @@
 use crate::common::{check_speed_range, load_bridge, load_design, num};
 use anyhow::Result;
 use model::absorber::AbsorberArray;
-use model::figures::{write_svg, Panel, Series, Style};
+use model::figures::{write_svg, Legend, Panel, Series, Style};
 use model::flutter::{speed_grid, FlutterAnalysis, FlutterReport};
 use model::io::{prepare_output_dir, write_json, Csv};
 use model::modes::Symmetry;
@@ -200,6 +200,7 @@ fn write_loci_svg(path: &std::path::Path, cases: &[Case]) -> Result<(), String> 
             y_label: "f [Hz]".into(),
             series: freq,
             zero_line: false,
+            legend: Legend::LowerLeft,
         },
         Panel {
             title: "Damping (−Re λ)".into(),
@@ -207,6 +208,7 @@ fn write_loci_svg(path: &std::path::Path, cases: &[Case]) -> Result<(), String> 
             y_label: "−σ [rad/s]".into(),
             series: damp,
             zero_line: true,
+            legend: Legend::LowerLeft,
         },
     ];
     write_svg(path, &panels, false)

@@ -2,12 +2,13 @@
 //! flutter loci and conditions, nonlinear time histories and bifurcation sweeps.
 //!
 //! Exit codes: 0 success, 2 bad input (usage, configuration, design, unwritable output),
-//! 1 a computation that failed.
+//! 1 a computation that failed, 130 interrupted by Ctrl-C (finished points are kept).
 
 mod common;
 mod flutter_cmd;
 mod modes_cmd;
 mod simulate_cmd;
+mod sweep_cmd;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -32,6 +33,8 @@ enum Command {
     Flutter(flutter_cmd::Args),
     /// Nonlinear time histories at l/4 at one wind speed (MODEL.md §8, paper Fig. 6).
     Simulate(simulate_cmd::Args),
+    /// Bifurcation diagram: LCO amplitude against wind speed (MODEL.md §8, paper Fig. 5).
+    Sweep(sweep_cmd::Args),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +43,7 @@ fn main() -> ExitCode {
         Command::Modes(a) => modes_cmd::run(a),
         Command::Flutter(a) => flutter_cmd::run(a),
         Command::Simulate(a) => simulate_cmd::run(a),
+        Command::Sweep(a) => sweep_cmd::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

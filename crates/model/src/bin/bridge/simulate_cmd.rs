@@ -4,7 +4,7 @@
 use crate::common::{check_speed, load_bridge, load_designs, num, settings_with_overrides};
 use anyhow::Result;
 use model::absorber::AbsorberArray;
-use model::figures::{write_svg, Panel, Series, Style};
+use model::figures::{write_svg, Legend, Panel, Series, Style};
 use model::io::{prepare_output_dir, write_json, Csv};
 use model::simulate::{SimulationResult, Simulator};
 use rayon::prelude::*;
@@ -162,6 +162,7 @@ fn write_history_svg(
             y_label: "u [m]".into(),
             series: series(&|h, k| h.u_m[k]),
             zero_line: true,
+            legend: Legend::LowerRight,
         },
         Panel {
             title: format!("θ(l/4) at U_w = {speed} m/s"),
@@ -169,6 +170,7 @@ fn write_history_svg(
             y_label: "θ [deg]".into(),
             series: series(&|h, k| h.theta_deg[k]),
             zero_line: true,
+            legend: Legend::LowerRight,
         },
     ];
     write_svg(path, &panels, true)

@@ -1,0 +1,273 @@
+//! `bridge sweep`: the bifurcation diagram — LCO amplitude at l/4 against the wind speed for
+//! the uncontrolled bridge and each design (MODEL.md §8, paper Fig. 5). All (design, speed)
+//! runs go to rayon in parallel; results are collected by index, so they do not depend on the
+//! thread count. Ctrl-C stops the runs in progress and keeps (and writes) the finished points.
+
+use crate::common::{
+    check_speed_range, interrupt_flag, load_bridge, load_designs, num, settings_with_overrides,
+};
+use anyhow::Result;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use model::absorber::AbsorberArray;
+use model::figures::{write_svg, Legend, Panel, Series, Style};
+use model::flutter::speed_grid;
+use model::io::{prepare_output_dir, write_json, Csv};
+use model::simulate::{SimulationSummary, Simulator};
+use model::ModelError;
+use rayon::prelude::*;
+use serde_json::json;
+use std::path::PathBuf;
+use std::sync::atomic::Ordering;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Bridge configuration (JSON).
+    config: PathBuf,
+    /// Absorber design (JSON); repeat for several. The uncontrolled bridge is always included.
+    #[arg(long)]
+    design: Vec<PathBuf>,
+    /// Lowest wind speed [m/s].
+    #[arg(long, default_value_t = 45.0)]
+    from: f64,
+    /// Highest wind speed [m/s].
+    #[arg(long, default_value_t = 70.0)]
+    to: f64,
+    /// Wind-speed step [m/s].
+    #[arg(long, default_value_t = 1.0)]
+    step: f64,
+    /// Simulated time per point [s] (overrides simulation.duration_s).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Relative tolerance (overrides simulation.relative_tolerance).
+    #[arg(long)]
+    rtol: Option<f64>,
+    /// Galerkin modes per field (overrides analysis.modes_per_field).
+    #[arg(long)]
+    modes: Option<usize>,
+    /// Output folder for bifurcation.csv, bifurcation.json and bifurcation.svg.
+    #[arg(long, default_value = "out/sweep")]
+    out: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// Outcome of one (design, speed) run.
+enum Point {
+    Done(Box<SimulationSummary>),
+    Failed(String),
+    Interrupted,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    check_speed_range(a.from, a.to, a.step)?;
+    if a.from <= 0.0 {
+        return Err(model::error::invalid("--from", a.from, "m/s", "> 0 for a simulation").into());
+    }
+    let (cfg, bridge) = load_bridge(&a.config, a.modes)?;
+    let settings = settings_with_overrides(&cfg, a.duration, a.rtol)?;
+    let designs = load_designs(&a.design, &bridge)?;
+    prepare_output_dir(&a.out)?;
+    let mut cases: Vec<(String, AbsorberArray)> =
+        vec![("uncontrolled".into(), AbsorberArray::empty())];
+    for d in &designs {
+        cases.push((d.name.clone(), d.build(&bridge)?));
+    }
+    let speeds = speed_grid(a.from, a.to, a.step);
+    let jobs: Vec<(usize, f64)> = (0..cases.len())
+        .flat_map(|c| speeds.iter().map(move |&u| (c, u)))
+        .collect();
+    let stop = interrupt_flag();
+    let bar = if a.quiet {
+        ProgressBar::with_draw_target(Some(jobs.len() as u64), ProgressDrawTarget::hidden())
+    } else {
+        ProgressBar::new(jobs.len() as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} runs  {elapsed_precise} (ETA {eta}) {msg}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let simulators: Vec<Simulator> = cases
+        .iter()
+        .map(|(_, arr)| Simulator::new(&bridge, arr, &settings))
+        .collect::<model::Result<_>>()?;
+    let points: Vec<Point> = jobs
+        .par_iter()
+        .map(|&(c, u)| {
+            if stop.load(Ordering::Relaxed) {
+                return Point::Interrupted;
+            }
+            let p = match simulators[c].run(u, false, Some(stop)) {
+                Ok(r) => Point::Done(Box::new(r.summary)),
+                Err(ModelError::Interrupted) => Point::Interrupted,
+                Err(e) => Point::Failed(e.to_string()),
+            };
+            bar.inc(1);
+            p
+        })
+        .collect();
+    bar.finish_and_clear();
+    let interrupted = points.iter().any(|p| matches!(p, Point::Interrupted));
+    write_outputs(&a, &cases, &speeds, &points, interrupted)?;
+    let done = points
+        .iter()
+        .filter(|p| matches!(p, Point::Done(_)))
+        .count();
+    print_table(&cases, &speeds, &points);
+    println!(
+        "\nwrote {}/{{bifurcation.json, bifurcation.csv, bifurcation.svg}} ({done} of {} runs)",
+        a.out.display(),
+        points.len()
+    );
+    if interrupted {
+        return Err(ModelError::Interrupted.into());
+    }
+    Ok(())
+}
+
+fn write_outputs(
+    a: &Args,
+    cases: &[(String, AbsorberArray)],
+    speeds: &[f64],
+    points: &[Point],
+    interrupted: bool,
+) -> Result<()> {
+    let mut csv = Csv::new(&[
+        "configuration",
+        "wind_speed_m_s",
+        "status",
+        "u_amplitude_m",
+        "theta_amplitude_deg",
+        "settled",
+        "traveled_distance_m",
+        "divergence_time_s",
+        "steps",
+        "rhs_evaluations",
+        "wall_time_s",
+    ]);
+    let mut json_cases = Vec::new();
+    for (ci, (name, _)) in cases.iter().enumerate() {
+        let mut list = Vec::new();
+        for (si, &u) in speeds.iter().enumerate() {
+            let p = &points[ci * speeds.len() + si];
+            let opt = |x: Option<f64>| x.map(num).unwrap_or_default();
+            match p {
+                Point::Done(s) => {
+                    csv.row(&[
+                        name.replace(',', ";"),
+                        format!("{u:.3}"),
+                        if s.diverged { "diverged" } else { "ok" }.into(),
+                        opt(s.u_amplitude_m),
+                        opt(s.theta_amplitude_deg),
+                        s.settled.to_string(),
+                        num(s.traveled_distance_m),
+                        opt(s.divergence.as_ref().map(|d| d.time_s)),
+                        s.steps.to_string(),
+                        s.rhs_evaluations.to_string(),
+                        format!("{:.3}", s.wall_time_s),
+                    ]);
+                    list.push(
+                        json!({"status": if s.diverged {"diverged"} else {"ok"}, "summary": s}),
+                    );
+                }
+                Point::Failed(e) => {
+                    csv.row(&[
+                        name.replace(',', ";"),
+                        format!("{u:.3}"),
+                        "failed".into(),
+                        String::new(),
+                        String::new(),
+                        String::new(),
+                        String::new(),
+                        String::new(),
+                        String::new(),
+                        String::new(),
+                        String::new(),
+                    ]);
+                    list.push(json!({"status": "failed", "speed_m_s": u, "error": e}));
+                }
+                Point::Interrupted => {
+                    list.push(json!({"status": "not computed", "speed_m_s": u}));
+                }
+            }
+        }
+        json_cases.push(json!({"configuration": name, "points": list}));
+    }
+    csv.write(&a.out.join("bifurcation.csv"))?;
+    write_json(
+        &a.out.join("bifurcation.json"),
+        &json!({"speeds_m_s": speeds, "interrupted": interrupted, "cases": json_cases}),
+    )?;
+    let series = |f: &dyn Fn(&SimulationSummary) -> Option<f64>| -> Vec<Series> {
+        cases
+            .iter()
+            .enumerate()
+            .map(|(ci, (name, _))| Series {
+                name: name.clone(),
+                points: speeds
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(si, &u)| match &points[ci * speeds.len() + si] {
+                        Point::Done(s) => f(s).map(|v| (u, v)),
+                        _ => None,
+                    })
+                    .collect(),
+                style: match ci {
+                    0 => Style::Black,
+                    1 => Style::Grey,
+                    i => Style::Palette(i),
+                },
+                markers: true,
+            })
+            .collect()
+    };
+    let panels = [
+        Panel {
+            title: "LCO amplitude max|u(l/4)|".into(),
+            x_label: "U_w [m/s]".into(),
+            y_label: "u [m]".into(),
+            series: series(&|s| s.u_amplitude_m),
+            zero_line: true,
+            legend: Legend::UpperLeft,
+        },
+        Panel {
+            title: "LCO amplitude max|θ(l/4)|".into(),
+            x_label: "U_w [m/s]".into(),
+            y_label: "θ [deg]".into(),
+            series: series(&|s| s.theta_amplitude_deg),
+            zero_line: true,
+            legend: Legend::UpperLeft,
+        },
+    ];
+    write_svg(&a.out.join("bifurcation.svg"), &panels, false)
+        .map_err(|e| anyhow::anyhow!("cannot draw bifurcation.svg: {e}"))?;
+    Ok(())
+}
+
+fn print_table(cases: &[(String, AbsorberArray)], speeds: &[f64], points: &[Point]) {
+    for (ci, (name, _)) in cases.iter().enumerate() {
+        println!("\n[{name}]");
+        println!(
+            "  {:>8} {:>10} {:>10} {:>8} {:>10}",
+            "U [m/s]", "u [m]", "θ [deg]", "settled", "time [s]"
+        );
+        for (si, &u) in speeds.iter().enumerate() {
+            match &points[ci * speeds.len() + si] {
+                Point::Done(s) => match (s.u_amplitude_m, s.theta_amplitude_deg) {
+                    (Some(ua), Some(ta)) => println!(
+                        "  {u:>8.2} {ua:>10.4} {ta:>10.3} {:>8} {:>10.2}",
+                        s.settled, s.wall_time_s
+                    ),
+                    _ => println!(
+                        "  {u:>8.2}   diverged at t = {:.1} s",
+                        s.divergence.as_ref().map(|d| d.time_s).unwrap_or(f64::NAN)
+                    ),
+                },
+                Point::Failed(e) => println!("  {u:>8.2}   failed: {e}"),
+                Point::Interrupted => println!("  {u:>8.2}   not computed (interrupted)"),
+            }
+        }
+    }
+}

@@ -1,0 +1,247 @@
+//! Nonlinear time-domain simulation (MODEL.md §3–§5, §7, §8), checked against closed forms,
+//! the linear eigen-analysis and the paper.
+
+mod common;
+use common::*;
+use model::absorber::{AbsorberArray, RestoringLaw, ViscoElastic};
+use model::assembly::AeroelasticSystem;
+use model::config::{CoefficientSource, SimulationSettings};
+use model::flutter::FlutterAnalysis;
+use model::integrate::{integrate, Control, OdeSystem, Settings};
+use model::simulate::Simulator;
+use model::Bridge;
+
+/// One device of mass ratio μ on a fixed base: μ ÿ + f(y, ẏ) = 0.
+struct FixedBase<L: RestoringLaw> {
+    mu: f64,
+    law: L,
+}
+impl<L: RestoringLaw> OdeSystem for FixedBase<L> {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+        let (f, _) = self.law.evaluate(y[0], y[1], 0.0);
+        dy[0] = y[1];
+        dy[1] = -f / self.mu;
+    }
+}
+
+fn tight(n: usize) -> Settings {
+    Settings {
+        rtol: 1e-11,
+        atol: vec![1e-14; n],
+        controlled: n,
+        h_min: 1e-14,
+        h_max: 1.0,
+        max_steps: 10_000_000,
+        h_initial: 0.0,
+    }
+}
+
+/// MODEL.md §7 VE-TMD: free decay of a single device on a fixed base matches the damped
+/// oscillator y = e^{−ζωt}(cos ω_d t + ζω/ω_d sin ω_d t) to 1e-6 (relative to y₀).
+#[test]
+fn ve_device_free_decay_matches_damped_oscillator() {
+    let (mu, w, z) = (3.3e-5, 615.0, 0.05);
+    let mut sys = FixedBase {
+        mu,
+        law: ViscoElastic::tuned(mu, w, z),
+    };
+    let wd = w * (1.0f64 - z * z).sqrt();
+    let exact = |t: f64| (-z * w * t).exp() * ((wd * t).cos() + z * w / wd * (wd * t).sin());
+    let mut y = [1.0, 0.0];
+    let mut worst = 0.0f64;
+    let t_end = 20.0 * 2.0 * std::f64::consts::PI / w;
+    let (_, stop) = integrate(&mut sys, 0.0, &mut y, t_end, &tight(2), |v| {
+        worst = worst.max((v.y_new[0] - exact(v.t_new)).abs());
+        Control::Continue
+    });
+    assert!(stop.is_none());
+    assert!(worst < 1e-6, "max error {worst}");
+}
+
+fn settings(duration_s: f64) -> SimulationSettings {
+    let mut s = runyang_config().simulation;
+    s.duration_s = duration_s;
+    s
+}
+
+fn bridge_with_modes(n: usize) -> Bridge {
+    let mut cfg = runyang_config();
+    cfg.analysis.modes_per_field = n;
+    Bridge::new(&cfg).unwrap()
+}
+
+/// Runyang without static lift and moment (C_L(0) = C_M(0) = 0): the undeformed deck is then
+/// an equilibrium of the nonlinear model, about which MODEL.md §6 linearizes.
+fn bridge_without_static_loads(n: usize) -> Bridge {
+    let mut cfg = runyang_config();
+    cfg.analysis.modes_per_field = n;
+    if let CoefficientSource::Polynomial { lift, moment, .. } = &mut cfg.aerodynamics.coefficients {
+        lift[0] = 0.0;
+        moment[0] = 0.0;
+    }
+    Bridge::new(&cfg).unwrap()
+}
+
+/// Below the flutter speed the free response decays at the eigen-analysis rate: starting on
+/// the least-damped mode x(0) = Re v, ẋ(0) = Re λv at 45 m/s, the envelope of θ(l/4) decays
+/// like e^{σt} with σ from the linear analysis, within 2 %.
+#[test]
+fn decay_rate_matches_eigen_analysis_below_flutter() {
+    let bridge = bridge_without_static_loads(6);
+    let none = AbsorberArray::empty();
+    let speed = 45.0;
+    let fa = FlutterAnalysis::new(&bridge, &none);
+    let spectrum = fa.spectrum(speed).unwrap();
+    let mode = spectrum
+        .modes
+        .iter()
+        .filter(|m| m.eigenvalue.im > 0.0)
+        .max_by(|a, b| a.eigenvalue.re.total_cmp(&b.eigenvalue.re))
+        .unwrap();
+    let sys = AeroelasticSystem::new(&bridge, &none, bridge.scales.speed(speed));
+    let l = sys.layout;
+    let n = l.n;
+    let mut x0 = vec![0.0; l.len()];
+    // Scale so that θ stays ~1e-4 rad: the nonlinearity is then negligible.
+    let big = mode.shape.iter().map(|c| c.norm()).fold(0.0, f64::max);
+    let scale = 1e-4 / (big * (1.0 / bridge.scales.length_m).max(1.0));
+    for k in 0..n {
+        x0[l.q() + k] = (mode.shape[k] * scale).re;
+        x0[l.p() + k] = (mode.shape[n + k] * scale).re;
+        x0[l.q_dot() + k] = (mode.shape[k] * mode.eigenvalue * scale).re;
+        x0[l.p_dot() + k] = (mode.shape[n + k] * mode.eigenvalue * scale).re;
+    }
+    let mut s = settings(300.0);
+    s.relative_tolerance = 1e-9;
+    s.absolute_tolerance = 1e-14;
+    s.sample_interval_s = 0.05;
+    let r = Simulator::new(&bridge, &none, &s)
+        .unwrap()
+        .run_from(speed, Some(&x0), true, None)
+        .unwrap();
+    let h = r.history.unwrap();
+    // Peaks of |θ(l/4)|, then a least-squares fit of ln(peak) against t.
+    let th = &h.theta_deg;
+    let peaks: Vec<(f64, f64)> = (1..th.len() - 1)
+        .filter(|&i| th[i].abs() >= th[i - 1].abs() && th[i].abs() > th[i + 1].abs())
+        .map(|i| (h.t_s[i], th[i].abs().ln()))
+        .collect();
+    assert!(peaks.len() > 20, "{} peaks", peaks.len());
+    let m = peaks.len() as f64;
+    let (st, sy) = peaks.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0, a.1 + p.1));
+    let (mt, my) = (st / m, sy / m);
+    let slope = peaks.iter().map(|p| (p.0 - mt) * (p.1 - my)).sum::<f64>()
+        / peaks.iter().map(|p| (p.0 - mt).powi(2)).sum::<f64>();
+    let sigma = mode.real_part_rad_s;
+    assert!(sigma < 0.0);
+    assert!(
+        (slope / sigma - 1.0).abs() < 0.02,
+        "time domain {slope} vs eigen {sigma} rad/s"
+    );
+}
+
+/// MODEL.md §8 / paper Fig. 5: the uncontrolled Runyang bridge at 65 m/s settles on an LCO
+/// with max |u(l/4)| between 2 and 6 m.
+#[test]
+fn uncontrolled_lco_amplitude_at_65() {
+    let bridge = bridge_with_modes(8);
+    let none = AbsorberArray::empty();
+    let r = Simulator::new(&bridge, &none, &settings(1200.0))
+        .unwrap()
+        .run(65.0, false, None)
+        .unwrap();
+    let s = r.summary;
+    assert!(!s.diverged);
+    let u = s.u_amplitude_m.unwrap();
+    assert!((2.0..6.0).contains(&u), "u = {u} m");
+    assert!(s.theta_amplitude_deg.unwrap() > 5.0);
+    assert!(s.traveled_distance_m > 100.0);
+}
+
+/// Energy balance over the settled LCO (last quarter of 1200 s at 65 m/s, VE design):
+/// aerodynamic work = structural + device dissipation + Δ(mechanical energy) to 1e-3, and the
+/// aerodynamic work equals the dissipated energy within 1 % (ΔE is small on a settled LCO).
+#[test]
+fn energy_balance_on_settled_lco() {
+    let bridge = bridge_with_modes(6);
+    let array = design("configs/designs/ve-paper.json")
+        .build(&bridge)
+        .unwrap();
+    let r = Simulator::new(&bridge, &array, &settings(1200.0))
+        .unwrap()
+        .run(65.0, false, None)
+        .unwrap();
+    let e = r.summary.energy_last_quarter;
+    assert!(r.summary.settled);
+    let dissipated = e.structural_dissipation_j + e.device_work_j;
+    let identity = e.aero_work_j - dissipated - e.mechanical_energy_change_j;
+    assert!(identity.abs() < 1e-3 * e.aero_work_j, "{e:?}");
+    assert!((e.aero_work_j / dissipated - 1.0).abs() < 0.01, "{e:?}");
+    assert!(e.device_work_j > 0.0);
+}
+
+/// A run far past flutter (120 m/s, no absorbers) is reported as diverged with the time and
+/// the wind speed; amplitudes are null, never NaN.
+#[test]
+fn divergence_is_reported_with_time_and_speed() {
+    let bridge = bridge_with_modes(6);
+    let none = AbsorberArray::empty();
+    let r = Simulator::new(&bridge, &none, &settings(600.0))
+        .unwrap()
+        .run(120.0, false, None)
+        .unwrap();
+    let s = r.summary;
+    assert!(s.diverged);
+    let d = s.divergence.as_ref().unwrap();
+    assert_eq!(d.speed_m_s, 120.0);
+    assert!(d.time_s > 0.0 && d.time_s < 600.0);
+    assert!(s.u_amplitude_m.is_none() && s.theta_amplitude_deg.is_none());
+    let json = serde_json::to_string(&s).unwrap();
+    assert!(!json.contains("NaN") && !json.contains("nan"));
+}
+
+/// The time-domain Hopf point agrees with the linear flutter speed within 0.5 m/s. With only
+/// symmetric (odd k) initial terms the response stays symmetric (the loads of a symmetric
+/// state are symmetric), so the symmetric flutter mode alone bifurcates; the squared LCO
+/// amplitude of a supercritical Hopf grows linearly with U − U_H, and its zero is U_H.
+#[test]
+fn time_domain_hopf_point_matches_linear_flutter_speed() {
+    let bridge = bridge_without_static_loads(6);
+    let none = AbsorberArray::empty();
+    let report = FlutterAnalysis::new(&bridge, &none)
+        .analyse(&model::flutter::speed_grid(40.0, 60.0, 0.5))
+        .unwrap();
+    let linear = report
+        .conditions
+        .iter()
+        .find(|c| c.symmetry == model::modes::Symmetry::Symmetric)
+        .unwrap()
+        .speed_m_s;
+    let sim = Simulator::new(&bridge, &none, &settings(6000.0)).unwrap();
+    let speeds = [linear + 1.0, linear + 2.0, linear + 3.0];
+    let mut pts = Vec::new();
+    for &u in &speeds {
+        let sys = AeroelasticSystem::new(&bridge, &none, bridge.scales.speed(u));
+        let mut x0 = sim.initial_state(&sys);
+        for k in (1..sys.layout.n).step_by(2) {
+            x0[sys.layout.q() + k] = 0.0;
+            x0[sys.layout.p() + k] = 0.0;
+        }
+        let s = sim.run_from(u, Some(&x0), false, None).unwrap().summary;
+        assert!(s.settled, "not settled at {u} m/s");
+        pts.push((u, s.theta_amplitude_deg.unwrap().powi(2)));
+    }
+    let m = pts.len() as f64;
+    let (su, sa) = pts.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0, a.1 + p.1));
+    let (mu, ma) = (su / m, sa / m);
+    let slope = pts.iter().map(|p| (p.0 - mu) * (p.1 - ma)).sum::<f64>()
+        / pts.iter().map(|p| (p.0 - mu).powi(2)).sum::<f64>();
+    let hopf = mu - ma / slope;
+    assert!(
+        (hopf - linear).abs() < 0.5,
+        "time-domain Hopf {hopf} vs linear {linear} m/s ({pts:?})"
+    );
+}
