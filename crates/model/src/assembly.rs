@@ -15,7 +15,7 @@
 //!    applied in O(N) through its rank-one cable term;
 //! 4. device accelerations ÿ_i = −f_i/μ_i − Σ_k φ_k(x̂_i)(q̈_k + s_i p̈_k).
 
-use crate::absorber::{AbsorberArray, RestoringLaw};
+use crate::absorber::{sign, AbsorberArray, Regime, RestoringLaw};
 use crate::bridge::Bridge;
 use crate::galerkin::{basis, Field, Galerkin};
 use crate::quadrature::gauss_legendre;
@@ -119,6 +119,11 @@ pub struct AeroelasticSystem {
     kp: Vec<f64>,
     force: Vec<f64>,
     evaluations: u64,
+    /// Frozen signs per hysteretic device (index j = z index − layout.z()), when
+    /// `frozen_regimes`; the device of each j.
+    regimes: Vec<Regime>,
+    hysteretic_device: Vec<usize>,
+    frozen_regimes: bool,
 }
 
 impl AeroelasticSystem {
@@ -161,6 +166,12 @@ impl AeroelasticSystem {
                 }
             }
         }
+        let mut hysteretic_device = vec![0; hysteretic];
+        for (i, d) in devices.iter().enumerate() {
+            if let Some(j) = d.z {
+                hysteretic_device[j - layout.z()] = i;
+            }
+        }
         let laws = array
             .clusters
             .iter()
@@ -183,6 +194,9 @@ impl AeroelasticSystem {
             kp: vec![0.0; n],
             force: vec![0.0; array.len()],
             evaluations: 0,
+            regimes: vec![[0.0, 0.0]; hysteretic],
+            hysteretic_device,
+            frozen_regimes: false,
             galerkin: g,
         }
     }
@@ -221,6 +235,8 @@ impl AeroelasticSystem {
     }
 
     /// Evaluates dx/dt̂ = f(x).
+    // The loops index several length-N arrays in step; iterator chains would hide the maths.
+    #[allow(clippy::needless_range_loop)]
     pub fn rhs(&mut self, x: &[f64], dx: &mut [f64]) {
         self.evaluations += 1;
         let l = self.layout;
@@ -262,8 +278,13 @@ impl AeroelasticSystem {
                 let y = x[yi + i];
                 let yd = x[ydi + i];
                 let dev = &self.devices[i];
-                let z = dev.z.map(|j| x[j]).unwrap_or(0.0);
-                let (f, zdot) = law.evaluate(y, yd, z);
+                let (f, zdot) = match dev.z {
+                    Some(j) if self.frozen_regimes => {
+                        law.evaluate_in_regime(y, yd, x[j], self.regimes[j - l.z()])
+                    }
+                    Some(j) => law.evaluate(y, yd, x[j]),
+                    None => law.evaluate(y, yd, 0.0),
+                };
                 if let Some(j) = dev.z {
                     dx[j] = zdot;
                 }
@@ -309,6 +330,74 @@ impl AeroelasticSystem {
         dx[l.traveled()] = ud_quarter.abs();
         dx[l.work_aero()] = p_aero;
         dx[l.work_struct()] = p_struct;
+    }
+
+    /// Freezes the signs of the switching laws over each integration step and lands steps on
+    /// their sign changes (see [`crate::integrate::OdeSystem::locate_switch`]); without it the
+    /// signs are evaluated live and the error control absorbs the kinks.
+    pub fn set_frozen_regimes(&mut self, on: bool) {
+        self.frozen_regimes = on && !self.hysteretic_device.is_empty();
+    }
+
+    /// Earliest sign change of ẏ_i or z_i of a hysteretic device inside the trial step, against
+    /// the frozen regime; the identifier is 2j (ẏ) or 2j + 1 (z).
+    pub fn first_switch(&self, step: &crate::integrate::StepView) -> Option<(f64, usize)> {
+        if !self.frozen_regimes {
+            return None;
+        }
+        let l = self.layout;
+        let mut best: Option<(f64, usize)> = None;
+        for (j, &i) in self.hysteretic_device.iter().enumerate() {
+            for (c, idx) in [(0, l.y_dot() + i), (1, l.z() + j)] {
+                let frozen = self.regimes[j][c];
+                let now = sign(step.y_new[idx]);
+                if frozen == 0.0 || now == 0.0 || now == frozen {
+                    continue;
+                }
+                // Bisection on the dense output for the root of this component.
+                let (mut a, mut b) = (step.t_old, step.t_new);
+                for _ in 0..60 {
+                    let m = 0.5 * (a + b);
+                    if sign(step.interpolate(idx, m)) == frozen {
+                        a = m;
+                    } else {
+                        b = m;
+                    }
+                    if b - a <= 1e-14 * b.abs().max(1e-300) {
+                        break;
+                    }
+                }
+                if best.is_none_or(|(t, _)| b < t) {
+                    best = Some((b, 2 * j + c));
+                }
+            }
+        }
+        best
+    }
+
+    /// Applies a switch (flips the frozen sign it names) and sets every still-unknown sign from
+    /// the state. Returns whether any sign changed.
+    pub fn update_regimes(&mut self, x: &[f64], switched: Option<usize>) -> bool {
+        if !self.frozen_regimes {
+            return false;
+        }
+        let l = self.layout;
+        let mut changed = false;
+        if let Some(code) = switched {
+            let (j, c) = (code / 2, code % 2);
+            let r = &mut self.regimes[j][c];
+            *r = if *r == 0.0 { 1.0 } else { -*r };
+            changed = true;
+        }
+        for (j, &i) in self.hysteretic_device.iter().enumerate() {
+            for (c, idx) in [(0, l.y_dot() + i), (1, l.z() + j)] {
+                if self.regimes[j][c] == 0.0 && x[idx] != 0.0 {
+                    self.regimes[j][c] = sign(x[idx]);
+                    changed = true;
+                }
+            }
+        }
+        changed
     }
 
     /// Mechanical energy of the deck (kinetic + elastic) and the device masses (kinetic) of a

@@ -178,6 +178,9 @@ pub struct SimulationSettings {
     pub max_steps: usize,
     /// Smallest allowed time step; a run that needs a smaller one stops with an error.
     pub min_step_s: f64,
+    /// Freeze the sign functions of the hysteretic laws over each step and land the steps on
+    /// their sign changes (true), or evaluate them live and let the error control cope (false).
+    pub switching_events: bool,
     /// Initial perturbation q_k(0) = (amplitude / l)/k (MODEL.md §8).
     pub initial_vertical_amplitude_m: f64,
     /// Initial perturbation p_k(0) = amplitude/k (MODEL.md §8).
@@ -195,6 +198,7 @@ impl Default for SimulationSettings {
             divergence_bound_deg: 45.0,
             max_steps: 5_000_000,
             min_step_s: 1e-7,
+            switching_events: true,
             initial_vertical_amplitude_m: 0.01,
             initial_torsional_amplitude_rad: 0.001,
         }

@@ -55,6 +55,17 @@ pub trait OdeSystem {
     fn dim(&self) -> usize;
     /// Writes f(t, y) into `dy`.
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]);
+    /// For a switched system whose right-hand side is smooth inside a frozen regime: the
+    /// earliest time in (t_old, t_new) of an accepted trial step at which a switching function
+    /// changes sign, with an identifier. The integrator then shortens the step to land on it.
+    fn locate_switch(&self, _step: &StepView) -> Option<(f64, usize)> {
+        None
+    }
+    /// Called after each accepted step: `switched` is the switch the step landed on (to be
+    /// applied); returns whether the regime changed (the FSAL derivative is then recomputed).
+    fn after_step(&mut self, _y: &[f64], _switched: Option<usize>) -> bool {
+        false
+    }
 }
 
 /// Integration settings (in the system's own time unit).
@@ -81,6 +92,8 @@ pub struct Stats {
     pub accepted_steps: u64,
     pub rejected_steps: u64,
     pub rhs_evaluations: u64,
+    /// Steps ended early on a regime switch (counted in `accepted_steps`).
+    pub switch_landings: u64,
 }
 
 /// Why a run ended early.
@@ -100,6 +113,8 @@ pub enum Stop {
 pub struct StepView<'a> {
     pub t_old: f64,
     pub t_new: f64,
+    /// Length of the step the dense output was built for (≥ t_new − t_old).
+    h: f64,
     pub y_new: &'a [f64],
     cont: &'a [Vec<f64>; 5],
 }
@@ -108,8 +123,11 @@ impl StepView<'_> {
     /// Dense output of component `i` at time t ∈ [t_old, t_new].
     #[inline]
     pub fn interpolate(&self, i: usize, t: f64) -> f64 {
-        let h = self.t_new - self.t_old;
-        let s = if h != 0.0 { (t - self.t_old) / h } else { 1.0 };
+        let s = if self.h != 0.0 {
+            (t - self.t_old) / self.h
+        } else {
+            1.0
+        };
         let s1 = 1.0 - s;
         let c = self.cont;
         c[0][i] + s * (c[1][i] + s1 * (c[2][i] + s * (c[3][i] + s1 * c[4][i])))
@@ -167,6 +185,10 @@ pub fn integrate<S: OdeSystem>(
     let (beta, expo1, safe, facc1, facc2) = (0.04, 0.2 - 0.04 * 0.75, 0.9, 1.0 / 0.2, 1.0 / 10.0);
     let mut facold: f64 = 1e-4;
     let mut last_rejected = false;
+    if system.after_step(y, None) {
+        system.rhs(t, y, &mut k[0]);
+        stats.rhs_evaluations += 1;
+    }
     loop {
         if t >= t_end {
             return (stats, None);
@@ -223,7 +245,6 @@ pub fn integrate<S: OdeSystem>(
         let fac = (fac11 / facold.powf(beta) / safe).clamp(facc2, facc1);
         let mut h_new = h / fac;
         if err <= 1.0 {
-            facold = err.max(1e-4);
             // Dense output coefficients (contd5).
             for i in 0..n {
                 let ydiff = y_new[i] - y[i];
@@ -235,14 +256,61 @@ pub fn integrate<S: OdeSystem>(
                 cont[4][i] = h
                     * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
             }
+            let t_trial = if last { t_end } else { t + h };
+            let trial = StepView {
+                t_old: t,
+                t_new: t_trial,
+                h,
+                y_new: &y_new,
+                cont: &cont,
+            };
+            if let Some((ts, which)) = system.locate_switch(&trial) {
+                if ts > t && ts < t_trial {
+                    // A switch inside the step: the frozen regime is right on [t, ts], so the
+                    // step's dense output is accurate there. Accept the step up to ts from it,
+                    // apply the switch and restart (one extra evaluation, no step thrown away).
+                    trial.interpolate_all(ts, &mut y_stage);
+                    stats.switch_landings += 1;
+                    facold = err.max(1e-4);
+                    stats.accepted_steps += 1;
+                    let t_old = t;
+                    t = ts;
+                    y.copy_from_slice(&y_stage);
+                    system.after_step(y, Some(which));
+                    system.rhs(t, y, k1);
+                    stats.rhs_evaluations += 1;
+                    let view = StepView {
+                        t_old,
+                        t_new: t,
+                        h,
+                        y_new: y,
+                        cont: &cont,
+                    };
+                    if let Control::Stop(reason) = observer(&view) {
+                        return (stats, Some(Stop::Observer(reason)));
+                    }
+                    last_rejected = false;
+                    h = h_new.min(settings.h_max);
+                    if h < settings.h_min {
+                        return (stats, Some(Stop::StepTooSmall { t, h }));
+                    }
+                    continue;
+                }
+            }
+            facold = err.max(1e-4);
             stats.accepted_steps += 1;
             let t_old = t;
-            t = if last { t_end } else { t + h };
+            t = t_trial;
             y.copy_from_slice(&y_new);
             std::mem::swap(k1, k7); // FSAL
+            if system.after_step(y, None) {
+                system.rhs(t, y, k1);
+                stats.rhs_evaluations += 1;
+            }
             let view = StepView {
                 t_old,
                 t_new: t,
+                h: t - t_old,
                 y_new: y,
                 cont: &cont,
             };

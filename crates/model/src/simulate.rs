@@ -24,6 +24,12 @@ impl OdeSystem for AeroelasticSystem {
     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
         AeroelasticSystem::rhs(self, y, dy)
     }
+    fn locate_switch(&self, step: &StepView) -> Option<(f64, usize)> {
+        self.first_switch(step)
+    }
+    fn after_step(&mut self, y: &[f64], switched: Option<usize>) -> bool {
+        self.update_regimes(y, switched)
+    }
 }
 
 /// Time history at l/4 (physical units), sampled at a fixed interval.
@@ -173,6 +179,7 @@ impl<'a> Simulator<'a> {
         let started = Instant::now();
         let sc = &self.bridge.scales;
         let mut system = AeroelasticSystem::new(self.bridge, self.array, sc.speed(speed_m_s));
+        system.set_frozen_regimes(self.settings.switching_events);
         let layout = system.layout;
         let mut x = match initial {
             Some(x0) if x0.len() == layout.len() => x0.to_vec(),

@@ -245,3 +245,42 @@ fn time_domain_hopf_point_matches_linear_flutter_speed() {
         "time-domain Hopf {hopf} vs linear {linear} m/s ({pts:?})"
     );
 }
+
+/// Landing the steps on the Bouc–Wen sign switches (frozen regimes) changes the answer by far
+/// less than the tolerance-level differences, and needs fewer right-hand-side evaluations than
+/// letting the error control absorb the kinks (H-TMD design, 65 m/s, 600 s).
+#[test]
+fn switching_events_agree_with_live_signs_and_save_work() {
+    let bridge = bridge_with_modes(6);
+    let array = design("configs/designs/h-paper.json")
+        .build(&bridge)
+        .unwrap();
+    let mut out = Vec::new();
+    for events in [true, false] {
+        let mut s = settings(600.0);
+        s.switching_events = events;
+        out.push(
+            Simulator::new(&bridge, &array, &s)
+                .unwrap()
+                .run(65.0, false, None)
+                .unwrap()
+                .summary,
+        );
+    }
+    let (a, b) = (&out[0], &out[1]);
+    let rel = |x: f64, y: f64| (x / y - 1.0).abs();
+    assert!(rel(a.u_amplitude_m.unwrap(), b.u_amplitude_m.unwrap()) < 1e-3);
+    assert!(
+        rel(
+            a.theta_amplitude_deg.unwrap(),
+            b.theta_amplitude_deg.unwrap()
+        ) < 1e-3
+    );
+    assert!(rel(a.traveled_distance_m, b.traveled_distance_m) < 1e-3);
+    assert!(
+        a.rhs_evaluations < b.rhs_evaluations,
+        "{} vs {}",
+        a.rhs_evaluations,
+        b.rhs_evaluations
+    );
+}

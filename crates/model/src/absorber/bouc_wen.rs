@@ -11,7 +11,7 @@
 //! β_h + γ_h = (k_a − k_b)/z_max^n and the rate is written without overflow as
 //! ż = (k_a − k_b) ẏ [1 − (r_β sgn(ẏ z) + 1 − r_β) |z/z_max|^n].
 
-use super::RestoringLaw;
+use super::{sign, Regime, RestoringLaw};
 
 /// Modified Bouc–Wen law (nondimensional).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -82,17 +82,6 @@ impl BoucWen {
             (self.initial_stiffness - self.post_yield_stiffness) / self.z_max.powf(self.exponent);
         (self.loop_shape * sum, (1.0 - self.loop_shape) * sum)
     }
-
-    #[inline(always)]
-    fn normalized_power(&self, z: f64) -> f64 {
-        let r = (z / self.z_max).abs();
-        match self.integer_exponent {
-            Some(1) => r,
-            Some(2) => r * r,
-            Some(n) => r.powi(n),
-            None => r.powf(self.exponent),
-        }
-    }
 }
 
 impl RestoringLaw for BoucWen {
@@ -108,21 +97,30 @@ impl RestoringLaw for BoucWen {
     }
     #[inline]
     fn evaluate(&self, y: f64, y_dot: f64, z: f64) -> (f64, f64) {
+        self.evaluate_in_regime(y, y_dot, z, [sign(y_dot), sign(z)])
+    }
+    fn switches(&self) -> bool {
+        true
+    }
+    /// With σ_y = sgn ẏ and σ_z = sgn z: sgn(ẏz)|z|^n ẏ = σ_y σ_z ẏ |z|^n and, for integer n,
+    /// |z|^n = (σ_z z)^n — a polynomial in the state once the signs are frozen.
+    #[inline]
+    fn evaluate_in_regime(&self, y: f64, y_dot: f64, z: f64, regime: Regime) -> (f64, f64) {
         let f = self.damping * y_dot
             + self.post_yield_stiffness * y
             + self.cubic_stiffness * y * y * y
             + z;
-        let sign = if y_dot * z > 0.0 {
-            1.0
-        } else if y_dot * z < 0.0 {
-            -1.0
-        } else {
-            0.0
+        let [sy, sz] = regime;
+        let zeta = sz * z / self.z_max;
+        let power = match self.integer_exponent {
+            Some(1) => zeta,
+            Some(2) => zeta * zeta,
+            Some(n) => zeta.powi(n),
+            None => zeta.abs().powf(self.exponent),
         };
-        let shape = self.loop_shape * sign + 1.0 - self.loop_shape;
-        let z_dot = (self.initial_stiffness - self.post_yield_stiffness)
-            * y_dot
-            * (1.0 - shape * self.normalized_power(z));
+        let shape = self.loop_shape * sy * sz + 1.0 - self.loop_shape;
+        let z_dot =
+            (self.initial_stiffness - self.post_yield_stiffness) * y_dot * (1.0 - shape * power);
         (f, z_dot)
     }
     fn stored_energy(&self, y: f64, z: f64) -> f64 {

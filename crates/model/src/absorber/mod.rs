@@ -29,9 +29,34 @@ pub trait RestoringLaw: Debug + Send + Sync {
     fn linearized(&self) -> (f64, f64);
     /// Restoring force f and hysteretic rate ż at (y, ẏ, z); laws without z return ż = 0.
     fn evaluate(&self, y: f64, y_dot: f64, z: f64) -> (f64, f64);
+    /// Whether the law switches (has sign functions of ẏ or z): the integrator then freezes
+    /// the signs over each step and lands steps on the sign changes.
+    fn switches(&self) -> bool {
+        false
+    }
+    /// [`RestoringLaw::evaluate`] with the signs (sgn ẏ, sgn z) frozen to `regime`, smooth in
+    /// the state; equal to `evaluate` when the regime matches the state.
+    fn evaluate_in_regime(&self, y: f64, y_dot: f64, z: f64, _regime: Regime) -> (f64, f64) {
+        self.evaluate(y, y_dot, z)
+    }
     /// Energy stored in the law's springs at (y, z); the work f·ẏ done on a device minus the
     /// change of this energy is what it dissipated.
     fn stored_energy(&self, y: f64, z: f64) -> f64;
+}
+
+/// Frozen signs (sgn ẏ, sgn z) of a switching law; 0 means "not yet known".
+pub type Regime = [f64; 2];
+
+/// sgn x with sgn 0 = 0.
+#[inline]
+pub fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
 }
 
 /// One device of the array.
