@@ -25,6 +25,17 @@ What is mirrored from the Rust code (crates/model/src):
                  amplitude over the last 25 % of the run, traveled distance as a carried,
                  uncontrolled running integral
 
+Integration paths:
+  default              scipy.integrate.solve_ivp(method="DOP853"), Bouc-Wen signs evaluated live
+                       inside the right-hand side (bouc_wen.rs `evaluate`): the error control
+                       copes with the kinks, as the Rust code does with
+                       simulation.switching_events = false;
+  --switching-events   the Bouc-Wen signs (sgn ydot_i, sgn z_i) are frozen over each step and the
+                       steps are landed on their changes, as the Rust code does by default since
+                       commit 2bb8e3c (assembly.rs `first_switch` / `update_regimes`,
+                       integrate.rs `locate_switch`). Same scipy DOP853 stepper, driven step by
+                       step (solve_ivp cannot cut a step and change the right-hand side).
+
 Differences that are deliberate (and documented in README.md):
   * the integrator is scipy's DOP853 (8th order), not the Rust DOPRI5 (5th order);
   * the Rust error norm is an RMS over the controlled (dynamic) states only; scipy's norm is an
@@ -47,7 +58,8 @@ import sys
 import time
 
 import numpy as np
-from scipy.integrate import solve_ivp
+import scipy
+from scipy.integrate import DOP853, solve_ivp
 
 PI = math.pi
 
@@ -260,7 +272,13 @@ class System:
         else:
             self.exp_mode = "array"
             self.exp_value = None
+        e_int = (e == np.round(e)) & (e <= 64.0)
+        self.exp_odd = e_int & (np.round(e) % 2 == 1)        # zeta^n = sgn(zeta)|zeta|^n
         self.inv_zmax = 1.0 / dev.zmax if self.H else np.zeros(0)
+        # frozen regimes (off by default: the signs are evaluated live)
+        self.frozen = False
+        self.regime_y = np.zeros(self.H)
+        self.regime_z = np.zeros(self.H)
         self.one_minus_r = 1.0 - dev.loop if self.H else np.zeros(0)
         self.nfev = 0
         n4 = 4 * n
@@ -270,6 +288,14 @@ class System:
             z=slice(n4 + 2 * self.D, n4 + 2 * self.D + self.H),
         )
         self.i_trav = self.dim_dynamic
+
+    def _power(self, r, signed: bool):
+        """r^n of bouc_wen.rs; with `signed`, integer n gives the signed power zeta^n."""
+        e = self.exp_value if self.exp_mode == "const" else self.dev.exponent
+        p = np.abs(r) ** e if signed else r ** e
+        if signed:
+            p = np.where(self.exp_odd, np.sign(r) * p, p)
+        return p
 
     def rhs(self, t, x):
         self.nfev += 1
@@ -305,12 +331,23 @@ class System:
                 z = x[sl["z"]]
                 ydh = yd[dev.hyst]
                 f[dev.hyst] += z
-                rz = np.abs(z) * self.inv_zmax
-                if self.exp_mode == "const":
-                    rz = rz ** self.exp_value
-                elif self.exp_mode == "array":
-                    rz = rz ** dev.exponent
-                shape = dev.loop * np.sign(ydh * z) + self.one_minus_r
+                if self.frozen:
+                    # signs (sgn ydot, sgn z) frozen over the step (assembly.rs
+                    # `evaluate_in_regime`): sgn(ydot z)|z|^n -> s_y s_z (s_z z)^n, smooth
+                    sz = self.regime_z
+                    zeta = sz * z * self.inv_zmax
+                    sgn = self.regime_y * sz
+                    if self.exp_mode == "one":
+                        rz = zeta
+                    else:
+                        rz = self._power(zeta, signed=True)
+                else:
+                    # live signs (bouc_wen.rs `evaluate`)
+                    rz = np.abs(z) * self.inv_zmax
+                    if self.exp_mode != "one":
+                        rz = self._power(rz, signed=False)
+                    sgn = np.sign(ydh * z)
+                shape = dev.loop * sgn + self.one_minus_r
                 dx[sl["z"]] = dev.kh * ydh * (1.0 - shape * rz)
             gen_v = gen_v + self.phi_dev_T @ f
             gen_t = gen_t + self.phi_dev_T_side @ f
@@ -371,12 +408,179 @@ def refined_peak(s: np.ndarray) -> float:
     return best
 
 
+def integrate_solve_ivp(sysm: System, x0, t_end, t_eval, rtol, atol, diverged):
+    """The default path: scipy.integrate.solve_ivp(method="DOP853"), signs evaluated live."""
+    sol = solve_ivp(sysm.rhs, (0.0, t_end), x0, method="DOP853", t_eval=t_eval,
+                    rtol=rtol, atol=atol, events=diverged, max_step=t_end)
+    status = {0: "done", 1: "diverged"}.get(sol.status, "failed")
+    t_div = float(sol.t_events[0][0]) if sol.status == 1 else None
+    x_end = sol.y_events[0][0] if sol.status == 1 else sol.y[:, -1]
+    return sol.t, sol.y, x_end, status, t_div, sol.message, (0, None)
+
+
+def first_sign_change(dense, comp, sign0, t_old, t_new, tol=1e-14):
+    """For each component comp[i] of a scipy DOP853 dense output, whose sign is sign0[i] at
+    t_old and not at t_new: the first time at which its sign differs from sign0[i], to `tol`
+    relative in t (as the bisection of assembly.rs `first_switch`), returned on the switched
+    side. Illinois (modified regula falsi) on the polynomial of Dop853DenseOutput, in scalar
+    Python: usually only one or two components switch in a step."""
+    h, t0 = dense.h, dense.t_old
+    eps = tol * max(abs(t_new), 1e-300)
+    F = dense.F[::-1, :]
+
+    def make(i, s):
+        coef = F[:, i].tolist()
+        y0 = float(dense.y_old[i])
+
+        def f(t):
+            x = (t - t0) / h
+            y = 0.0
+            for m, c in enumerate(coef):
+                y = (y + c) * (x if m % 2 == 0 else 1.0 - x)
+            return s * (y + y0)
+        return f
+
+    funcs = [make(i, s) for i, s in zip(comp.tolist(), sign0.tolist())]
+    ends = [(f(t_old), f(t_new)) for f in funcs]
+    # visit the components in the order of a linear estimate of their roots; once one root is
+    # known, a component still on its frozen side there switches later and is skipped
+    guess = [t_old + a / (a - b) * (t_new - t_old) if a > b else t_new for a, b in ends]
+    out = np.full(len(comp), np.inf)
+    best = t_new
+    for j in sorted(range(len(comp)), key=guess.__getitem__):
+        f = funcs[j]
+        lo, hi = t_old, t_new
+        flo, fhi = max(ends[j][0], 5e-324), min(ends[j][1], 0.0)
+        if best < t_new:
+            fb = f(best)
+            if fb > 0.0:
+                continue
+            hi, fhi = best, fb
+        side = 0
+        for _ in range(200):
+            if hi - lo <= eps:
+                break
+            c = lo - flo * (hi - lo) / (fhi - flo)
+            if not (lo < c < hi):
+                c = 0.5 * (lo + hi)
+            fc = f(c)
+            if fc > 0.0:
+                lo, flo = c, fc
+                if side == 1:
+                    fhi *= 0.5
+                side = 1
+            else:
+                hi, fhi = c, fc
+                if side == -1:
+                    flo *= 0.5
+                side = -1
+        out[j] = hi
+        best = min(best, hi)
+    return out
+
+
+def integrate_switching(sysm: System, x0, t_end, t_eval, rtol, atol, diverged):
+    """Optional path (--switching-events): the Bouc-Wen signs are frozen over each step and
+    the steps are landed on their changes, as the Rust integrator does by default since
+    commit 2bb8e3c (integrate.rs / assembly.rs `first_switch`, `update_regimes`).
+
+    Same scipy DOP853 stepper as solve_ivp uses, driven step by step: after an accepted step,
+    if a frozen sign of ydot_i or z_i no longer matches the state, the earliest sign change is
+    located on the step's dense output (`first_sign_change`), the step is accepted only up to it (state
+    from the dense output), the sign is flipped and the stepper restarted there with the step
+    size it had proposed.
+    """
+    H = sysm.H
+    sl_yd, sl_z = sysm.sl["yd"], sysm.sl["z"]
+    hyst = sysm.dev.hyst
+    idx = np.concatenate([np.arange(sl_yd.start, sl_yd.stop)[hyst],
+                          np.arange(sl_z.start, sl_z.stop)])          # 2H switching components
+    frozen = np.zeros(2 * H)                                         # [sgn ydot (H), sgn z (H)]
+    sysm.frozen = True
+
+    def set_regime():
+        sysm.regime_y = frozen[:H].copy()
+        sysm.regime_z = frozen[H:].copy()
+
+    def fill_unknown(x):
+        v = np.sign(x[idx])
+        m = (frozen == 0.0) & (v != 0.0)
+        if m.any():
+            frozen[m] = v[m]
+            set_regime()
+            return True
+        return False
+
+    fill_unknown(x0)
+    set_regime()
+    solver = DOP853(sysm.rhs, 0.0, x0, t_end, rtol=rtol, atol=atol, max_step=t_end)
+    samples_t, samples_x = [0.0], [x0.copy()]
+    next_sample = 1
+    n_eval = len(t_eval)
+    status, t_div, message, landings, accepted = "done", None, "reached t_end", 0, 0
+    while True:
+        if solver.status != "running":
+            if solver.status == "failed":
+                status, message = "failed", "DOP853 step failed"
+            break
+        msg = solver.step()
+        if solver.status == "failed":
+            status, message = "failed", msg or "DOP853 step failed"
+            break
+        t_old, t_new = solver.t_old, solver.t
+        accepted += 1
+        dense = None
+        now = np.sign(solver.y[idx])
+        bad = np.nonzero((frozen != 0.0) & (now != 0.0) & (now != frozen))[0]
+        t_cut, which = None, None
+        if bad.size:
+            dense = solver.dense_output()
+            b = first_sign_change(dense, idx[bad], frozen[bad], t_old, t_new)
+            j = int(np.argmin(b))
+            if t_old < b[j] < t_new:
+                t_cut, which = float(b[j]), int(bad[j])
+        t_end_step = t_new if t_cut is None else t_cut
+        # samples in (t_old, t_end_step]
+        while next_sample < n_eval and t_eval[next_sample] <= t_end_step + 1e-12 * t_end:
+            if dense is None:
+                dense = solver.dense_output()
+            ts = min(t_eval[next_sample], t_end_step)
+            samples_t.append(ts)
+            samples_x.append(dense(ts))
+            next_sample += 1
+        if t_cut is not None:
+            landings += 1
+            x_cut = dense(t_cut)
+            frozen[which] = -frozen[which] if frozen[which] != 0.0 else 1.0
+            fill_unknown(x_cut)
+            set_regime()
+            h = solver.h_abs
+            if diverged(t_cut, x_cut) < 0:
+                status, t_div = "diverged", t_cut
+                break
+            solver = DOP853(sysm.rhs, t_cut, x_cut, t_end, rtol=rtol, atol=atol,
+                            max_step=t_end, first_step=min(h, t_end - t_cut))
+            continue
+        if fill_unknown(solver.y):
+            solver.f = sysm.rhs(solver.t, solver.y)    # regime changed: refresh FSAL derivative
+        if diverged(t_new, solver.y) < 0:
+            status, t_div = "diverged", t_new
+            break
+        if solver.t >= t_end:
+            break
+    x_end = solver.y if t_cut is None else x_cut
+    sysm.frozen = False
+    return (np.array(samples_t), np.array(samples_x).T, x_end, status, t_div, message,
+            (landings, accepted))
+
+
 def simulate(cfg: dict, design: dict | None, speed_m_s: float, modes: int | None,
-             duration_s: float | None, rtol: float | None, compensate: bool = True) -> dict:
+             duration_s: float | None, rtol: float | None, compensate: bool = True,
+             switching_events: bool = False) -> dict:
     started = time.perf_counter()
     simcfg = dict(duration_s=1200.0, sample_interval_s=0.2, relative_tolerance=1e-7,
-                  absolute_tolerance=1e-9, divergence_bound_m=150.0, max_steps=5_000_000,
-                  min_step_s=1e-7, initial_vertical_amplitude_m=0.01,
+                  absolute_tolerance=1e-9, divergence_bound_m=150.0, divergence_bound_deg=45.0,
+                  max_steps=5_000_000, min_step_s=1e-7, initial_vertical_amplitude_m=0.01,
                   initial_torsional_amplitude_rad=0.001)
     simcfg.update(cfg.get("simulation", {}))
     if duration_s is not None:
@@ -394,7 +598,7 @@ def simulate(cfg: dict, design: dict | None, speed_m_s: float, modes: int | None
 
     t_end = br.time(simcfg["duration_s"])
     dt = br.time(simcfg["sample_interval_s"])
-    n_samples = int(math.floor(t_end / dt + 1e-12 * t_end / dt))
+    n_samples = int(math.floor(t_end / dt * (1.0 + 1e-12)))
     t_eval = np.minimum(np.arange(n_samples + 1) * dt, t_end)
     if t_eval[-1] < t_end * (1 - 1e-12):
         t_eval = np.append(t_eval, t_end)
@@ -406,29 +610,28 @@ def simulate(cfg: dict, design: dict | None, speed_m_s: float, modes: int | None
     atol = np.append(atol_dyn * c, 1e300)        # running integral: never limits the step
     rt_eff = rt * c
 
-    # Divergence: |u| anywhere on the deck (65-point check, as simulate.rs) > bound.
+    # Divergence (simulate.rs): |u| or |theta| anywhere on the deck (65-point grid) > bound.
     bound = br.length(simcfg["divergence_bound_m"])
+    bound_rad = math.radians(simcfg["divergence_bound_deg"])
     phi_check = np.sin(np.outer(np.arange(65) / 64.0, k) * PI)
-    steps = [-1]  # events are evaluated once at t0 and once per accepted step
+    steps = [-1]  # solve_ivp evaluates events once at t0 and once per accepted step
 
     def diverged(t, x):
         steps[0] += 1
-        return bound - np.abs(phi_check @ x[0:n]).max()
+        g = phi_check @ x[0:2 * n].reshape(2, n).T
+        return min(bound - np.abs(g[:, 0]).max(), bound_rad - np.abs(g[:, 1]).max())
     diverged.terminal = True
 
     t_solve = time.perf_counter()
-    sol = solve_ivp(sysm.rhs, (0.0, t_end), x0, method="DOP853", t_eval=t_eval,
-                    rtol=rt_eff, atol=atol, events=diverged, max_step=t_end,
-                    first_step=None)
+    path = integrate_switching if (switching_events and sysm.H) else integrate_solve_ivp
+    ts, X, x_end, status, t_div, message, (landings, accepted) = path(
+        sysm, x0, t_end, t_eval, rt_eff, atol, diverged)
     solve_time = time.perf_counter() - t_solve
 
-    ts = sol.t
-    X = sol.y
     deg = 180.0 / PI
     u_m = br.l * (sysm.phi_quarter @ X[0:n])
     th_deg = deg * (sysm.phi_quarter @ X[n:2 * n])
-    is_div = sol.status == 1                     # the divergence event fired
-    failed = sol.status < 0
+    ok = status == "done"
     win = ts >= 0.75 * t_end
     mid = ts >= 0.875 * t_end
     u_amp = refined_peak(u_m[win]) if win.any() else None
@@ -437,21 +640,22 @@ def simulate(cfg: dict, design: dict | None, speed_m_s: float, modes: int | None
 
     def agree(a, b):
         return abs(a - b) <= 0.01 * max(a, b, 1e-300)
-    settled = bool(first.any() and second.any()
+    settled = bool(ok and first.any() and second.any()
                    and agree(refined_peak(u_m[first]), refined_peak(u_m[second]))
                    and agree(refined_peak(th_deg[first]), refined_peak(th_deg[second])))
-    if sol.status == 0:
-        traveled = br.l * float(X[sysm.i_trav, -1])
-    else:
-        traveled = br.l * float(sol.y_events[0][0][sysm.i_trav]) if sol.y_events and \
-            len(sol.y_events[0]) else br.l * float(X[sysm.i_trav, -1])
+    traveled = br.l * float(x_end[sysm.i_trav])
+    ud_m_s = br.l * br.omega * (sysm.phi_quarter @ X[2 * n:3 * n])
+    traveled_samples = float(np.trapezoid(np.abs(ud_m_s), ts / br.omega))
     clusters = []
     for name, (a, b) in zip(dev.cluster_names, dev.cluster_ranges):
-        ys = X[4 * n + a:4 * n + b] if b > a else np.zeros((1, 1))
+        ys = X[4 * n + a:4 * n + b]
         clusters.append(dict(name=name, max_stroke_m_sampled=br.l * float(np.abs(ys).max())))
     wall = time.perf_counter() - started
     out = dict(
-        implementation="python-peer (numpy %s, scipy DOP853)" % np.__version__,
+        implementation="python-peer (numpy %s, scipy %s DOP853)" % (np.__version__,
+                                                                   scipy.__version__),
+        integration=("DOP853 stepper, frozen Bouc-Wen signs, steps landed on switches"
+                     if path is integrate_switching else "solve_ivp(DOP853), live signs"),
         speed_m_s=speed_m_s,
         duration_s=simcfg["duration_s"],
         modes_per_field=n,
@@ -460,19 +664,20 @@ def simulate(cfg: dict, design: dict | None, speed_m_s: float, modes: int | None
         state_dimension=sysm.dim,
         relative_tolerance=rt,
         norm_compensation=c,
-        u_amplitude_m=None if (is_div or failed) else u_amp,
-        theta_amplitude_deg=None if (is_div or failed) else th_amp,
+        u_amplitude_m=u_amp if ok else None,
+        theta_amplitude_deg=th_amp if ok else None,
         u_amplitude_sampled_m=float(np.abs(u_m[win]).max()) if win.any() else None,
         theta_amplitude_sampled_deg=float(np.abs(th_deg[win]).max()) if win.any() else None,
-        settled=settled and not is_div,
+        settled=settled,
         traveled_distance_m=traveled,
-        diverged=bool(is_div),
-        divergence_time_s=(float(sol.t_events[0][0]) / br.omega) if is_div else None,
-        solver_status=int(sol.status),
-        solver_message=sol.message,
-        nfev=int(sol.nfev),
-        accepted_steps=steps[0],
-        rhs_calls_counted=sysm.nfev,
+        traveled_distance_samples_m=traveled_samples,
+        diverged=status == "diverged",
+        divergence_time_s=(t_div / br.omega) if t_div is not None else None,
+        status=status,
+        solver_message=message,
+        nfev=int(sysm.nfev),
+        accepted_steps=steps[0] if path is integrate_solve_ivp else accepted,
+        switch_landings=landings,
         samples=int(ts.size),
         clusters=clusters,
         solve_time_s=solve_time,
@@ -491,6 +696,10 @@ def main(argv=None):
     ap.add_argument("--rtol", type=float, default=None, help="relative tolerance")
     ap.add_argument("--no-norm-compensation", action="store_true",
                     help="use scipy's RMS over all states without the sqrt(m/n) rescaling")
+    ap.add_argument("--switching-events", action="store_true",
+                    help="freeze the Bouc-Wen signs over each step and land steps on their "
+                         "changes (mirrors the Rust default since commit 2bb8e3c); the "
+                         "default evaluates the signs live inside solve_ivp")
     a = ap.parse_args(argv)
     with open(a.config) as fh:
         cfg = json.load(fh)
@@ -499,7 +708,8 @@ def main(argv=None):
         with open(a.design) as fh:
             design = json.load(fh)
     out = simulate(cfg, design, a.speed, a.modes, a.duration, a.rtol,
-                   compensate=not a.no_norm_compensation)
+                   compensate=not a.no_norm_compensation,
+                   switching_events=a.switching_events)
     if design:
         out["configuration"] = design.get("name", a.design)
     else:

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// The whole bridge document.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BridgeConfig {
     /// Free text shown in reports.
@@ -31,7 +31,7 @@ pub struct BridgeConfig {
 }
 
 /// Deck girder.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DeckConfig {
     pub span_m: f64,
@@ -47,7 +47,7 @@ pub struct DeckConfig {
 }
 
 /// One main cable (both cables are equal).
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CableConfig {
     pub youngs_modulus_pa: f64,
@@ -58,7 +58,7 @@ pub struct CableConfig {
 }
 
 /// Environment.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EnvironmentConfig {
     pub air_density_kg_m3: f64,
@@ -66,7 +66,7 @@ pub struct EnvironmentConfig {
 }
 
 /// Aerodynamic description of the deck section.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AerodynamicsConfig {
     /// Static coefficients C_D, C_L, C_M(α): polynomials or a wind-tunnel table.
@@ -83,7 +83,7 @@ fn default_pitch_rate_lever_arm() -> f64 {
 }
 
 /// Where the static coefficients come from.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum CoefficientSource {
     /// Ascending power coefficients in α (rad): C(α) = Σ c_k α^k.
@@ -103,7 +103,7 @@ pub enum CoefficientSource {
 }
 
 /// Polynomial degrees used to fit a coefficient table.
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FitDegrees {
     pub drag: usize,
@@ -134,7 +134,7 @@ pub enum CableLengthModel {
 }
 
 /// Discretisation and model options.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AnalysisSettings {
     /// Galerkin modes per field N (MODEL.md §4).
@@ -157,7 +157,7 @@ impl Default for AnalysisSettings {
 }
 
 /// Time-integration settings (MODEL.md §8).
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimulationSettings {
     /// Simulated time.

@@ -36,6 +36,7 @@ pub mod io;
 pub mod json;
 pub mod linear;
 pub mod modes;
+pub mod paper_figures;
 pub mod quadrature;
 pub mod response;
 pub mod simulate;

@@ -4,10 +4,8 @@
 use crate::common::{check_speed_range, load_bridge, load_design, num};
 use anyhow::Result;
 use model::absorber::AbsorberArray;
-use model::figures::{write_svg, Legend, Panel, Series, Style};
 use model::flutter::{speed_grid, FlutterAnalysis, FlutterReport};
 use model::io::{prepare_output_dir, write_json, Csv};
-use model::modes::Symmetry;
 use model::{Bridge, DesignConfig};
 use serde_json::json;
 use std::path::PathBuf;
@@ -67,7 +65,9 @@ pub fn run(a: Args) -> Result<()> {
     let doc = document(&bridge, &cases, design.as_ref(), &a);
     write_json(&a.out.join("flutter.json"), &doc)?;
     write_loci_csv(&a.out.join("loci.csv"), &cases)?;
-    write_loci_svg(&a.out.join("loci.svg"), &cases)
+    let figure: Vec<(&str, &FlutterReport)> =
+        cases.iter().map(|c| (c.name.as_str(), &c.report)).collect();
+    model::paper_figures::fig4_loci(&a.out.join("loci.svg"), &figure)
         .map_err(|e| anyhow::anyhow!("cannot draw loci.svg: {e}"))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&doc)?);
@@ -149,69 +149,6 @@ fn write_loci_csv(path: &std::path::Path, cases: &[Case]) -> model::Result<()> {
         }
     }
     csv.write(path)
-}
-
-/// The two panels of paper Fig. 4: frequency and damping (−Re λ, rad/s) of the lowest skew
-/// and symmetric torsional-branch modes against U_w.
-fn write_loci_svg(path: &std::path::Path, cases: &[Case]) -> Result<(), String> {
-    let mut freq = Vec::new();
-    let mut damp = Vec::new();
-    for (ci, c) in cases.iter().enumerate() {
-        for (si, sym) in [Symmetry::Skew, Symmetry::Symmetric]
-            .into_iter()
-            .enumerate()
-        {
-            let Some(t) = c.report.torsional_branch(sym) else {
-                continue;
-            };
-            let style = match (ci, si) {
-                (0, 0) => Style::Black,
-                (0, _) => Style::Palette(0),
-                (_, 0) => Style::Grey,
-                _ => Style::Palette(1),
-            };
-            let name = format!("{} θ {}", c.name, sym.name());
-            freq.push(Series {
-                name: name.clone(),
-                points: t
-                    .points
-                    .iter()
-                    .map(|p| (p.speed_m_s, p.frequency_hz))
-                    .collect(),
-                style,
-                markers: false,
-            });
-            damp.push(Series {
-                name,
-                points: t
-                    .points
-                    .iter()
-                    .map(|p| (p.speed_m_s, -p.real_part_rad_s))
-                    .collect(),
-                style,
-                markers: false,
-            });
-        }
-    }
-    let panels = [
-        Panel {
-            title: "Frequency of the torsional branches".into(),
-            x_label: "U_w [m/s]".into(),
-            y_label: "f [Hz]".into(),
-            series: freq,
-            zero_line: false,
-            legend: Legend::LowerLeft,
-        },
-        Panel {
-            title: "Damping (−Re λ)".into(),
-            x_label: "U_w [m/s]".into(),
-            y_label: "−σ [rad/s]".into(),
-            series: damp,
-            zero_line: true,
-            legend: Legend::LowerLeft,
-        },
-    ];
-    write_svg(path, &panels, false)
 }
 
 fn print_table(bridge: &Bridge, cases: &[Case], a: &Args) {

@@ -4,7 +4,6 @@
 use crate::common::{check_speed, load_bridge, load_designs, num, settings_with_overrides};
 use anyhow::Result;
 use model::absorber::AbsorberArray;
-use model::figures::{write_svg, Legend, Panel, Series, Style};
 use model::io::{prepare_output_dir, write_json, Csv};
 use model::simulate::{SimulationResult, Simulator};
 use rayon::prelude::*;
@@ -82,7 +81,12 @@ pub fn run(a: Args) -> Result<()> {
         .collect::<Vec<_>>());
     write_json(&a.out.join("simulation.json"), &doc)?;
     write_history_csv(&a.out.join("history.csv"), &names, &results)?;
-    write_history_svg(&a.out.join("history.svg"), &names, &results, a.speed)
+    let figure: Vec<(&str, &model::simulate::History)> = names
+        .iter()
+        .zip(&results)
+        .filter_map(|(n, r)| r.history.as_ref().map(|h| (*n, h)))
+        .collect();
+    model::paper_figures::fig6_histories(&a.out.join("history.svg"), a.speed, &figure)
         .map_err(|e| anyhow::anyhow!("cannot draw history.svg: {e}"))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&doc)?);
@@ -121,59 +125,6 @@ fn write_history_csv(
         }
     }
     csv.write(path)
-}
-
-/// u and θ at l/4 against time, one curve per configuration (paper Fig. 6).
-fn write_history_svg(
-    path: &std::path::Path,
-    names: &[&str],
-    results: &[SimulationResult],
-    speed: f64,
-) -> Result<(), String> {
-    let style = |i: usize, n: &str| {
-        if n == "uncontrolled" {
-            Style::Black
-        } else if i <= 1 {
-            Style::Grey
-        } else {
-            Style::Palette(i)
-        }
-    };
-    let series = |f: &dyn Fn(&model::simulate::History, usize) -> f64| -> Vec<Series> {
-        names
-            .iter()
-            .zip(results)
-            .enumerate()
-            .filter_map(|(i, (n, r))| {
-                let h = r.history.as_ref()?;
-                Some(Series {
-                    name: n.to_string(),
-                    points: (0..h.t_s.len()).map(|k| (h.t_s[k], f(h, k))).collect(),
-                    style: style(i, n),
-                    markers: false,
-                })
-            })
-            .collect()
-    };
-    let panels = [
-        Panel {
-            title: format!("u(l/4) at U_w = {speed} m/s"),
-            x_label: "t [s]".into(),
-            y_label: "u [m]".into(),
-            series: series(&|h, k| h.u_m[k]),
-            zero_line: true,
-            legend: Legend::LowerRight,
-        },
-        Panel {
-            title: format!("θ(l/4) at U_w = {speed} m/s"),
-            x_label: "t [s]".into(),
-            y_label: "θ [deg]".into(),
-            series: series(&|h, k| h.theta_deg[k]),
-            zero_line: true,
-            legend: Legend::LowerRight,
-        },
-    ];
-    write_svg(path, &panels, true)
 }
 
 fn print_table(names: &[&str], results: &[SimulationResult], a: &Args) {

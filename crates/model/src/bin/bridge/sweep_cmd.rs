@@ -9,7 +9,6 @@ use crate::common::{
 use anyhow::Result;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use model::absorber::AbsorberArray;
-use model::figures::{write_svg, Legend, Panel, Series, Style};
 use model::flutter::speed_grid;
 use model::io::{prepare_output_dir, write_json, Csv};
 use model::simulate::{SimulationSummary, Simulator};
@@ -200,48 +199,20 @@ fn write_outputs(
         &a.out.join("bifurcation.json"),
         &json!({"speeds_m_s": speeds, "interrupted": interrupted, "cases": json_cases}),
     )?;
-    let series = |f: &dyn Fn(&SimulationSummary) -> Option<f64>| -> Vec<Series> {
-        cases
-            .iter()
-            .enumerate()
-            .map(|(ci, (name, _))| Series {
-                name: name.clone(),
-                points: speeds
-                    .iter()
-                    .enumerate()
-                    .filter_map(|(si, &u)| match &points[ci * speeds.len() + si] {
-                        Point::Done(s) => f(s).map(|v| (u, v)),
-                        _ => None,
-                    })
-                    .collect(),
-                style: match ci {
-                    0 => Style::Black,
-                    1 => Style::Grey,
-                    i => Style::Palette(i),
-                },
-                markers: true,
-            })
-            .collect()
-    };
-    let panels = [
-        Panel {
-            title: "LCO amplitude max|u(l/4)|".into(),
-            x_label: "U_w [m/s]".into(),
-            y_label: "u [m]".into(),
-            series: series(&|s| s.u_amplitude_m),
-            zero_line: true,
-            legend: Legend::UpperLeft,
-        },
-        Panel {
-            title: "LCO amplitude max|θ(l/4)|".into(),
-            x_label: "U_w [m/s]".into(),
-            y_label: "θ [deg]".into(),
-            series: series(&|s| s.theta_amplitude_deg),
-            zero_line: true,
-            legend: Legend::UpperLeft,
-        },
-    ];
-    write_svg(&a.out.join("bifurcation.svg"), &panels, false)
+    let figure: Vec<model::paper_figures::BifurcationCurve> = cases
+        .iter()
+        .enumerate()
+        .map(|(ci, (name, _))| {
+            let pts = (0..speeds.len())
+                .map(|si| match &points[ci * speeds.len() + si] {
+                    Point::Done(s) => s.u_amplitude_m.zip(s.theta_amplitude_deg),
+                    _ => None,
+                })
+                .collect();
+            (name.as_str(), pts)
+        })
+        .collect();
+    model::paper_figures::fig5_bifurcation(&a.out.join("bifurcation.svg"), speeds, &figure)
         .map_err(|e| anyhow::anyhow!("cannot draw bifurcation.svg: {e}"))?;
     Ok(())
 }

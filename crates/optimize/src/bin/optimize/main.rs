@@ -1,0 +1,225 @@
+//! `optimize`: design optimization of TMD arrays (post-flutter or flutter target), batches of
+//! studies, linear-TMD tuning by LP, and VE-vs-H reports.
+//!
+//! ```text
+//! optimize --target post-flutter STUDY [--out DIR] [--solver pso|nelder-mead|pso-then-nm] ...
+//! optimize --target post-flutter --batch configs/batch-paper.json
+//! optimize tune BRIDGE [--mass-fraction 0.001] [--out DIR]
+//! optimize report DIR... [--out DIR]
+//! ```
+//!
+//! Exit codes: 0 success; 2 bad input (including a foreign or corrupt checkpoint and an
+//! unwritable output folder); 1 a failed computation; 130 interrupted after a checkpoint.
+
+use anyhow::Result;
+use clap::{Args, Parser, Subcommand};
+use optimize::objective::Target;
+use optimize::study::Method;
+use optimize::study_run::{run_study, Outcome, Overrides, PreparedStudy};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+#[derive(Parser)]
+#[command(
+    name = "optimize",
+    version,
+    about = "Optimize tuned-mass-damper arrays for flutter and post-flutter control (MODEL.md §6–§8)",
+    args_conflicts_with_subcommands = true
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Linear-TMD tuning: allocate the mass budget by LP (clarabel) and tune by Den Hartog.
+    Tune(TuneArgs),
+    /// Compare optimized designs with the uncontrolled bridge: report.md and the paper's figures.
+    Report(ReportArgs),
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// Study document (JSON); or use --batch.
+    study: Option<PathBuf>,
+    /// Objective: post-flutter (traveled distance at l/4) or flutter (linear flutter speed).
+    #[arg(long, default_value = "post-flutter")]
+    target: Target,
+    /// Batch document: a list of studies run into their own folders.
+    #[arg(long, conflicts_with = "study")]
+    batch: Option<PathBuf>,
+    /// Output folder (default out/optimize/<study name>). Rerunning with the same folder resumes.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Solver (overrides solver.method).
+    #[arg(long)]
+    solver: Option<Method>,
+    /// Swarm seed (overrides solver.seed).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Swarm size (overrides solver.particles).
+    #[arg(long)]
+    particles: Option<usize>,
+    /// Swarm iterations (overrides solver.iterations).
+    #[arg(long)]
+    iterations: Option<u64>,
+    /// Nelder–Mead iterations (overrides solver.nm_iterations).
+    #[arg(long)]
+    nm_iterations: Option<u64>,
+    /// Evaluation budget (overrides solver.max_evaluations).
+    #[arg(long)]
+    max_evaluations: Option<u64>,
+    /// Total device mass as a fraction of m_d·l (overrides mass_budget_fraction).
+    #[arg(long)]
+    mass_fraction: Option<f64>,
+    /// Discard an existing checkpoint and result in the output folder.
+    #[arg(long)]
+    fresh: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+struct TuneArgs {
+    /// Bridge configuration (JSON).
+    config: PathBuf,
+    /// Total device mass as a fraction of m_d·l.
+    #[arg(long, default_value_t = 0.001)]
+    mass_fraction: f64,
+    /// Distance between candidate pair positions [m].
+    #[arg(long, default_value_t = 14.9)]
+    spacing: f64,
+    /// At least this many pairs share the mass (per-pair limit = budget / min-pairs).
+    #[arg(long, default_value_t = 15)]
+    min_pairs: usize,
+    /// Output folder for tuned-ve.json and tuning.json.
+    #[arg(long, default_value = "out/tune")]
+    out: PathBuf,
+}
+
+#[derive(Args)]
+struct ReportArgs {
+    /// Study output folders (each with result.json).
+    dirs: Vec<PathBuf>,
+    /// Folder for report.md and the figures.
+    #[arg(long, default_value = "out/report")]
+    out: PathBuf,
+    /// Simulated time of the report's runs [s].
+    #[arg(long, default_value_t = 1200.0)]
+    duration: f64,
+    /// Skip the bifurcation sweep (Fig. 5), the slowest part.
+    #[arg(long)]
+    no_sweep: bool,
+}
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+fn install_ctrlc() {
+    let _ = ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::SeqCst) {
+            eprintln!("\nsecond interrupt: exiting now (the last checkpoint is intact)");
+            std::process::exit(130);
+        }
+        eprintln!(
+            "\ninterrupt: finishing the current iteration, writing a checkpoint, then stopping"
+        );
+    });
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    install_ctrlc();
+    let result = match cli.command {
+        Some(Command::Tune(a)) => optimize::report::tune_command(
+            &a.config,
+            a.mass_fraction,
+            a.spacing,
+            a.min_pairs,
+            &a.out,
+        ),
+        Some(Command::Report(a)) => {
+            optimize::report::report_command(&a.dirs, &a.out, a.duration, !a.no_sweep)
+        }
+        None => run_command(cli.run),
+    };
+    match result {
+        Ok(code) => ExitCode::from(code),
+        Err(e) => {
+            eprintln!("error: {}", one_line(&e));
+            ExitCode::from(exit_code(&e))
+        }
+    }
+}
+
+fn run_command(a: RunArgs) -> Result<u8> {
+    let o = Overrides {
+        method: a.solver,
+        seed: a.seed,
+        particles: a.particles,
+        iterations: a.iterations,
+        nm_iterations: a.nm_iterations,
+        max_evaluations: a.max_evaluations,
+        mass_budget_fraction: a.mass_fraction,
+    };
+    if let Some(batch) = &a.batch {
+        let interrupted = optimize::batch::run_batch(batch, a.target, &o, a.fresh, a.quiet, &STOP)?;
+        return Ok(if interrupted { 130 } else { 0 });
+    }
+    let Some(study) = &a.study else {
+        return Err(model::error::invalid(
+            "STUDY",
+            "(none)",
+            "-",
+            "a study document, or --batch FILE",
+        )
+        .into());
+    };
+    let p = PreparedStudy::load(study, a.target, &o)?;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out/optimize").join(&p.study.name));
+    match run_study(&p, &out, a.fresh, a.quiet, &STOP)? {
+        Outcome::Finished(r, seconds) => {
+            optimize::report::print_result(&r, &out, seconds);
+            Ok(0)
+        }
+        Outcome::Interrupted => {
+            eprintln!(
+                "interrupted: checkpoint written to {}; rerun the same command to resume",
+                out.join("checkpoint.json").display()
+            );
+            Ok(130)
+        }
+    }
+}
+
+fn exit_code(e: &anyhow::Error) -> u8 {
+    use model::ModelError;
+    if let Some(m) = e.downcast_ref::<ModelError>() {
+        return match m {
+            ModelError::Invalid(_) | ModelError::Parse { .. } | ModelError::Io { .. } => 2,
+            ModelError::Interrupted => 130,
+            _ => 1,
+        };
+    }
+    if e.downcast_ref::<optimize::checkpoint::CheckpointError>()
+        .is_some()
+    {
+        return 2;
+    }
+    1
+}
+
+fn one_line(e: &anyhow::Error) -> String {
+    e.chain()
+        .map(|c| c.to_string())
+        .collect::<Vec<_>>()
+        .join(": ")
+        .replace('\n', " ")
+}

@@ -1,0 +1,261 @@
+//! Resumable JSON checkpoints (argmin's `Checkpoint` trait implemented with serde_json).
+//!
+//! `DIR/checkpoint.json` is rewritten atomically (temporary file, fsync, rename) after every
+//! solver iteration. It holds a hash of the effective configuration, the phase being run
+//! (`pso`, `nm-0`, `nm-1`, ...), the finished phases' results, the best-so-far history, the
+//! evaluation counters and the complete argmin solver and state — for the particle swarm its
+//! particles, velocities, personal and global bests and the xoshiro RNG state; for
+//! Nelder–Mead its simplex. Floats round-trip exactly (serde_json `float_roundtrip`), so a
+//! resumed run repeats exactly the evaluations an uninterrupted one would have made.
+
+use crate::objective::{Ledger, LedgerCounts};
+use argmin::core::checkpointing::{Checkpoint, CheckpointingFrequency};
+use argmin::core::Error;
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+/// Version of the checkpoint layout.
+pub const FORMAT: u32 = 1;
+
+/// Result of a finished phase.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PhaseSummary {
+    pub name: String,
+    pub best_param: Vec<f64>,
+    pub best_cost: f64,
+    pub iterations: u64,
+    pub termination: String,
+}
+
+/// One point of the best-so-far history.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HistoryPoint {
+    pub phase: String,
+    pub iteration: u64,
+    pub evaluations: u64,
+    pub best_cost: f64,
+}
+
+/// Everything of a run that is not the current solver's state.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    pub phases_done: Vec<PhaseSummary>,
+    pub history: Vec<HistoryPoint>,
+    pub ledger: LedgerCounts,
+}
+
+/// argmin states keep ±∞ in their cost fields (e.g. `target_cost = −∞`), which JSON cannot
+/// represent (serde_json writes `null`). The fields are public, so they are stored finite in the
+/// state and their true values are kept in [`CheckpointDoc::non_finite`].
+pub trait CostFields {
+    /// The five cost fields of an argmin state.
+    fn cost_fields(&mut self) -> [(&'static str, &mut f64); 5];
+}
+
+macro_rules! cost_fields {
+    ($s:ident) => {
+        [
+            ("cost", &mut $s.cost),
+            ("prev_cost", &mut $s.prev_cost),
+            ("best_cost", &mut $s.best_cost),
+            ("prev_best_cost", &mut $s.prev_best_cost),
+            ("target_cost", &mut $s.target_cost),
+        ]
+    };
+}
+
+impl<P> CostFields for argmin::core::PopulationState<P, f64> {
+    fn cost_fields(&mut self) -> [(&'static str, &mut f64); 5] {
+        cost_fields!(self)
+    }
+}
+
+impl<P, G, J, H, R> CostFields for argmin::core::IterState<P, G, J, H, R, f64> {
+    fn cost_fields(&mut self) -> [(&'static str, &mut f64); 5] {
+        cost_fields!(self)
+    }
+}
+
+fn encode_non_finite(x: f64) -> Option<&'static str> {
+    if x.is_nan() {
+        Some("nan")
+    } else if x == f64::INFINITY {
+        Some("inf")
+    } else if x == f64::NEG_INFINITY {
+        Some("-inf")
+    } else {
+        None
+    }
+}
+
+fn decode_non_finite(s: &str) -> f64 {
+    match s {
+        "inf" => f64::INFINITY,
+        "-inf" => f64::NEG_INFINITY,
+        _ => f64::NAN,
+    }
+}
+
+/// The checkpoint document.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CheckpointDoc {
+    pub format: u32,
+    pub config_hash: String,
+    /// Index of the phase whose solver and state are stored.
+    pub phase: usize,
+    pub phase_name: String,
+    pub record: RunRecord,
+    pub solver: serde_json::Value,
+    pub state: serde_json::Value,
+    /// Cost fields of the state that are ±∞ or NaN (stored as 0 in `state`).
+    #[serde(default)]
+    pub non_finite: std::collections::BTreeMap<String, String>,
+}
+
+/// Why a checkpoint cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    #[error("{path}: not a readable checkpoint ({reason}); it was left untouched — move it away, or rerun with --fresh to start over")]
+    Corrupt { path: String, reason: String },
+    #[error("{path}: checkpoint of another configuration (hash {found}, this run {expected}); it was left untouched — use another --out folder, or rerun with --fresh to discard it")]
+    Foreign {
+        path: String,
+        found: String,
+        expected: String,
+    },
+}
+
+/// Reads `path`: `Ok(None)` if there is no file.
+pub fn read(path: &Path) -> Result<Option<CheckpointDoc>, CheckpointError> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => {
+            return Err(CheckpointError::Corrupt {
+                path: path.display().to_string(),
+                reason: e.to_string(),
+            })
+        }
+    };
+    let doc: CheckpointDoc = serde_json::from_str(&text).map_err(|e| CheckpointError::Corrupt {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    })?;
+    if doc.format != FORMAT {
+        return Err(CheckpointError::Corrupt {
+            path: path.display().to_string(),
+            reason: format!("format {} (this program writes {FORMAT})", doc.format),
+        });
+    }
+    Ok(Some(doc))
+}
+
+/// Reads `path` and checks that it belongs to the configuration with hash `expected`.
+pub fn read_matching(
+    path: &Path,
+    expected: &str,
+) -> Result<Option<CheckpointDoc>, CheckpointError> {
+    let doc = read(path)?;
+    if let Some(d) = &doc {
+        if d.config_hash != expected {
+            return Err(CheckpointError::Foreign {
+                path: path.display().to_string(),
+                found: d.config_hash.clone(),
+                expected: expected.to_string(),
+            });
+        }
+    }
+    Ok(doc)
+}
+
+/// argmin checkpoint of one phase, written as JSON after every iteration.
+pub struct JsonCheckpoint {
+    pub path: PathBuf,
+    pub config_hash: String,
+    pub phase: usize,
+    pub phase_name: String,
+    pub record: Arc<Mutex<RunRecord>>,
+    pub ledger: Arc<Ledger>,
+}
+
+/// A solver whose serializable core can be saved and whose runtime parts are rebuilt on load.
+pub trait Checkpointable {
+    type Core: Serialize + DeserializeOwned;
+    fn core(&self) -> &Self::Core;
+    fn with_core(&self, core: Self::Core) -> Self;
+}
+
+impl JsonCheckpoint {
+    /// Writes the document atomically.
+    pub fn write(
+        &self,
+        solver: serde_json::Value,
+        state: serde_json::Value,
+        non_finite: std::collections::BTreeMap<String, String>,
+    ) -> Result<(), Error> {
+        let mut record = self.record.lock().expect("record lock").clone();
+        record.ledger = self.ledger.counts();
+        let doc = CheckpointDoc {
+            format: FORMAT,
+            config_hash: self.config_hash.clone(),
+            phase: self.phase,
+            phase_name: self.phase_name.clone(),
+            record,
+            solver,
+            state,
+            non_finite,
+        };
+        model::io::write_json(&self.path, &doc).map_err(|e| Error::msg(e.to_string()))
+    }
+}
+
+/// Holder for the solver template used when loading (argmin's `load` takes `&self`).
+pub struct PhaseCheckpoint<S> {
+    pub file: JsonCheckpoint,
+    pub template: S,
+}
+
+impl<S, I> Checkpoint<S, I> for PhaseCheckpoint<S>
+where
+    S: Checkpointable,
+    I: Serialize + DeserializeOwned + CostFields + Clone,
+{
+    fn save(&self, solver: &S, state: &I) -> Result<(), Error> {
+        let mut st = state.clone();
+        let mut non_finite = std::collections::BTreeMap::new();
+        for (name, x) in st.cost_fields() {
+            if let Some(code) = encode_non_finite(*x) {
+                non_finite.insert(name.to_string(), code.to_string());
+                *x = 0.0;
+            }
+        }
+        self.file.write(
+            serde_json::to_value(solver.core()).map_err(Error::from)?,
+            serde_json::to_value(&st).map_err(Error::from)?,
+            non_finite,
+        )
+    }
+
+    fn load(&self) -> Result<Option<(S, I)>, Error> {
+        let doc = read(&self.file.path).map_err(|e| Error::msg(e.to_string()))?;
+        match doc {
+            Some(d) if d.phase == self.file.phase && d.config_hash == self.file.config_hash => {
+                let core: S::Core = serde_json::from_value(d.solver).map_err(Error::from)?;
+                let mut state: I = serde_json::from_value(d.state).map_err(Error::from)?;
+                for (name, x) in state.cost_fields() {
+                    if let Some(code) = d.non_finite.get(name) {
+                        *x = decode_non_finite(code);
+                    }
+                }
+                Ok(Some((self.template.with_core(core), state)))
+            }
+            _ => Ok(None),
+        }
+    }
+
+    fn frequency(&self) -> CheckpointingFrequency {
+        CheckpointingFrequency::Always
+    }
+}

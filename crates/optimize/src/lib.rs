@@ -1,0 +1,25 @@
+//! # optimize — design optimization of tuned-mass-damper arrays
+//!
+//! Minimize J(θ) over the absorber design θ (Bouc–Wen or visco-elastic parameters, cluster
+//! positions, mass shares) at a fixed total device mass:
+//!
+//! ```text
+//! post-flutter:  J = Σ_{U ∈ speeds} ∫₀ᵀ |u̇(l/4, t; U)| dt      (MODEL.md §8)
+//! flutter:       J = −U_f(θ)                                   (MODEL.md §6)
+//! ```
+//!
+//! [`study`] reads the study document, [`space`] maps normalized coordinates to designs,
+//! [`objective`] implements argmin's `CostFunction`, [`solver`] drives argmin's particle swarm
+//! and Nelder–Mead with [`checkpoint`]ing; [`tuning`] solves the linear-TMD allocation LP with
+//! clarabel and tunes by Den Hartog; [`study_run`] runs one study into a folder, [`batch`] a list,
+//! and [`report`] compares the results.
+
+pub mod batch;
+pub mod checkpoint;
+pub mod objective;
+pub mod report;
+pub mod solver;
+pub mod space;
+pub mod study;
+pub mod study_run;
+pub mod tuning;

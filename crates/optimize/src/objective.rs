@@ -1,0 +1,269 @@
+//! Objectives: argmin `CostFunction`s over the normalized design coordinates.
+//!
+//! - post-flutter (MODEL.md §8): Σ over the wind speeds of the deck's traveled distance at l/4
+//!   (or of the LCO amplitude) from the fixed initial perturbation; lower is better;
+//! - flutter (MODEL.md §6): −U_f, the negated linear flutter speed of the array.
+//!
+//! A design whose layout is infeasible (devices outside the span, overlapping clusters), or whose
+//! simulation diverges or fails, gets a finite penalty and is counted in the [`Ledger`]: the
+//! solvers never see NaN, and Nelder–Mead (which unwraps costs) never sees an error.
+
+use crate::space::DesignSpace;
+use crate::study::{FlutterSettings, Metric, PostFlutterSettings};
+use argmin::core::{CostFunction, Error};
+use model::absorber::AbsorberArray;
+use model::config::SimulationSettings;
+use model::flutter::FlutterAnalysis;
+use model::simulate::Simulator;
+use model::Bridge;
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+
+/// Evaluation counters (order-independent sums, so they are the same for any thread count).
+#[derive(Debug, Default)]
+pub struct Ledger {
+    evaluations: AtomicU64,
+    diverged: AtomicU64,
+    infeasible: AtomicU64,
+    failed: AtomicU64,
+}
+
+/// A snapshot of the [`Ledger`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LedgerCounts {
+    pub evaluations: u64,
+    pub diverged: u64,
+    pub infeasible: u64,
+    pub failed: u64,
+}
+
+impl Ledger {
+    /// Current counts.
+    pub fn counts(&self) -> LedgerCounts {
+        LedgerCounts {
+            evaluations: self.evaluations.load(Ordering::SeqCst),
+            diverged: self.diverged.load(Ordering::SeqCst),
+            infeasible: self.infeasible.load(Ordering::SeqCst),
+            failed: self.failed.load(Ordering::SeqCst),
+        }
+    }
+    /// Restores counts from a checkpoint.
+    pub fn restore(&self, c: LedgerCounts) {
+        self.evaluations.store(c.evaluations, Ordering::SeqCst);
+        self.diverged.store(c.diverged, Ordering::SeqCst);
+        self.infeasible.store(c.infeasible, Ordering::SeqCst);
+        self.failed.store(c.failed, Ordering::SeqCst);
+    }
+    /// Records one evaluation with its status.
+    pub fn record(&self, status: Status) {
+        self.evaluations.fetch_add(1, Ordering::SeqCst);
+        let c = match status {
+            Status::Ok => return,
+            Status::Diverged => &self.diverged,
+            Status::Infeasible => &self.infeasible,
+            Status::Failed => &self.failed,
+        };
+        c.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
+/// Outcome class of one evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    Ok,
+    Diverged,
+    Infeasible,
+    Failed,
+}
+
+/// What every study objective offers the solver driver.
+pub trait StudyObjective: CostFunction<Param = Vec<f64>, Output = f64> + Sync + Send {
+    /// The evaluation counters.
+    fn ledger(&self) -> &Arc<Ledger>;
+    /// A typical magnitude of the cost (scales the Nelder–Mead collapse test).
+    fn cost_scale(&self) -> f64 {
+        1.0
+    }
+}
+
+/// Which objective.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Target {
+    PostFlutter,
+    Flutter,
+}
+
+impl std::str::FromStr for Target {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "post-flutter" => Ok(Target::PostFlutter),
+            "flutter" => Ok(Target::Flutter),
+            _ => Err(format!("'{s}' is not a target: post-flutter or flutter")),
+        }
+    }
+}
+
+/// One evaluated design.
+#[derive(Debug, Clone, Serialize)]
+pub struct Evaluation {
+    pub cost: f64,
+    pub status: Status,
+    /// Per wind speed: the metric (post-flutter), or the flutter speed (flutter target).
+    pub values: Vec<f64>,
+}
+
+/// The bridge design objective.
+pub struct BridgeObjective {
+    pub bridge: Bridge,
+    pub space: DesignSpace,
+    pub target: Target,
+    pub post_flutter: PostFlutterSettings,
+    pub flutter: FlutterSettings,
+    pub simulation: SimulationSettings,
+    /// Objective of the uncontrolled bridge (post-flutter) — the reference of the penalty.
+    pub uncontrolled: f64,
+    ledger: Arc<Ledger>,
+}
+
+impl BridgeObjective {
+    /// Builds the objective; for the post-flutter target the uncontrolled bridge is simulated
+    /// once to scale the divergence penalty.
+    pub fn new(
+        bridge: Bridge,
+        space: DesignSpace,
+        target: Target,
+        post_flutter: PostFlutterSettings,
+        flutter: FlutterSettings,
+        simulation: SimulationSettings,
+    ) -> model::Result<BridgeObjective> {
+        let mut o = BridgeObjective {
+            bridge,
+            space,
+            target,
+            post_flutter,
+            flutter,
+            simulation,
+            uncontrolled: 0.0,
+            ledger: Arc::new(Ledger::default()),
+        };
+        if target == Target::PostFlutter {
+            let none = AbsorberArray::empty();
+            let (values, ok) = o.post_flutter_values(&none)?;
+            if !ok {
+                return Err(model::error::invalid(
+                    "post_flutter.speeds_m_s",
+                    format!("{:?}", o.post_flutter.speeds_m_s),
+                    "m/s",
+                    "speeds at which the uncontrolled bridge does not diverge (the penalty is scaled by its objective)",
+                ));
+            }
+            o.uncontrolled = values.iter().sum();
+        }
+        Ok(o)
+    }
+
+    /// The penalty of a diverged, failed or infeasible design.
+    pub fn penalty(&self) -> f64 {
+        match self.target {
+            Target::PostFlutter => self.post_flutter.diverged_penalty_factor * self.uncontrolled,
+            Target::Flutter => 0.0,
+        }
+    }
+
+    /// Per-speed metric values; `false` if any run diverged.
+    fn post_flutter_values(&self, array: &AbsorberArray) -> model::Result<(Vec<f64>, bool)> {
+        let sim = Simulator::new(&self.bridge, array, &self.simulation)?;
+        let mut values = Vec::new();
+        for &u in &self.post_flutter.speeds_m_s {
+            let s = sim.run(u, false, None)?.summary;
+            if s.diverged {
+                return Ok((values, false));
+            }
+            values.push(match self.post_flutter.metric {
+                Metric::TraveledDistance => s.traveled_distance_m,
+                Metric::LcoAmplitude => s.u_amplitude_m.unwrap_or(0.0),
+            });
+        }
+        Ok((values, true))
+    }
+
+    /// Evaluates the design at normalized coordinates `u` and records it in the ledger.
+    pub fn evaluate(&self, u: &[f64]) -> Evaluation {
+        let e = self.evaluate_uncounted(u);
+        self.ledger.record(e.status);
+        e
+    }
+
+    fn evaluate_uncounted(&self, u: &[f64]) -> Evaluation {
+        let penalty = Evaluation {
+            cost: self.penalty(),
+            status: Status::Infeasible,
+            values: vec![],
+        };
+        let design = self.space.design(u, "candidate");
+        let Ok(array) = design.build(&self.bridge) else {
+            return penalty;
+        };
+        match self.target {
+            Target::PostFlutter => match self.post_flutter_values(&array) {
+                Ok((values, true)) => Evaluation {
+                    cost: values.iter().sum(),
+                    status: Status::Ok,
+                    values,
+                },
+                Ok((values, false)) => Evaluation {
+                    status: Status::Diverged,
+                    values,
+                    ..penalty
+                },
+                Err(_) => Evaluation {
+                    status: Status::Failed,
+                    ..penalty
+                },
+            },
+            Target::Flutter => {
+                let f = &self.flutter;
+                match FlutterAnalysis::new(&self.bridge, &array)
+                    .lowest_flutter_speed(f.from_m_s, f.to_m_s, f.step_m_s)
+                {
+                    Ok(speed) => {
+                        let s = speed.unwrap_or(f.to_m_s);
+                        Evaluation {
+                            cost: -s,
+                            status: Status::Ok,
+                            values: vec![s],
+                        }
+                    }
+                    Err(_) => Evaluation {
+                        status: Status::Failed,
+                        ..penalty
+                    },
+                }
+            }
+        }
+    }
+}
+
+impl CostFunction for BridgeObjective {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, u: &Vec<f64>) -> Result<f64, Error> {
+        Ok(self.evaluate(u).cost)
+    }
+}
+
+impl StudyObjective for BridgeObjective {
+    fn ledger(&self) -> &Arc<Ledger> {
+        &self.ledger
+    }
+    fn cost_scale(&self) -> f64 {
+        match self.target {
+            Target::PostFlutter => self.uncontrolled.max(1e-12),
+            Target::Flutter => self.flutter.to_m_s,
+        }
+    }
+}

@@ -1,0 +1,407 @@
+//! Reports: the summary of one study, the linear-tuning command, and the comparison of
+//! optimized designs with the uncontrolled bridge (`report.md` plus the paper's Figs. 4–6
+//! regenerated for the designs, and per-configuration JSON).
+
+use crate::study_run::StudyResult;
+use crate::tuning::tune;
+use anyhow::{Context, Result};
+use model::absorber::AbsorberArray;
+use model::design::{DesignConfig, LawConfig};
+use model::flutter::{speed_grid, FlutterAnalysis, FlutterReport};
+use model::io::{prepare_output_dir, write_atomic, write_json};
+use model::simulate::{History, SimulationSummary, Simulator};
+use model::{Bridge, BridgeConfig};
+use rayon::prelude::*;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Prints a study's result.
+pub fn print_result(r: &StudyResult, out: &Path, seconds: f64) {
+    println!(
+        "{}: best objective {:.6e} (uncontrolled {:.6e}) after {} iterations, {} evaluations ({} diverged, {} infeasible, {} failed){}",
+        r.study,
+        r.best_objective,
+        r.uncontrolled_objective,
+        r.iterations,
+        r.evaluations,
+        r.diverged_evaluations,
+        r.infeasible_evaluations,
+        r.failed_evaluations,
+        if seconds > 0.0 { format!(", {seconds:.1} s") } else { String::new() }
+    );
+    for (k, v) in &r.best_parameters {
+        println!("  {k:<36} {v:.6}");
+    }
+    println!(
+        "wrote {}/{{result.json, best_design.json, checkpoint.json}}",
+        out.display()
+    );
+}
+
+/// `optimize tune`: LP allocation + Den Hartog tuning, compared with the paper's layout.
+pub fn tune_command(
+    config: &Path,
+    mass_fraction: f64,
+    spacing_m: f64,
+    min_pairs: usize,
+    out: &Path,
+) -> Result<u8> {
+    crate::study::spec::MASS_BUDGET.check_at("--mass-fraction", mass_fraction)?;
+    model::design::spec::SPACING.check_at("--spacing", spacing_m)?;
+    if spacing_m <= 0.0 || min_pairs == 0 {
+        return Err(model::error::invalid(
+            "--spacing / --min-pairs",
+            format!("{spacing_m} m / {min_pairs}"),
+            "m / -",
+            "spacing > 0 and at least one pair",
+        )
+        .into());
+    }
+    let cfg = BridgeConfig::load(config)?;
+    let bridge = Bridge::new(&cfg)?;
+    prepare_output_dir(out)?;
+    let budget = mass_fraction * bridge.scales.deck_mass_kg_m * bridge.scales.length_m;
+    let t = tune(&bridge, budget, spacing_m, min_pairs, 90.0)?;
+    let none = AbsorberArray::empty();
+    let u0 = FlutterAnalysis::new(&bridge, &none).lowest_flutter_speed(0.0, 100.0, 2.0)?;
+    let arr = t.design.build(&bridge)?;
+    let u1 = FlutterAnalysis::new(&bridge, &arr).lowest_flutter_speed(0.0, 100.0, 2.0)?;
+    write_json(&out.join("tuned-ve.json"), &t.design)?;
+    write_json(&out.join("tuning.json"), &t)?;
+    println!(
+        "critical modes: {}",
+        t.conditions
+            .iter()
+            .map(|c| format!(
+                "{:.2} m/s {:.4} Hz {}",
+                c.speed_m_s,
+                c.frequency_hz,
+                c.symmetry.name()
+            ))
+            .collect::<Vec<_>>()
+            .join("; ")
+    );
+    println!(
+        "LP: min effective mass ratio {:.4e} (modes {:?}), status {}",
+        t.allocation.min_effective_ratio, t.allocation.effective_ratios, t.allocation.status
+    );
+    let l = bridge.scales.length_m;
+    for c in &t.clusters {
+        println!(
+            "  cluster at {:.1} m ({:.3} l): {} pairs, {:.0} kg, mode {} μ_eff {:.3e} → f_t {:.4} Hz, ζ_t {:.4}",
+            c.centre_m,
+            c.centre_m / l,
+            c.pairs,
+            c.mass_kg,
+            c.mode + 1,
+            c.effective_mass_ratio,
+            c.tuning_frequency_hz,
+            c.damping_ratio
+        );
+    }
+    println!("paper layout: clusters at 0.25 l, 0.50 l, 0.75 l, five pairs each");
+    println!(
+        "flutter speed: uncontrolled {:?} m/s → tuned {:?} m/s",
+        u0.map(|u| (u * 100.0).round() / 100.0),
+        u1.map(|u| (u * 100.0).round() / 100.0)
+    );
+    println!("wrote {}/{{tuned-ve.json, tuning.json}}", out.display());
+    Ok(0)
+}
+
+/// Figures of merit of one configuration.
+#[derive(Debug, Clone, Serialize)]
+pub struct ConfigurationReport {
+    pub name: String,
+    pub design: Option<DesignConfig>,
+    pub flutter_speed_m_s: Option<f64>,
+    pub responses: Vec<SimulationSummary>,
+    pub objective: Option<f64>,
+}
+
+/// The speeds of the paper's Fig. 6 and of the report's table.
+pub const REPORT_SPEEDS: [f64; 2] = [57.0, 65.0];
+
+/// `optimize report DIR...`.
+pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool) -> Result<u8> {
+    if dirs.is_empty() {
+        return Err(model::error::invalid(
+            "DIR",
+            "(none)",
+            "-",
+            "at least one study folder with result.json",
+        )
+        .into());
+    }
+    let results: Vec<StudyResult> = dirs
+        .iter()
+        .map(|d| {
+            let p = d.join("result.json");
+            let text = std::fs::read_to_string(&p).map_err(|e| model::ModelError::Io {
+                path: p.display().to_string(),
+                message: format!("cannot read: {e}"),
+            })?;
+            serde_json::from_str(&text).map_err(|e| model::ModelError::Parse {
+                source_name: p.display().to_string(),
+                message: e.to_string(),
+            })
+        })
+        .collect::<std::result::Result<_, model::ModelError>>()?;
+    prepare_output_dir(out)?;
+    let mut cfg = results[0].bridge_config.clone();
+    model::config::spec::DURATION.check_at("--duration", duration_s)?;
+    cfg.simulation.duration_s = duration_s;
+    let bridge = Bridge::new(&cfg)?;
+    let mut configs: Vec<(String, Option<DesignConfig>)> = vec![("uncontrolled".into(), None)];
+    for r in &results {
+        configs.push((r.study.clone(), Some(r.best_design.clone())));
+    }
+    let arrays: Vec<AbsorberArray> = configs
+        .iter()
+        .map(|(_, d)| {
+            d.as_ref()
+                .map(|d| d.build(&bridge))
+                .unwrap_or_else(|| Ok(AbsorberArray::empty()))
+        })
+        .collect::<model::Result<_>>()?;
+    // Linear analysis (Fig. 4) and time histories at 57 and 65 m/s (Fig. 6), in parallel.
+    let grid = speed_grid(0.0, 90.0, 0.5);
+    let loci: Vec<FlutterReport> = arrays
+        .iter()
+        .map(|a| FlutterAnalysis::new(&bridge, a).analyse(&grid))
+        .collect::<model::Result<_>>()?;
+    let jobs: Vec<(usize, f64)> = (0..configs.len())
+        .flat_map(|c| REPORT_SPEEDS.iter().map(move |&u| (c, u)))
+        .collect();
+    let runs: Vec<(SimulationSummary, History)> = jobs
+        .par_iter()
+        .map(|&(c, u)| {
+            let r = Simulator::new(&bridge, &arrays[c], &cfg.simulation)?.run(u, true, None)?;
+            Ok((r.summary, r.history.unwrap_or_default()))
+        })
+        .collect::<model::Result<_>>()?;
+    let mut reports = Vec::new();
+    for (ci, (name, design)) in configs.iter().enumerate() {
+        let responses: Vec<SimulationSummary> = jobs
+            .iter()
+            .zip(&runs)
+            .filter(|((c, _), _)| *c == ci)
+            .map(|(_, r)| r.0.clone())
+            .collect();
+        reports.push(ConfigurationReport {
+            name: name.clone(),
+            design: design.clone(),
+            flutter_speed_m_s: loci[ci].flutter_speed(),
+            responses,
+            objective: (ci > 0).then(|| results[ci - 1].best_objective),
+        });
+    }
+    let names: Vec<&str> = configs.iter().map(|c| c.0.as_str()).collect();
+    let fig4: Vec<(&str, &FlutterReport)> = names.iter().copied().zip(&loci).collect();
+    model::paper_figures::fig4_loci(&out.join("fig4_loci.svg"), &fig4)
+        .map_err(anyhow::Error::msg)?;
+    for &u in &REPORT_SPEEDS {
+        let cases: Vec<(&str, &History)> = jobs
+            .iter()
+            .zip(&runs)
+            .filter(|((_, s), _)| *s == u)
+            .map(|((c, _), r)| (names[*c], &r.1))
+            .collect();
+        model::paper_figures::fig6_histories(&out.join(format!("fig6_{u:.0}.svg")), u, &cases)
+            .map_err(anyhow::Error::msg)?;
+    }
+    let mut sweep_rows = Vec::new();
+    if sweep {
+        let speeds = speed_grid(45.0, 70.0, 1.0);
+        let sj: Vec<(usize, f64)> = (0..configs.len())
+            .flat_map(|c| speeds.iter().map(move |&u| (c, u)))
+            .collect();
+        let pts: Vec<Option<(f64, f64)>> = sj
+            .par_iter()
+            .map(|&(c, u)| {
+                Simulator::new(&bridge, &arrays[c], &cfg.simulation)
+                    .and_then(|s| s.run(u, false, None))
+                    .ok()
+                    .and_then(|r| r.summary.u_amplitude_m.zip(r.summary.theta_amplitude_deg))
+            })
+            .collect();
+        let cases: Vec<model::paper_figures::BifurcationCurve> = (0..configs.len())
+            .map(|c| {
+                (
+                    names[c],
+                    pts[c * speeds.len()..(c + 1) * speeds.len()].to_vec(),
+                )
+            })
+            .collect();
+        model::paper_figures::fig5_bifurcation(&out.join("fig5_bifurcation.svg"), &speeds, &cases)
+            .map_err(anyhow::Error::msg)?;
+        let mut csv = model::io::Csv::new(&[
+            "configuration",
+            "wind_speed_m_s",
+            "u_amplitude_m",
+            "theta_amplitude_deg",
+        ]);
+        for (c, p) in sj.iter().zip(&pts) {
+            csv.row(&[
+                names[c.0].replace(',', ";"),
+                format!("{:.2}", c.1),
+                p.map(|p| format!("{:.6e}", p.0)).unwrap_or_default(),
+                p.map(|p| format!("{:.6e}", p.1)).unwrap_or_default(),
+            ]);
+        }
+        csv.write(&out.join("bifurcation.csv"))?;
+        sweep_rows = pts;
+    }
+    for r in &reports {
+        write_json(&out.join(format!("{}.json", slug(&r.name))), r)?;
+    }
+    let md = markdown(&bridge, &reports, &results, sweep && !sweep_rows.is_empty());
+    write_atomic(&out.join("report.md"), md.as_bytes()).context("writing report.md")?;
+    println!("{md}");
+    println!("wrote {}/report.md and figures", out.display());
+    Ok(0)
+}
+
+fn slug(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '-'
+            }
+        })
+        .collect::<String>()
+        .trim_matches('-')
+        .to_string()
+}
+
+fn markdown(
+    bridge: &Bridge,
+    reports: &[ConfigurationReport],
+    results: &[StudyResult],
+    sweep: bool,
+) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "# VE vs H-TMD report — {}\n", bridge.name);
+    let _ = writeln!(
+        s,
+        "N = {} modes per field; responses at l/4 over {} s from the fixed perturbation of MODEL.md §8; \
+         LCO amplitude = max |u|, max |θ| over the last 25 % of the run.\n",
+        bridge.modes_per_field(),
+        reports[0].responses.first().map(|r| r.duration_s).unwrap_or(0.0)
+    );
+    let _ = writeln!(
+        s,
+        "| configuration | total mass [kg] | flutter speed [m/s] | u / θ at 57 m/s [m / deg] | u / θ at 65 m/s [m / deg] | D at 57 + 65 m/s [m] | largest stroke [m] | u(65) vs uncontrolled |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    let u65_unc = reports[0].responses.get(1).and_then(|r| r.u_amplitude_m);
+    for r in reports {
+        let amp = |k: usize| {
+            r.responses
+                .get(k)
+                .map(|x| match (x.u_amplitude_m, x.theta_amplitude_deg) {
+                    (Some(u), Some(t)) => format!(
+                        "{u:.3} / {t:.2}{}",
+                        if x.settled { "" } else { " (not settled)" }
+                    ),
+                    _ => "diverged".into(),
+                })
+                .unwrap_or_default()
+        };
+        let d: f64 = r.responses.iter().map(|x| x.traveled_distance_m).sum();
+        let stroke = r
+            .responses
+            .iter()
+            .flat_map(|x| x.clusters.iter().map(|c| c.max_stroke_m))
+            .fold(0.0, f64::max);
+        let ratio = match (u65_unc, r.responses.get(1).and_then(|x| x.u_amplitude_m)) {
+            (Some(a), Some(b)) if b > 0.0 => format!("{:.2}× smaller", a / b),
+            _ => "–".into(),
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {:.0} | {} | {} | {} | {:.1} | {} | {} |",
+            r.name,
+            r.design.as_ref().map(|d| d.total_mass_kg()).unwrap_or(0.0),
+            r.flutter_speed_m_s
+                .map(|u| format!("{u:.2}"))
+                .unwrap_or("> 90".into()),
+            amp(0),
+            amp(1),
+            d,
+            if r.design.is_some() {
+                format!("{stroke:.2}")
+            } else {
+                "–".into()
+            },
+            ratio
+        );
+    }
+    let _ = writeln!(s, "\n## Device parameters\n");
+    for r in reports.iter().filter(|r| r.design.is_some()) {
+        let d = r.design.as_ref().expect("filtered");
+        let _ = writeln!(s, "**{}**\n", r.name);
+        let _ = writeln!(s, "| cluster | centre [m] | pairs | mass [kg] | law | f_t [Hz] | ζ_t | k_b/k_a | y_y [m] | β/(β+γ) | h | n |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+        for (i, c) in d.clusters.iter().enumerate() {
+            let row = match &c.law {
+                LawConfig::Viscoelastic { tuning_frequency_hz, damping_ratio } => {
+                    format!("viscoelastic | {tuning_frequency_hz:.4} | {damping_ratio:.4} | – | – | – | – | –")
+                }
+                LawConfig::Hysteretic {
+                    tuning_frequency_hz,
+                    damping_ratio,
+                    post_yield_stiffness_ratio,
+                    yield_displacement_m,
+                    loop_shape,
+                    hardening_ratio,
+                    exponent,
+                } => format!(
+                    "hysteretic | {tuning_frequency_hz:.4} | {damping_ratio:.4} | {post_yield_stiffness_ratio:.4} | {yield_displacement_m:.4} | {loop_shape:.3} | {hardening_ratio:.4} | {exponent:.3}"
+                ),
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {:.1} | {} | {:.0} | {row} |",
+                i + 1,
+                c.centre_m,
+                c.pairs,
+                c.mass_kg
+            );
+        }
+        let _ = writeln!(s);
+    }
+    let _ = writeln!(s, "## Optimizations\n");
+    let _ = writeln!(s, "| study | target | objective (uncontrolled) | best | iterations | evaluations | diverged | infeasible | failed |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    for r in results {
+        let _ = writeln!(
+            s,
+            "| {} | {:?} | {:.4e} | {:.4e} | {} | {} | {} | {} | {} |",
+            r.study,
+            r.target,
+            r.uncontrolled_objective,
+            r.best_objective,
+            r.iterations,
+            r.evaluations,
+            r.diverged_evaluations,
+            r.infeasible_evaluations,
+            r.failed_evaluations
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nDiverged evaluations were given the finite penalty of the study and counted above.\n"
+    );
+    let _ = writeln!(s, "## Figures\n");
+    let _ = writeln!(s, "- Fig. 4 (loci): ![](fig4_loci.svg)");
+    if sweep {
+        let _ = writeln!(s, "- Fig. 5 (bifurcation): ![](fig5_bifurcation.svg)");
+    }
+    let _ = writeln!(s, "- Fig. 6 (57 m/s): ![](fig6_57.svg)");
+    let _ = writeln!(s, "- Fig. 6 (65 m/s): ![](fig6_65.svg)");
+    s
+}

@@ -1,0 +1,414 @@
+//! The optimization study document (`configs/optimize/*.json`): which bridge and base design,
+//! the targets' settings, the design space (variables with bounds in physical units), the
+//! mass budget and the solver. Paths are relative to the study file's folder.
+
+use model::error::{invalid, Result};
+use model::fields::{Bound, FieldSpec};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The whole study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyConfig {
+    /// Name of the study (also the default output folder name).
+    pub name: String,
+    /// Bridge configuration, relative to this file.
+    pub bridge: PathBuf,
+    /// Base design: the layout (clusters, pairs, spacing, law types) that the variables modify.
+    pub base_design: PathBuf,
+    /// Galerkin modes per field during the optimization (overrides the bridge config).
+    #[serde(default)]
+    pub modes_per_field: Option<usize>,
+    /// Total device mass as a fraction of the deck mass m_d·l (default: the base design's).
+    #[serde(default)]
+    pub mass_budget_fraction: Option<f64>,
+    /// Settings of `--target post-flutter`.
+    #[serde(default)]
+    pub post_flutter: PostFlutterSettings,
+    /// Settings of `--target flutter`.
+    #[serde(default)]
+    pub flutter: FlutterSettings,
+    /// The design variables.
+    pub variables: Vec<Variable>,
+    /// Pairs [a, b] of clusters mirrored about mid-span: centre_b = l − centre_a, with b's other
+    /// parameters shared with a's.
+    #[serde(default)]
+    pub mirror: Vec<[usize; 2]>,
+    /// Solver settings.
+    #[serde(default)]
+    pub solver: SolverSettings,
+}
+
+/// Which response the post-flutter objective sums over the wind speeds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Metric {
+    /// Traveled distance D = ∫|u̇(l/4)| dt in metres (MODEL.md §8, the paper's objective).
+    #[default]
+    TraveledDistance,
+    /// LCO amplitude max |u(l/4)| in metres over the last 25 % of the run.
+    LcoAmplitude,
+}
+
+/// Settings of the post-flutter target.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PostFlutterSettings {
+    /// Wind speeds whose responses are summed.
+    pub speeds_m_s: Vec<f64>,
+    pub metric: Metric,
+    /// Simulated time per run (overrides simulation.duration_s).
+    pub duration_s: Option<f64>,
+    /// Relative tolerance (overrides simulation.relative_tolerance).
+    pub relative_tolerance: Option<f64>,
+    /// A diverged or failed run costs this many times the uncontrolled bridge's objective.
+    pub diverged_penalty_factor: f64,
+}
+
+impl Default for PostFlutterSettings {
+    fn default() -> Self {
+        PostFlutterSettings {
+            speeds_m_s: vec![57.0, 65.0],
+            metric: Metric::TraveledDistance,
+            duration_s: None,
+            relative_tolerance: None,
+            diverged_penalty_factor: 10.0,
+        }
+    }
+}
+
+/// Settings of the flutter target (maximize the linear flutter speed).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FlutterSettings {
+    pub from_m_s: f64,
+    pub to_m_s: f64,
+    /// Coarse scan step of the flutter-speed search.
+    pub step_m_s: f64,
+}
+
+impl Default for FlutterSettings {
+    fn default() -> Self {
+        FlutterSettings {
+            from_m_s: 20.0,
+            to_m_s: 100.0,
+            step_m_s: 2.0,
+        }
+    }
+}
+
+/// A designable parameter of a cluster.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Hash)]
+#[serde(rename_all = "snake_case")]
+pub enum Parameter {
+    /// Cluster centre (m).
+    CentreM,
+    /// Relative share of the mass budget (normalized over the clusters).
+    MassShare,
+    TuningFrequencyHz,
+    DampingRatio,
+    PostYieldStiffnessRatio,
+    YieldDisplacementM,
+    LoopShape,
+    HardeningRatio,
+    Exponent,
+}
+
+impl Parameter {
+    /// Name as in the design document.
+    pub fn name(self) -> &'static str {
+        match self {
+            Parameter::CentreM => "centre_m",
+            Parameter::MassShare => "mass_share",
+            Parameter::TuningFrequencyHz => "tuning_frequency_hz",
+            Parameter::DampingRatio => "damping_ratio",
+            Parameter::PostYieldStiffnessRatio => "post_yield_stiffness_ratio",
+            Parameter::YieldDisplacementM => "yield_displacement_m",
+            Parameter::LoopShape => "loop_shape",
+            Parameter::HardeningRatio => "hardening_ratio",
+            Parameter::Exponent => "exponent",
+        }
+    }
+    /// Whether the parameter exists only for hysteretic laws.
+    pub fn hysteretic_only(self) -> bool {
+        matches!(
+            self,
+            Parameter::PostYieldStiffnessRatio
+                | Parameter::YieldDisplacementM
+                | Parameter::LoopShape
+                | Parameter::HardeningRatio
+                | Parameter::Exponent
+        )
+    }
+    /// The validity range of the parameter itself (the design document's range).
+    pub fn spec(self) -> FieldSpec {
+        use model::design::spec as d;
+        match self {
+            Parameter::CentreM => d::CENTRE,
+            Parameter::MassShare => FieldSpec::new("mass_share", "-", Bound::LeftOpen(0.0, 1e6)),
+            Parameter::TuningFrequencyHz => d::FREQUENCY,
+            Parameter::DampingRatio => d::DAMPING,
+            Parameter::PostYieldStiffnessRatio => d::POST_YIELD,
+            Parameter::YieldDisplacementM => d::YIELD,
+            Parameter::LoopShape => d::LOOP,
+            Parameter::HardeningRatio => d::HARDENING,
+            Parameter::Exponent => d::EXPONENT,
+        }
+    }
+}
+
+/// Which clusters a variable applies to.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ClusterSelection {
+    /// `"all"` (one value shared by every cluster) or `"each"` (one variable per cluster).
+    Keyword(SelectionKeyword),
+    /// The listed clusters share one value.
+    List(Vec<usize>),
+}
+
+/// `all` or `each`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SelectionKeyword {
+    All,
+    Each,
+}
+
+/// Sampling scale of a variable between its bounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Scale {
+    #[default]
+    Linear,
+    /// Logarithmic (both bounds > 0): for parameters spanning decades (yield displacement).
+    Log,
+}
+
+/// One design variable.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Variable {
+    pub parameter: Parameter,
+    pub clusters: ClusterSelection,
+    pub min: f64,
+    pub max: f64,
+    #[serde(default)]
+    pub scale: Scale,
+}
+
+/// Optimization method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    #[default]
+    Pso,
+    NelderMead,
+    PsoThenNm,
+}
+
+impl std::str::FromStr for Method {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "pso" => Ok(Method::Pso),
+            "nelder-mead" => Ok(Method::NelderMead),
+            "pso-then-nm" => Ok(Method::PsoThenNm),
+            _ => Err(format!(
+                "'{s}' is not a solver: pso, nelder-mead or pso-then-nm"
+            )),
+        }
+    }
+}
+
+/// Solver settings and budgets.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverSettings {
+    pub method: Method,
+    /// Seed of the particle swarm's random generator.
+    pub seed: u64,
+    /// Swarm size.
+    pub particles: usize,
+    /// Particle-swarm iterations.
+    pub iterations: u64,
+    /// Nelder–Mead iterations (over all restarts).
+    pub nm_iterations: u64,
+    /// Initial simplex edge as a fraction of each variable's range.
+    pub nm_initial_step: f64,
+    /// A simplex whose vertices' costs have a standard deviation below this fraction of their
+    /// mean has collapsed: Nelder–Mead restarts around its best vertex.
+    pub nm_collapse_tolerance: f64,
+    /// Stop once this many objective evaluations have been spent (0 = no limit).
+    pub max_evaluations: u64,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        SolverSettings {
+            method: Method::Pso,
+            seed: 1,
+            particles: 30,
+            iterations: 40,
+            nm_iterations: 60,
+            nm_initial_step: 0.1,
+            nm_collapse_tolerance: 1e-6,
+            max_evaluations: 0,
+        }
+    }
+}
+
+/// Units and ranges of the study's own numeric fields.
+pub mod spec {
+    use super::*;
+    pub const MASS_BUDGET: FieldSpec = FieldSpec::new(
+        "mass_budget_fraction",
+        "fraction of m_d·l",
+        Bound::LeftOpen(0.0, 0.1),
+    );
+    pub const SPEED: FieldSpec = FieldSpec::new(
+        "post_flutter.speeds_m_s[]",
+        "m/s",
+        Bound::LeftOpen(0.0, 300.0),
+    );
+    pub const PENALTY: FieldSpec = FieldSpec::new(
+        "post_flutter.diverged_penalty_factor",
+        "-",
+        Bound::Closed(1.0, 1e6),
+    );
+    pub const PARTICLES: FieldSpec =
+        FieldSpec::new("solver.particles", "-", Bound::Count(2, 10_000));
+    pub const ITERATIONS: FieldSpec =
+        FieldSpec::new("solver.iterations", "-", Bound::Count(0, 1_000_000));
+    pub const NM_ITERATIONS: FieldSpec =
+        FieldSpec::new("solver.nm_iterations", "-", Bound::Count(0, 1_000_000));
+    pub const NM_STEP: FieldSpec = FieldSpec::new(
+        "solver.nm_initial_step",
+        "fraction of range",
+        Bound::LeftOpen(0.0, 1.0),
+    );
+    pub const NM_COLLAPSE: FieldSpec =
+        FieldSpec::new("solver.nm_collapse_tolerance", "-", Bound::Closed(0.0, 1.0));
+    pub const FLUTTER_FROM: FieldSpec =
+        FieldSpec::new("flutter.from_m_s", "m/s", Bound::RightOpen(0.0, 300.0));
+    pub const FLUTTER_TO: FieldSpec =
+        FieldSpec::new("flutter.to_m_s", "m/s", Bound::LeftOpen(0.0, 300.0));
+    pub const FLUTTER_STEP: FieldSpec =
+        FieldSpec::new("flutter.step_m_s", "m/s", Bound::LeftOpen(0.0, 100.0));
+
+    pub fn all() -> Vec<FieldSpec> {
+        vec![
+            MASS_BUDGET,
+            SPEED,
+            PENALTY,
+            PARTICLES,
+            ITERATIONS,
+            NM_ITERATIONS,
+            NM_STEP,
+            NM_COLLAPSE,
+            FLUTTER_FROM,
+            FLUTTER_TO,
+            FLUTTER_STEP,
+            FieldSpec::new(
+                "variables[].min",
+                "parameter's unit",
+                Bound::Open(f64::MIN, f64::MAX),
+            ),
+            FieldSpec::new(
+                "variables[].max",
+                "parameter's unit",
+                Bound::Open(f64::MIN, f64::MAX),
+            ),
+        ]
+    }
+}
+
+impl StudyConfig {
+    /// Reads a study document (validated against the bridge by [`crate::space::DesignSpace`]).
+    pub fn load(path: &Path) -> Result<StudyConfig> {
+        let s: StudyConfig = model::json::load_json(path, &spec::all())?;
+        s.validate()
+            .map_err(|e| e.in_document(&path.display().to_string()))?;
+        Ok(s)
+    }
+
+    /// Resolves a path of the study relative to the study file's folder.
+    pub fn resolve(study_path: &Path, rel: &Path) -> PathBuf {
+        if rel.is_absolute() {
+            rel.to_path_buf()
+        } else {
+            study_path.parent().unwrap_or(Path::new(".")).join(rel)
+        }
+    }
+
+    /// Checks the study's own fields (the variables are checked against the design later).
+    pub fn validate(&self) -> Result<()> {
+        use spec::*;
+        if let Some(m) = self.mass_budget_fraction {
+            MASS_BUDGET.check(m)?;
+        }
+        if self.post_flutter.speeds_m_s.is_empty() || self.post_flutter.speeds_m_s.len() > 20 {
+            return Err(invalid(
+                "post_flutter.speeds_m_s",
+                format!("{} speeds", self.post_flutter.speeds_m_s.len()),
+                "m/s",
+                "1 to 20 wind speeds",
+            ));
+        }
+        for (i, &u) in self.post_flutter.speeds_m_s.iter().enumerate() {
+            SPEED.check_at(&format!("post_flutter.speeds_m_s[{i}]"), u)?;
+        }
+        if let Some(d) = self.post_flutter.duration_s {
+            model::config::spec::DURATION.check_at("post_flutter.duration_s", d)?;
+        }
+        if let Some(r) = self.post_flutter.relative_tolerance {
+            model::config::spec::RTOL.check_at("post_flutter.relative_tolerance", r)?;
+        }
+        PENALTY.check(self.post_flutter.diverged_penalty_factor)?;
+        FLUTTER_FROM.check(self.flutter.from_m_s)?;
+        FLUTTER_TO.check(self.flutter.to_m_s)?;
+        if self.flutter.to_m_s <= self.flutter.from_m_s {
+            return Err(FLUTTER_TO.reject_at(
+                FLUTTER_TO.path,
+                self.flutter.to_m_s,
+                &format!("> flutter.from_m_s = {}", self.flutter.from_m_s),
+            ));
+        }
+        FLUTTER_STEP.check(self.flutter.step_m_s)?;
+        let s = &self.solver;
+        PARTICLES.check_count_at(PARTICLES.path, s.particles)?;
+        ITERATIONS.check_at(ITERATIONS.path, s.iterations as f64)?;
+        NM_ITERATIONS.check_at(NM_ITERATIONS.path, s.nm_iterations as f64)?;
+        NM_STEP.check(s.nm_initial_step)?;
+        NM_COLLAPSE.check(s.nm_collapse_tolerance)?;
+        if let Some(n) = self.modes_per_field {
+            model::config::spec::MODES.check_count_at("modes_per_field", n)?;
+        }
+        for (i, v) in self.variables.iter().enumerate() {
+            let p = |f: &str| format!("variables[{i}].{f}");
+            let spec = v.parameter.spec();
+            spec.check_at(&p("min"), v.min)?;
+            spec.check_at(&p("max"), v.max)?;
+            if v.max <= v.min {
+                return Err(spec.reject_at(
+                    &p("max"),
+                    v.max,
+                    &format!("> variables[{i}].min = {}", v.min),
+                ));
+            }
+            if v.scale == Scale::Log && v.min <= 0.0 {
+                return Err(spec.reject_at(&p("min"), v.min, "> 0 for a log-scale variable"));
+            }
+        }
+        if self.variables.is_empty() {
+            return Err(invalid(
+                "variables",
+                "[]",
+                "-",
+                "at least one design variable",
+            ));
+        }
+        Ok(())
+    }
+}
