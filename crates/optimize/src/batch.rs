@@ -93,6 +93,7 @@ pub fn run_batch(
     let mut dirs = Vec::new();
     for e in &batch.studies {
         let o = Overrides {
+            name: Some(e.name.clone()),
             method: cli.method.or(e.method),
             seed: cli.seed.or(e.seed),
             particles: cli.particles.or(e.particles),

@@ -22,6 +22,8 @@ use std::time::Instant;
 /// Command-line choices that override the study document.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct Overrides {
+    /// Study name (a batch names each study after its folder).
+    pub name: Option<String>,
     pub method: Option<Method>,
     pub seed: Option<u64>,
     pub particles: Option<usize>,
@@ -69,6 +71,9 @@ impl PreparedStudy {
     /// Loads the study, its bridge and base design, applies the overrides and hashes it all.
     pub fn load(path: &Path, target: Target, o: &Overrides) -> Result<PreparedStudy> {
         let mut study = StudyConfig::load(path)?;
+        if let Some(n) = &o.name {
+            study.name = n.clone();
+        }
         let s = &mut study.solver;
         if let Some(m) = o.method {
             s.method = m;

@@ -323,21 +323,23 @@ mod tests {
         assert!((a.min_effective_ratio - 1.0 / 1.8).abs() < 1e-6);
     }
 
-    /// With a per-candidate limit of 0.4 the first position saturates: y₁ = 0.4, y₂ = 0.6 and
-    /// t = min(0.4, 0.68) = 0.4.
+    /// With a per-candidate limit of 0.5 the first position saturates below its free optimum
+    /// 0.556: y₁ = y₂ = 0.5 and t = min(0.5, 0.1 + 0.5) = 0.5. A limit that cannot hold the
+    /// budget (2 × 0.4 < 1) is refused.
     #[test]
     fn per_candidate_limit_binds() {
         let w = vec![vec![1.0, 0.0], vec![0.2, 1.0]];
-        let a = allocate(&w, 1.0, 0.4).unwrap();
-        assert!((a.masses[0] - 0.4).abs() < 1e-6, "{:?}", a.masses);
-        assert!((a.min_effective_ratio - 0.4).abs() < 1e-6);
+        let a = allocate(&w, 1.0, 0.5).unwrap();
+        assert!((a.masses[0] - 0.5).abs() < 1e-6, "{:?}", a.masses);
+        assert!((a.min_effective_ratio - 0.5).abs() < 1e-6);
+        assert!(allocate(&w, 1.0, 0.4).is_err());
     }
 
-    /// Den Hartog: μ = 0.01 → f ratio 0.990, ζ = √(0.03/(8·1.0303)) = 0.0603.
+    /// Den Hartog: μ = 0.01 → f ratio 1/1.01, ζ = √(0.03/(8·1.01³)) = 0.060330.
     #[test]
     fn den_hartog_values() {
         let (r, z) = den_hartog(0.01);
         assert!((r - 1.0 / 1.01).abs() < 1e-15);
-        assert!((z - 0.060_329).abs() < 1e-6, "{z}");
+        assert!((z - 0.060_330).abs() < 1e-6, "{z}");
     }
 }

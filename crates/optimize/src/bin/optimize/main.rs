@@ -158,6 +158,7 @@ fn main() -> ExitCode {
 
 fn run_command(a: RunArgs) -> Result<u8> {
     let o = Overrides {
+        name: None,
         method: a.solver,
         seed: a.seed,
         particles: a.particles,

@@ -1,0 +1,198 @@
+//! `optimize` run as a user would (issue: optimize, item 10): the small h-quick study end to
+//! end, resuming and refusing foreign checkpoints, a batch with its report, and the LP tuning.
+
+use e2e::{repo_root, run, stdout_json, temp_dir};
+use serde_json::{json, Value};
+
+fn read_json(p: &std::path::Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+/// h-quick.json runs end to end; its best design is a design `bridge` accepts, and the
+/// reported objective is exactly the sum of the traveled distances `bridge simulate` gives for
+/// that design at 57 and 65 m/s with the study's settings (N = 4, 300 s, rtol 1e-6).
+#[test]
+fn h_quick_study_end_to_end() {
+    let out = temp_dir("hquick");
+    let o = run(
+        "optimize",
+        &[
+            "--target",
+            "post-flutter",
+            "configs/optimize/h-quick.json",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = read_json(&out.join("result.json"));
+    for k in [
+        "best_objective",
+        "best_design",
+        "iterations",
+        "evaluations",
+        "diverged_evaluations",
+    ] {
+        assert!(r.get(k).is_some(), "missing {k}");
+    }
+    assert_eq!(
+        r["evaluations"],
+        json!(4 * 4),
+        "4 particles × (1 + 3 iterations)"
+    );
+    let design = out.join("best_design.json");
+    let mut total = 0.0;
+    for speed in ["57", "65"] {
+        let v = stdout_json(&run(
+            "bridge",
+            &[
+                "simulate",
+                "configs/runyang.json",
+                "--design",
+                design.to_str().unwrap(),
+                "--no-uncontrolled",
+                "--speed",
+                speed,
+                "--modes",
+                "4",
+                "--duration",
+                "300",
+                "--rtol",
+                "1e-6",
+                "--out",
+                out.join(format!("sim{speed}")).to_str().unwrap(),
+                "--json",
+            ],
+        ));
+        total += v["traveled_distance_m"].as_f64().unwrap();
+    }
+    let best = r["best_objective"].as_f64().unwrap();
+    assert!(
+        (total / best - 1.0).abs() < 1e-9,
+        "bridge {total} vs optimize {best}"
+    );
+
+    // Rerunning the same command finds the finished result and leaves it byte for byte.
+    let before = std::fs::read(out.join("result.json")).unwrap();
+    let o = run(
+        "optimize",
+        &[
+            "configs/optimize/h-quick.json",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert!(o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("already")
+            || std::fs::read(out.join("result.json")).unwrap() == before
+    );
+    assert_eq!(std::fs::read(out.join("result.json")).unwrap(), before);
+
+    // Another configuration into the same folder is refused (exit 2), nothing overwritten.
+    let ck = std::fs::read(out.join("checkpoint.json")).unwrap();
+    let o = run(
+        "optimize",
+        &[
+            "configs/optimize/h-quick.json",
+            "--seed",
+            "8",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("another configuration") && err.contains("--fresh"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(out.join("checkpoint.json")).unwrap(), ck);
+    assert_eq!(std::fs::read(out.join("result.json")).unwrap(), before);
+}
+
+/// A batch runs its studies into their folders, skips them when rerun, and writes the report.
+#[test]
+fn batch_runs_skips_and_reports() {
+    let dir = temp_dir("batch");
+    let study = repo_root().join("configs/optimize/h-quick.json");
+    let batch = json!({
+        "out": dir.join("results"),
+        "report_sweep": false,
+        "studies": [
+            {"name": "h-seed-1", "study": study, "seed": 1, "iterations": 1},
+            {"name": "h-seed-2", "study": study, "seed": 2, "iterations": 1, "mass_budget_fraction": 0.002}
+        ]
+    });
+    let path = dir.join("batch.json");
+    std::fs::write(&path, batch.to_string()).unwrap();
+    let o = run(
+        "optimize",
+        &[
+            "--target",
+            "post-flutter",
+            "--batch",
+            path.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for s in ["h-seed-1", "h-seed-2"] {
+        assert!(dir.join("results").join(s).join("result.json").exists());
+    }
+    let report = std::fs::read_to_string(dir.join("results/report/report.md")).unwrap();
+    assert!(report.contains("| uncontrolled |") && report.contains("h-seed-2"));
+    assert!(dir.join("results/report/fig6_65.svg").exists());
+    let o = run("optimize", &["--batch", path.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success());
+    assert_eq!(
+        String::from_utf8_lossy(&o.stdout)
+            .matches("already finished")
+            .count(),
+        2
+    );
+}
+
+/// LP tuning (clarabel + Den Hartog) gives a design that `bridge` accepts and that raises the
+/// flutter speed of the uncontrolled bridge (tuned dampers add damping to the flutter modes).
+#[test]
+fn tune_gives_a_design_that_raises_the_flutter_speed() {
+    let out = temp_dir("tune");
+    let o = run(
+        "optimize",
+        &[
+            "tune",
+            "configs/runyang.json",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v = stdout_json(&run(
+        "bridge",
+        &[
+            "flutter",
+            "configs/runyang.json",
+            "--design",
+            out.join("tuned-ve.json").to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ],
+    ));
+    assert!(v["flutter_speed_ratio"].as_f64().unwrap() > 1.0);
+    let d = read_json(&out.join("tuned-ve.json"));
+    let total: f64 = d["clusters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["mass_kg"].as_f64().unwrap())
+        .sum();
+    assert!(
+        (total / 27396.63 - 1.0).abs() < 1e-6,
+        "the mass budget is used exactly: {total}"
+    );
+}
