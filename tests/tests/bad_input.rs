@@ -49,7 +49,7 @@ fn negative_and_zero_mass() {
                 "deck.mass_per_length_kg_m",
                 &format!("= {v}"),
                 "[kg/m]",
-                "valid range 0 < x",
+                "valid range 1 ≤ x ≤ 1e6",
             ],
         );
     }
@@ -91,7 +91,7 @@ fn zero_span() {
     );
     refused(
         &["flutter", &cfg],
-        &["deck.span_m", "= 0", "[m]", "valid range 0 < x"],
+        &["deck.span_m", "= 0", "[m]", "valid range 10 ≤ x ≤ 10000"],
     );
 }
 

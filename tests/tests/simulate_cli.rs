@@ -104,7 +104,7 @@ fn negative_yield_displacement() {
             "clusters[1].law.yield_displacement_m",
             "= -0.5",
             "[m]",
-            "valid range 0 < x",
+            "valid range 1e-4 ≤ x ≤ 100",
         ],
     );
 }

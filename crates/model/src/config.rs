@@ -208,24 +208,21 @@ impl Default for SimulationSettings {
 /// Units and valid ranges of every numeric field of the bridge document.
 pub mod spec {
     use super::*;
-    pub const SPAN: FieldSpec = FieldSpec::new("deck.span_m", "m", Bound::LeftOpen(0.0, 1e4));
-    pub const WIDTH: FieldSpec = FieldSpec::new("deck.width_m", "m", Bound::LeftOpen(0.0, 200.0));
+    pub const SPAN: FieldSpec = FieldSpec::new("deck.span_m", "m", Bound::Closed(10.0, 1e4));
+    pub const WIDTH: FieldSpec = FieldSpec::new("deck.width_m", "m", Bound::Closed(0.1, 200.0));
     pub const CABLE_SPACING: FieldSpec =
-        FieldSpec::new("deck.cable_spacing_m", "m", Bound::LeftOpen(0.0, 200.0));
+        FieldSpec::new("deck.cable_spacing_m", "m", Bound::Closed(0.1, 200.0));
     pub const DECK_AREA: FieldSpec =
-        FieldSpec::new("deck.area_m2", "m²", Bound::LeftOpen(0.0, 100.0));
-    pub const DECK_MASS: FieldSpec = FieldSpec::new(
-        "deck.mass_per_length_kg_m",
-        "kg/m",
-        Bound::LeftOpen(0.0, 1e6),
-    );
+        FieldSpec::new("deck.area_m2", "m²", Bound::Closed(1e-3, 100.0));
+    pub const DECK_MASS: FieldSpec =
+        FieldSpec::new("deck.mass_per_length_kg_m", "kg/m", Bound::Closed(1.0, 1e6));
     pub const DECK_INERTIA: FieldSpec = FieldSpec::new(
         "deck.mass_moment_of_inertia_kg_m2_m",
         "kg·m²/m",
-        Bound::LeftOpen(0.0, 1e10),
+        Bound::Closed(1.0, 1e10),
     );
     pub const DECK_MODULUS: FieldSpec =
-        FieldSpec::new("deck.youngs_modulus_pa", "Pa", Bound::LeftOpen(0.0, 1e13));
+        FieldSpec::new("deck.youngs_modulus_pa", "Pa", Bound::Closed(1e6, 1e13));
     pub const BENDING: FieldSpec = FieldSpec::new(
         "deck.bending_stiffness_n_m2",
         "N·m²",
@@ -234,7 +231,7 @@ pub mod spec {
     pub const TORSION: FieldSpec = FieldSpec::new(
         "deck.torsional_stiffness_n_m2",
         "N·m²",
-        Bound::LeftOpen(0.0, 1e16),
+        Bound::Closed(1e3, 1e16),
     );
     pub const DAMPING: FieldSpec = FieldSpec::new(
         "deck.structural_damping_ratio",
@@ -242,9 +239,9 @@ pub mod spec {
         Bound::Closed(0.0, 0.5),
     );
     pub const CABLE_MODULUS: FieldSpec =
-        FieldSpec::new("cables.youngs_modulus_pa", "Pa", Bound::LeftOpen(0.0, 1e13));
+        FieldSpec::new("cables.youngs_modulus_pa", "Pa", Bound::Closed(1e6, 1e13));
     pub const CABLE_AREA: FieldSpec =
-        FieldSpec::new("cables.area_m2", "m²", Bound::LeftOpen(0.0, 100.0));
+        FieldSpec::new("cables.area_m2", "m²", Bound::Closed(1e-4, 100.0));
     pub const CABLE_MASS: FieldSpec = FieldSpec::new(
         "cables.mass_per_length_kg_m",
         "kg/m",
@@ -252,11 +249,8 @@ pub mod spec {
     );
     pub const CABLE_LENGTH: FieldSpec =
         FieldSpec::new("cables.length_m", "m", Bound::LeftOpen(0.0, 2e4));
-    pub const CABLE_TENSION: FieldSpec = FieldSpec::new(
-        "cables.horizontal_tension_n",
-        "N",
-        Bound::LeftOpen(0.0, 1e12),
-    );
+    pub const CABLE_TENSION: FieldSpec =
+        FieldSpec::new("cables.horizontal_tension_n", "N", Bound::Closed(1e3, 1e12));
     pub const AIR_DENSITY: FieldSpec = FieldSpec::new(
         "environment.air_density_kg_m3",
         "kg/m³",
@@ -265,7 +259,7 @@ pub mod spec {
     pub const GRAVITY: FieldSpec = FieldSpec::new(
         "environment.gravity_m_s2",
         "m/s²",
-        Bound::LeftOpen(0.0, 100.0),
+        Bound::Closed(0.1, 100.0),
     );
     pub const LEVER: FieldSpec = FieldSpec::new(
         "aerodynamics.pitch_rate_lever_arm",
@@ -297,7 +291,7 @@ pub mod spec {
     pub const QUADRATURE: FieldSpec =
         FieldSpec::new("analysis.quadrature_points", "-", Bound::Count(4, 400));
     pub const DURATION: FieldSpec =
-        FieldSpec::new("simulation.duration_s", "s", Bound::LeftOpen(0.0, 1e6));
+        FieldSpec::new("simulation.duration_s", "s", Bound::Closed(1e-3, 1e6));
     pub const SAMPLE: FieldSpec = FieldSpec::new(
         "simulation.sample_interval_s",
         "s",
@@ -536,6 +530,9 @@ impl BridgeConfig {
     }
 }
 
+/// Largest number of history samples of one run (duration / sample interval).
+pub const MAX_SAMPLES: f64 = 1e7;
+
 impl SimulationSettings {
     /// Checks the integration settings.
     pub fn validate(&self) -> Result<()> {
@@ -555,6 +552,17 @@ impl SimulationSettings {
                 SAMPLE.path,
                 self.sample_interval_s,
                 &format!("≤ simulation.duration_s = {} s", self.duration_s),
+            ));
+        }
+        // The history is kept in memory: at most MAX_SAMPLES samples per run.
+        if self.duration_s / self.sample_interval_s > MAX_SAMPLES {
+            return Err(SAMPLE.reject_at(
+                SAMPLE.path,
+                self.sample_interval_s,
+                &format!(
+                    "≥ simulation.duration_s / {MAX_SAMPLES:e} = {:e} s (at most {MAX_SAMPLES:e} samples per run)",
+                    self.duration_s / MAX_SAMPLES
+                ),
             ));
         }
         Ok(())

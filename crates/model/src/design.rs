@@ -92,12 +92,11 @@ pub mod spec {
     pub const PAIRS: FieldSpec = FieldSpec::new("clusters[].pairs", "-", Bound::Count(1, 100));
     pub const SPACING: FieldSpec =
         FieldSpec::new("clusters[].spacing_m", "m", Bound::Closed(0.0, 1e4));
-    pub const MASS: FieldSpec =
-        FieldSpec::new("clusters[].mass_kg", "kg", Bound::LeftOpen(0.0, 1e9));
+    pub const MASS: FieldSpec = FieldSpec::new("clusters[].mass_kg", "kg", Bound::Closed(1.0, 1e9));
     pub const FREQUENCY: FieldSpec = FieldSpec::new(
         "clusters[].law.tuning_frequency_hz",
         "Hz",
-        Bound::LeftOpen(0.0, 10.0),
+        Bound::Closed(1e-3, 10.0),
     );
     pub const DAMPING: FieldSpec =
         FieldSpec::new("clusters[].law.damping_ratio", "-", Bound::Closed(0.0, 2.0));
@@ -109,7 +108,7 @@ pub mod spec {
     pub const YIELD: FieldSpec = FieldSpec::new(
         "clusters[].law.yield_displacement_m",
         "m",
-        Bound::LeftOpen(0.0, 100.0),
+        Bound::Closed(1e-4, 100.0),
     );
     pub const LOOP: FieldSpec =
         FieldSpec::new("clusters[].law.loop_shape", "-", Bound::Closed(0.5, 1.0));

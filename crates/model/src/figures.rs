@@ -69,6 +69,39 @@ pub struct Panel {
     pub legend: Legend,
 }
 
+/// Thins a sampled curve for drawing: splits it into `buckets` runs of consecutive samples
+/// and keeps, in time order, the smallest and the largest value of each, so that peaks (LCO
+/// amplitudes) survive. Curves of at most `2·buckets` samples are returned whole.
+pub fn min_max_envelope(x: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
+    let n = x.len().min(y.len());
+    if n <= 2 * buckets.max(1) {
+        return (0..n).map(|k| (x[k], y[k])).collect();
+    }
+    let mut out = Vec::with_capacity(2 * buckets);
+    for b in 0..buckets {
+        let (lo, hi) = (b * n / buckets, (b + 1) * n / buckets);
+        let (mut kmin, mut kmax) = (lo, lo);
+        for k in lo..hi {
+            if y[k] < y[kmin] {
+                kmin = k;
+            }
+            if y[k] > y[kmax] {
+                kmax = k;
+            }
+        }
+        let (a, c) = if kmin <= kmax {
+            (kmin, kmax)
+        } else {
+            (kmax, kmin)
+        };
+        out.push((x[a], y[a]));
+        if c != a {
+            out.push((x[c], y[c]));
+        }
+    }
+    out
+}
+
 /// Writes `panels` side by side (or stacked when `stacked`) into an SVG file.
 pub fn write_svg(path: &Path, panels: &[Panel], stacked: bool) -> Result<(), String> {
     let (w, h) = if stacked {
@@ -179,4 +212,25 @@ where
             .draw()?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The envelope keeps every bucket's extremes, so the curve's max and min survive.
+    #[test]
+    fn envelope_keeps_peaks_and_order() {
+        let x: Vec<f64> = (0..10_000).map(|k| k as f64 * 0.2).collect();
+        let y: Vec<f64> = x
+            .iter()
+            .map(|t| (t * 1.3).sin() * (1.0 + t / 2000.0))
+            .collect();
+        let e = min_max_envelope(&x, &y, 500);
+        assert!(e.len() <= 1000);
+        assert!(e.windows(2).all(|w| w[0].0 < w[1].0));
+        let max = |v: &mut dyn Iterator<Item = f64>| v.fold(f64::MIN, f64::max);
+        assert_eq!(max(&mut e.iter().map(|p| p.1)), max(&mut y.iter().copied()));
+        assert_eq!(min_max_envelope(&x[..100], &y[..100], 500).len(), 100);
+    }
 }

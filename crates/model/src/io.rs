@@ -23,6 +23,11 @@ pub fn prepare_output_dir(dir: &Path) -> Result<()> {
 /// Writes `bytes` to `path` atomically: a sibling temporary file is written and fsynced, then
 /// renamed over `path` (and the folder fsynced), so readers see the old or the new file whole.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomic_with(path, bytes, || {})
+}
+
+/// [`write_atomic`] with a hook run after the temporary file is synced and before the rename.
+pub fn write_atomic_with(path: &Path, bytes: &[u8], before_rename: impl FnOnce()) -> Result<()> {
     let err = |m: String| ModelError::Io {
         path: path.display().to_string(),
         message: m,
@@ -34,6 +39,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
             .map_err(|e| err(format!("cannot write: {e}")))?;
         f.sync_all().map_err(|e| err(format!("cannot sync: {e}")))?;
     }
+    before_rename();
     fs::rename(&tmp, path).map_err(|e| err(format!("cannot rename into place: {e}")))?;
     if let Some(parent) = path.parent() {
         if let Ok(d) = fs::File::open(if parent.as_os_str().is_empty() {

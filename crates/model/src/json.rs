@@ -71,10 +71,16 @@ fn describe(
         let (got, expected) = rest.split_once(", expected ").unwrap_or((rest, "?"));
         (got.to_string(), format!("expected {expected}"))
     } else if inner.classify() == Category::Syntax {
-        (
-            token_at(text, inner.line(), inner.column()),
-            format!("{core} (JSON has no NaN or Infinity: write a finite number)"),
-        )
+        let token = token_at(text, inner.line(), inner.column());
+        let hint = if token
+            .trim_start_matches(['-', '+'])
+            .starts_with(['N', 'I', 'n', 'i'])
+        {
+            "JSON has no NaN or Infinity: write a finite number"
+        } else {
+            "expected a quoted option name or a JSON value of the field's type"
+        };
+        (token, format!("{core} ({hint})"))
     } else {
         ("?".to_string(), core.clone())
     };

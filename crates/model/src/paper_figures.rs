@@ -2,7 +2,7 @@
 //! of the torsional branches), Fig. 5 (bifurcation diagrams) and Fig. 6 (time histories at l/4).
 //! Shared by `bridge` and the optimizer's report.
 
-use crate::figures::{write_svg, Legend, Panel, Series, Style};
+use crate::figures::{min_max_envelope, write_svg, Legend, Panel, Series, Style};
 use crate::flutter::FlutterReport;
 use crate::modes::Symmetry;
 use crate::simulate::History;
@@ -108,8 +108,12 @@ pub fn fig5_bifurcation(
     write_svg(path, &panels, false)
 }
 
+/// Time buckets of a drawn history (about one per pixel of the 1000-pixel-wide figure).
+pub const HISTORY_BUCKETS: usize = 800;
+
 /// Fig. 6: u(l/4) and θ(l/4) against time at one wind speed, one curve per configuration.
-/// Long histories are thinned to at most 4000 points per curve (every n-th sample).
+/// Long histories are drawn as their min/max envelope over [`HISTORY_BUCKETS`] time buckets
+/// (peaks kept, files small).
 pub fn fig6_histories(
     path: &Path,
     speed_m_s: f64,
@@ -120,13 +124,10 @@ pub fn fig6_histories(
             .iter()
             .enumerate()
             .map(|(ci, (name, h))| {
-                let stride = (h.t_s.len() / 4000).max(1);
+                let y: Vec<f64> = (0..h.t_s.len()).map(|k| f(h, k)).collect();
                 Series {
                     name: name.to_string(),
-                    points: (0..h.t_s.len())
-                        .step_by(stride)
-                        .map(|k| (h.t_s[k], f(h, k)))
-                        .collect(),
+                    points: min_max_envelope(&h.t_s, &y, HISTORY_BUCKETS),
                     style: style(ci, 0),
                     markers: false,
                 }

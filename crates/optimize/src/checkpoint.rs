@@ -207,7 +207,37 @@ impl JsonCheckpoint {
             state,
             non_finite,
         };
-        model::io::write_json(&self.path, &doc).map_err(|e| Error::msg(e.to_string()))
+        write_slowly(&self.path, &doc)
+    }
+}
+
+/// Test hook: `TMD_TEST_CHECKPOINT_DELAY_MS` pauses that long between writing the temporary
+/// file and renaming it into place, so that the fault tests can kill the process in the middle
+/// of a checkpoint write. Unset (the normal case) there is no delay.
+fn write_slowly(path: &Path, doc: &CheckpointDoc) -> Result<(), Error> {
+    let delay: u64 = std::env::var("TMD_TEST_CHECKPOINT_DELAY_MS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0);
+    let mut text = serde_json::to_string_pretty(doc).map_err(Error::from)?;
+    text.push('\n');
+    model::io::write_atomic_with(path, text.as_bytes(), || {
+        if delay > 0 {
+            std::thread::sleep(std::time::Duration::from_millis(delay));
+        }
+    })
+    .map_err(|e| Error::msg(e.to_string()))
+}
+
+/// Removes temporary files left by a process killed during a write (`.NAME.PID.tmp`).
+pub fn remove_stale_temporaries(dir: &Path) {
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with('.') && name.ends_with(".tmp") {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
     }
 }
 

@@ -151,17 +151,7 @@ impl BridgeObjective {
             ledger: Arc::new(Ledger::default()),
         };
         if target == Target::PostFlutter {
-            let none = AbsorberArray::empty();
-            let (values, ok) = o.post_flutter_values(&none)?;
-            if !ok {
-                return Err(model::error::invalid(
-                    "post_flutter.speeds_m_s",
-                    format!("{:?}", o.post_flutter.speeds_m_s),
-                    "m/s",
-                    "speeds at which the uncontrolled bridge does not diverge (the penalty is scaled by its objective)",
-                ));
-            }
-            o.uncontrolled = values.iter().sum();
+            o.uncontrolled = o.uncontrolled_reference(&AbsorberArray::empty())?;
         }
         Ok(o)
     }
@@ -172,6 +162,27 @@ impl BridgeObjective {
             Target::PostFlutter => self.post_flutter.diverged_penalty_factor * self.uncontrolled,
             Target::Flutter => 0.0,
         }
+    }
+
+    /// The uncontrolled objective, the scale of the penalty. A speed at which the bare deck
+    /// diverges contributes its traveled distance extrapolated linearly from the divergence
+    /// time to the whole window (or, for the amplitude metric, the divergence bound), so that
+    /// studies past the divergence speed still get a finite, meaningful penalty.
+    fn uncontrolled_reference(&self, none: &AbsorberArray) -> model::Result<f64> {
+        let sim = Simulator::new(&self.bridge, none, &self.simulation)?;
+        let mut total = 0.0;
+        for &u in &self.post_flutter.speeds_m_s {
+            let s = sim.run(u, false, None)?.summary;
+            total += match (self.post_flutter.metric, &s.divergence) {
+                (Metric::TraveledDistance, None) => s.traveled_distance_m,
+                (Metric::TraveledDistance, Some(d)) => {
+                    s.traveled_distance_m * self.simulation.duration_s / d.time_s.max(1e-9)
+                }
+                (Metric::LcoAmplitude, None) => s.u_amplitude_m.unwrap_or(0.0),
+                (Metric::LcoAmplitude, Some(_)) => self.simulation.divergence_bound_m,
+            };
+        }
+        Ok(total.max(1e-9))
     }
 
     /// Per-speed metric values; `false` if any run diverged.

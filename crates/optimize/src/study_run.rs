@@ -162,6 +162,7 @@ pub fn run_study(
     stop: &'static AtomicBool,
 ) -> Result<Outcome> {
     prepare_output_dir(out)?;
+    crate::checkpoint::remove_stale_temporaries(out);
     let ckpt = out.join("checkpoint.json");
     let result_path = out.join("result.json");
     if fresh {

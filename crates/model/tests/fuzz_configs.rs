@@ -1,0 +1,275 @@
+//! Config fuzzing (issue: faults, item 1): 10,000 mutated bridge configurations and absorber
+//! designs — wrong types, negative / zero / NaN / huge numbers, missing and extra fields, empty
+//! arrays, deep nesting, devices outside the span, overlapping clusters — go through the loaders
+//! and validators. Nothing panics; every refusal is one line naming a field, its value and what
+//! is valid; every accepted document simulates (briefly) without a NaN anywhere in its output.
+
+mod common;
+use common::*;
+use model::absorber::AbsorberArray;
+use model::simulate::Simulator;
+use model::{Bridge, BridgeConfig, DesignConfig};
+use proptest::prelude::*;
+use serde_json::{json, Value};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Every path (object keys, array indices) of a JSON value, parents before children.
+fn paths(v: &Value, prefix: Vec<Value>, out: &mut Vec<Vec<Value>>) {
+    match v {
+        Value::Object(m) => {
+            for (k, c) in m {
+                let mut p = prefix.clone();
+                p.push(json!(k));
+                out.push(p.clone());
+                paths(c, p, out);
+            }
+        }
+        Value::Array(a) => {
+            for (i, c) in a.iter().enumerate() {
+                let mut p = prefix.clone();
+                p.push(json!(i));
+                out.push(p.clone());
+                paths(c, p, out);
+            }
+        }
+        _ => {}
+    }
+}
+
+fn get_mut<'a>(v: &'a mut Value, path: &[Value]) -> Option<&'a mut Value> {
+    let mut cur = v;
+    for k in path {
+        cur = match k {
+            Value::String(s) => cur.get_mut(s.as_str())?,
+            Value::Number(n) => cur.get_mut(n.as_u64()? as usize)?,
+            _ => return None,
+        };
+    }
+    Some(cur)
+}
+
+/// Applies mutation `kind` with random number `r` ∈ [0, 1) at `path`; returns whether a
+/// numeric leaf received a number (so that the refusal must state a valid range).
+fn mutate(doc: &mut Value, path: &[Value], kind: u8, r: f64) -> bool {
+    let (parent, last) = path.split_at(path.len() - 1);
+    if kind == 11 {
+        if let (Some(Value::Object(m)), Value::String(k)) = (get_mut(doc, parent), &last[0]) {
+            m.remove(k);
+        }
+        return false;
+    }
+    if kind == 12 {
+        if let Some(Value::Object(m)) = get_mut(doc, parent) {
+            m.insert(format!("unexpected_{}", (r * 1000.0) as u32), json!(1.0));
+        }
+        return false;
+    }
+    let Some(v) = get_mut(doc, path) else {
+        return false;
+    };
+    let x = v.as_f64();
+    let numeric = x.is_some();
+    let x = x.unwrap_or(1.0);
+    *v = match kind {
+        0 => json!(-(x.abs()) - 1.0 - r),
+        1 => json!(0.0),
+        2 => json!("@NAN@"),
+        3 => json!("@INF@"),
+        4 => json!(1e300),
+        5 => json!(1e-300),
+        6 => json!("abc"),
+        7 => Value::Null,
+        8 => json!(true),
+        9 => json!([]),
+        10 => json!({}),
+        13 => {
+            let mut n = v.clone();
+            for _ in 0..200 {
+                n = json!([n]);
+            }
+            n
+        }
+        14 => json!(x * (3.0 * r - 0.5)),
+        15 => json!((r * 200.0).floor() - 50.0),
+        _ => json!(x * (0.9 + 0.2 * r)),
+    };
+    numeric && matches!(kind, 0 | 1 | 4 | 5 | 14 | 15)
+}
+
+fn render(doc: &Value) -> String {
+    serde_json::to_string_pretty(doc)
+        .unwrap()
+        .replace("\"@NAN@\"", "NaN")
+        .replace("\"@INF@\"", "Infinity")
+}
+
+/// A refusal: one line, naming a field ("… = value … is invalid …"); when the only mutation
+/// put a number into a numeric field, the message states the field's valid range.
+fn check_refusal(msg: &str, numeric_leaf_out_of_range: bool) {
+    assert!(!msg.contains('\n'), "multi-line message: {msg}");
+    assert!(
+        msg.contains(" is invalid"),
+        "message does not name field and value: {msg}"
+    );
+    assert!(!msg.contains("panicked"));
+    // A number out of range states its range; a wrong type or shape states what is expected;
+    // a missing field says it is required.
+    assert!(
+        msg.contains("valid range") || msg.contains("expected") || msg.contains("is required"),
+        "message does not state what is valid: {msg}"
+    );
+    if numeric_leaf_out_of_range {
+        assert!(
+            msg.contains("valid range"),
+            "a refused number must get its range: {msg}"
+        );
+    }
+}
+
+/// Short simulation settings for accepted documents.
+fn brief(cfg: &mut BridgeConfig) {
+    cfg.analysis.modes_per_field = cfg.analysis.modes_per_field.min(3);
+    cfg.analysis.quadrature_points = cfg.analysis.quadrature_points.min(12);
+    cfg.simulation.duration_s = 2.0;
+    cfg.simulation.sample_interval_s = cfg.simulation.sample_interval_s.min(1.0);
+    cfg.simulation.max_steps = 20_000;
+}
+
+fn assert_no_nan(summary: &model::simulate::SimulationSummary) {
+    let text = serde_json::to_string(summary).unwrap();
+    assert!(!text.contains("NaN") && !text.contains("inf"), "{text}");
+    if !summary.diverged {
+        assert!(summary.u_amplitude_m.unwrap().is_finite());
+    }
+}
+
+static ACCEPTED: AtomicUsize = AtomicUsize::new(0);
+static REFUSED: AtomicUsize = AtomicUsize::new(0);
+
+fn exercise(which: u8, picks: &[(usize, u8, f64)]) {
+    let (mut doc, is_bridge) = match which % 3 {
+        0 => (repo_json_value("configs/runyang.json"), true),
+        1 => (repo_json_value("configs/designs/ve-paper.json"), false),
+        _ => (repo_json_value("configs/designs/h-paper.json"), false),
+    };
+    let mut all = Vec::new();
+    paths(&doc, vec![], &mut all);
+    let mut numeric = false;
+    for &(i, kind, r) in picks {
+        let p = all[i % all.len()].clone();
+        numeric |= mutate(&mut doc, &p, kind, r);
+        // Cross-field cases for designs: move a cluster onto another, or past the span end.
+        let centre =
+            |doc: &Value, i: usize| doc.pointer(&format!("/clusters/{i}/centre_m"))?.as_f64();
+        let set_centre = |doc: &mut Value, x: f64| {
+            if let Some(c) = doc
+                .pointer_mut("/clusters/0")
+                .and_then(Value::as_object_mut)
+            {
+                c.insert("centre_m".into(), json!(x));
+            }
+        };
+        if !is_bridge && kind == 16 {
+            if let Some(c) = centre(&doc, 1) {
+                set_centre(&mut doc, c + 5.0 * r);
+            }
+        }
+        if !is_bridge && kind == 17 {
+            set_centre(&mut doc, 1490.0 - 10.0 * r);
+        }
+    }
+    let text = render(&doc);
+    if is_bridge {
+        match BridgeConfig::parse(&text, "fuzz.json") {
+            Ok(mut cfg) => {
+                ACCEPTED.fetch_add(1, Ordering::Relaxed);
+                brief(&mut cfg);
+                let bridge = Bridge::new(&cfg).expect("a validated config builds");
+                let modes = model::modes::natural_modes(&bridge);
+                assert!(modes.iter().all(|m| m.frequency_hz.is_finite()));
+                let none = AbsorberArray::empty();
+                match Simulator::new(&bridge, &none, &cfg.simulation)
+                    .unwrap()
+                    .run(60.0, false, None)
+                {
+                    Ok(r) => assert_no_nan(&r.summary),
+                    Err(e) => {
+                        let m = e.to_string();
+                        assert!(m.contains("s (U = 60.00 m/s)"), "{m}");
+                    }
+                }
+            }
+            Err(e) => {
+                REFUSED.fetch_add(1, Ordering::Relaxed);
+                check_refusal(&e.to_string(), numeric && picks.len() == 1);
+            }
+        }
+    } else {
+        let bridge = runyang_brief();
+        match DesignConfig::parse(&text, "fuzz.json").and_then(|d| d.build(&bridge)) {
+            Ok(array) => {
+                ACCEPTED.fetch_add(1, Ordering::Relaxed);
+                let mut s = runyang_config().simulation;
+                s.duration_s = 2.0;
+                s.max_steps = 20_000;
+                match Simulator::new(&bridge, &array, &s)
+                    .unwrap()
+                    .run(60.0, false, None)
+                {
+                    Ok(r) => assert_no_nan(&r.summary),
+                    Err(e) => assert!(e.to_string().contains("U = 60.00 m/s"), "{e}"),
+                }
+            }
+            Err(e) => {
+                REFUSED.fetch_add(1, Ordering::Relaxed);
+                check_refusal(&e.to_string(), numeric && picks.len() == 1);
+            }
+        }
+    }
+}
+
+fn repo_json_value(rel: &str) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(repo(rel)).unwrap()).unwrap()
+}
+
+fn runyang_brief() -> Bridge {
+    let mut cfg = runyang_config();
+    cfg.analysis.modes_per_field = 3;
+    cfg.analysis.quadrature_points = 12;
+    Bridge::new(&cfg).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 10_000, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn mutated_documents_are_refused_cleanly_or_simulate(
+        which in 0u8..3,
+        picks in proptest::collection::vec((0usize..400, 0u8..18, 0.0f64..1.0), 1..4),
+    ) {
+        exercise(which, &picks);
+    }
+}
+
+/// The fuzzing above reaches both outcomes in numbers (so it tests something): run after it
+/// in the same process when the tests share a thread; otherwise it checks its own sample.
+#[test]
+fn fuzzing_reaches_both_outcomes() {
+    for i in 0..300u64 {
+        let r = |k: u64| ((i * 2654435761 + k * 40503) % 1000) as f64 / 1000.0;
+        exercise(
+            (i % 3) as u8,
+            &[((i * 7 % 400) as usize, (i % 18) as u8, r(1))],
+        );
+    }
+    assert!(
+        ACCEPTED.load(Ordering::Relaxed) > 10,
+        "accepted {}",
+        ACCEPTED.load(Ordering::Relaxed)
+    );
+    assert!(
+        REFUSED.load(Ordering::Relaxed) > 10,
+        "refused {}",
+        REFUSED.load(Ordering::Relaxed)
+    );
+}
