@@ -68,8 +68,14 @@ pub fn temp_dir(tag: &str) -> PathBuf {
 
 /// Reads a JSON file of the repository.
 pub fn repo_json(rel: &str) -> serde_json::Value {
-    let text = std::fs::read_to_string(repo_root().join(rel)).expect("read repo file");
-    serde_json::from_str(&text).expect("valid JSON")
+    read_json(&repo_root().join(rel))
+}
+
+/// Reads and parses a JSON file (an output of a binary, or a repository file).
+pub fn read_json(path: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: invalid JSON: {e}", path.display()))
 }
 
 /// Standard output parsed as JSON, with a helpful panic message.

@@ -4,7 +4,7 @@
 //! folder is refused before any work; results do not depend on the thread count; a study past
 //! the divergence speed keeps going on penalized points.
 
-use e2e::{bin, repo_root, run, temp_dir};
+use e2e::{bin, read_json, repo_root, run, temp_dir};
 use serde_json::Value;
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -248,8 +248,7 @@ fn results_do_not_depend_on_thread_count() {
 #[test]
 fn optimizer_keeps_going_past_divergence() {
     let d = temp_dir("diverge-study");
-    let mut study: Value =
-        serde_json::from_str(&std::fs::read_to_string(repo_root().join(STUDY)).unwrap()).unwrap();
+    let mut study: Value = read_json(&repo_root().join(STUDY));
     study["bridge"] = repo_root()
         .join("configs/runyang.json")
         .to_string_lossy()
@@ -275,8 +274,7 @@ fn optimizer_keeps_going_past_divergence() {
         ],
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let r: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap()).unwrap();
+    let r: Value = read_json(&out.join("result.json"));
     assert!(
         r["diverged_evaluations"].as_u64().unwrap() >= 1,
         "{}",

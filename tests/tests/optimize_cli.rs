@@ -1,12 +1,8 @@
 //! `optimize` run as a user would (issue: optimize, item 10): the small h-quick study end to
 //! end, resuming and refusing foreign checkpoints, a batch with its report, and the LP tuning.
 
-use e2e::{repo_root, run, stdout_json, temp_dir};
-use serde_json::{json, Value};
-
-fn read_json(p: &std::path::Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
-}
+use e2e::{read_json, repo_root, run, stdout_json, temp_dir};
+use serde_json::json;
 
 /// h-quick.json runs end to end; its best design is a design `bridge` accepts, and the
 /// reported objective is exactly the sum of the traveled distances `bridge simulate` gives for

@@ -1,6 +1,6 @@
 //! `bridge simulate` and `bridge sweep` run as a user would (issue: time domain, items 5–6).
 
-use e2e::{repo_json, run, stdout_json, temp_dir};
+use e2e::{read_json, repo_json, run, stdout_json, temp_dir};
 use serde_json::{json, Value};
 
 fn refused(args: &[&str], fragments: &[&str]) {
@@ -188,9 +188,7 @@ fn sweep_writes_bifurcation_files() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(out.join("bifurcation.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 2 * 3);
-    let v: Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("bifurcation.json")).unwrap())
-            .unwrap();
+    let v: Value = read_json(&out.join("bifurcation.json"));
     assert_eq!(v["cases"].as_array().unwrap().len(), 2);
     assert_eq!(v["interrupted"], json!(false));
 }

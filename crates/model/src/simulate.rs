@@ -125,7 +125,7 @@ impl<'a> Simulator<'a> {
     /// Absolute tolerances per dynamic state: `absolute_tolerance` times the state's scale
     /// (1 m, 1 rad, those times the lowest torsional frequency for deck rates, the tuning
     /// frequency for device rates, and k_a·(1 m) for hysteretic forces).
-    fn tolerances(&self, system: &AeroelasticSystem) -> Vec<f64> {
+    pub fn tolerances(&self, system: &AeroelasticSystem) -> Vec<f64> {
         let l = system.layout;
         let s = &self.bridge.scales;
         let atol = self.settings.absolute_tolerance;

@@ -124,14 +124,15 @@ pub struct BridgeObjective {
     pub post_flutter: PostFlutterSettings,
     pub flutter: FlutterSettings,
     pub simulation: SimulationSettings,
-    /// Objective of the uncontrolled bridge (post-flutter) — the reference of the penalty.
+    /// Objective of the uncontrolled bridge: post-flutter, the reference of the penalty;
+    /// flutter, minus its flutter speed (m/s).
     pub uncontrolled: f64,
     ledger: Arc<Ledger>,
 }
 
 impl BridgeObjective {
-    /// Builds the objective; for the post-flutter target the uncontrolled bridge is simulated
-    /// once to scale the divergence penalty.
+    /// Builds the objective; the uncontrolled bridge is evaluated once (post-flutter: to scale
+    /// the divergence penalty; flutter: for the report).
     pub fn new(
         bridge: Bridge,
         space: DesignSpace,
@@ -150,9 +151,16 @@ impl BridgeObjective {
             uncontrolled: 0.0,
             ledger: Arc::new(Ledger::default()),
         };
-        if target == Target::PostFlutter {
-            o.uncontrolled = o.uncontrolled_reference(&AbsorberArray::empty())?;
-        }
+        o.uncontrolled = match target {
+            Target::PostFlutter => o.uncontrolled_reference(&AbsorberArray::empty())?,
+            Target::Flutter => {
+                let f = &o.flutter;
+                let none = AbsorberArray::empty();
+                let speed = FlutterAnalysis::new(&o.bridge, &none)
+                    .lowest_flutter_speed(f.from_m_s, f.to_m_s, f.step_m_s)?;
+                -speed.unwrap_or(f.to_m_s)
+            }
+        };
         Ok(o)
     }
 

@@ -294,7 +294,7 @@ fn markdown(
     );
     let _ = writeln!(
         s,
-        "| configuration | total mass [kg] | flutter speed [m/s] | u / θ at 57 m/s [m / deg] | u / θ at 65 m/s [m / deg] | D at 57 + 65 m/s [m] | largest stroke [m] | u(65) vs uncontrolled |"
+        "| configuration | total mass [kg] | flutter speed [m/s] | u / θ at 57 m/s [m / deg] | u / θ at 65 m/s [m / deg] | D at 57 + 65 m/s [m] | largest stroke [m] | u(65) reduction (uncontrolled / this) |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
     let u65_unc = reports[0].responses.get(1).and_then(|r| r.u_amplitude_m);
@@ -318,7 +318,7 @@ fn markdown(
             .flat_map(|x| x.clusters.iter().map(|c| c.max_stroke_m))
             .fold(0.0, f64::max);
         let ratio = match (u65_unc, r.responses.get(1).and_then(|x| x.u_amplitude_m)) {
-            (Some(a), Some(b)) if b > 0.0 => format!("{:.2}× smaller", a / b),
+            (Some(a), Some(b)) if b > 0.0 => format!("{:.2}×", a / b),
             _ => "–".into(),
         };
         let _ = writeln!(
