@@ -173,13 +173,22 @@ pub fn run_study(
             }
         }
     }
-    read_matching(&ckpt, &p.config_hash)?;
+    let resumed = read_matching(&ckpt, &p.config_hash)?;
     if let Ok(text) = std::fs::read_to_string(&result_path) {
         if let Ok(r) = serde_json::from_str::<StudyResult>(&text) {
             if r.config_hash == p.config_hash {
                 return Ok(Outcome::Finished(Box::new(r), 0.0));
             }
         }
+    }
+    if let (Some(doc), false) = (&resumed, quiet) {
+        eprintln!(
+            "{}: resuming from {} ({} phase, {} evaluations done)",
+            p.study.name,
+            ckpt.display(),
+            doc.phase_name,
+            doc.record.ledger.evaluations
+        );
     }
     let started = Instant::now();
     let objective = p.objective()?;
