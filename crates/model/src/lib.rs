@@ -31,6 +31,7 @@ pub mod figures;
 pub mod fit;
 pub mod flutter;
 pub mod galerkin;
+pub mod hqr;
 pub mod integrate;
 pub mod io;
 pub mod json;

@@ -155,3 +155,36 @@ fn coefficient_table_reproduces_polynomial_model() {
     let b = flutter_speed(&runyang(), &none);
     assert!((a - b).abs() < 0.02, "{a} vs {b}");
 }
+
+/// The values-only QR iteration of the flutter-speed search converges on the aeroelastic
+/// matrix of the VE array at every speed of the 0–80 m/s locus (30 identical devices per
+/// frequency: clustered eigenvalues) and gives the Schur route's largest real part to 1e-9
+/// of the spectral radius.
+#[test]
+fn values_only_qr_matches_schur_on_the_aeroelastic_matrix() {
+    use model::eigen::SchurFactors;
+    use model::linear::LinearSystem;
+    let bridge = runyang();
+    for rel in ["configs/designs/ve-paper.json", ""] {
+        let array = if rel.is_empty() {
+            AbsorberArray::empty()
+        } else {
+            design(rel).build(&bridge).unwrap()
+        };
+        let system = LinearSystem::new(&bridge, &array);
+        for u in speed_grid(0.0, 80.0, 0.5) {
+            let a = system.matrix(bridge.scales.speed(u));
+            let fast = model::hqr::eigenvalues_only(a.clone())
+                .unwrap_or_else(|| panic!("{rel}: no convergence at {u} m/s"));
+            let slow: Vec<_> = SchurFactors::new(a).unwrap().eigenvalues();
+            let radius = slow.iter().map(|(l, _)| l.norm()).fold(0.0, f64::max);
+            let max_fast = fast.iter().map(|l| l.re).fold(f64::MIN, f64::max);
+            let max_slow = slow.iter().map(|(l, _)| l.re).fold(f64::MIN, f64::max);
+            assert_eq!(fast.len(), slow.len());
+            assert!(
+                (max_fast - max_slow).abs() <= 1e-9 * radius,
+                "{rel} at {u} m/s: {max_fast} vs {max_slow}"
+            );
+        }
+    }
+}

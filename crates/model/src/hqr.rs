@@ -1,0 +1,307 @@
+//! Eigenvalues only of a general real matrix: balancing, Hessenberg reduction (nalgebra), then
+//! the Francis double-shift QR iteration on the Hessenberg matrix without accumulating the
+//! orthogonal factor (EISPACK `hqr`; Press et al., *Numerical Recipes*, §11.6), with an
+//! exceptional shift every 10 iterations on one eigenvalue and at most 30·max(10, n) iterations
+//! in all (LAPACK `dlahqr`'s limits: the clustered eigenvalues of identical absorbers converge
+//! slowly). About half the work of the full Schur form with its factor, for the flutter-speed
+//! search (MODEL.md §6), which needs only the largest real part.
+
+use crate::eigen::C64;
+use nalgebra::{linalg::balancing::balance_parlett_reinsch, linalg::Hessenberg, DMatrix};
+
+/// Iterations between exceptional shifts on one eigenvalue.
+const EXCEPTIONAL_SHIFT_EVERY: usize = 10;
+
+/// All eigenvalues of `a`, or `None` for a non-finite matrix or a QR iteration that does not
+/// converge in 30·max(10, n) iterations.
+pub fn eigenvalues_only(mut a: DMatrix<f64>) -> Option<Vec<C64>> {
+    let n = a.nrows();
+    if n == 0 || a.ncols() != n || a.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    balance_parlett_reinsch(&mut a);
+    let h = Hessenberg::new(a).unpack_h();
+    hessenberg_eigenvalues(h)
+}
+
+/// `x` with the sign of `y` (Fortran `SIGN`).
+fn sign(x: f64, y: f64) -> f64 {
+    if y >= 0.0 {
+        x.abs()
+    } else {
+        -x.abs()
+    }
+}
+
+/// The eigenvalues of the upper Hessenberg matrix `h` (destroyed). Written with 1-based
+/// indices (`at!(i, j)` is h[i−1, j−1]) so that it reads line for line like the reference.
+#[allow(clippy::many_single_char_names)]
+fn hessenberg_eigenvalues(mut h: DMatrix<f64>) -> Option<Vec<C64>> {
+    let n = h.nrows();
+    macro_rules! at {
+        ($i:expr, $j:expr) => {
+            h[($i - 1, $j - 1)]
+        };
+    }
+    let mut wr = vec![0.0; n + 1];
+    let mut wi = vec![0.0; n + 1];
+    let mut anorm = 0.0;
+    for i in 1..=n {
+        for j in (i.max(2) - 1)..=n {
+            anorm += at!(i, j).abs();
+        }
+    }
+    let mut nn = n;
+    let mut t = 0.0;
+    let mut budget = 30 * n.max(10);
+    let (mut p, mut q, mut r, mut s, mut w, mut x, mut y, mut z);
+    while nn >= 1 {
+        let mut its = 0;
+        loop {
+            // Look for a single small subdiagonal element.
+            let mut l = nn;
+            while l >= 2 {
+                s = at!(l - 1, l - 1).abs() + at!(l, l).abs();
+                if s == 0.0 {
+                    s = anorm;
+                }
+                if at!(l, l - 1).abs() + s == s {
+                    at!(l, l - 1) = 0.0;
+                    break;
+                }
+                l -= 1;
+            }
+            x = at!(nn, nn);
+            if l == nn {
+                // One root found.
+                wr[nn] = x + t;
+                wi[nn] = 0.0;
+                nn -= 1;
+            } else {
+                y = at!(nn - 1, nn - 1);
+                w = at!(nn, nn - 1) * at!(nn - 1, nn);
+                if l == nn - 1 {
+                    // Two roots found.
+                    p = 0.5 * (y - x);
+                    q = p * p + w;
+                    z = q.abs().sqrt();
+                    x += t;
+                    if q >= 0.0 {
+                        z = p + sign(z, p);
+                        wr[nn - 1] = x + z;
+                        wr[nn] = x + z;
+                        if z != 0.0 {
+                            wr[nn] = x - w / z;
+                        }
+                        wi[nn - 1] = 0.0;
+                        wi[nn] = 0.0;
+                    } else {
+                        wr[nn - 1] = x + p;
+                        wr[nn] = x + p;
+                        wi[nn - 1] = -z;
+                        wi[nn] = z;
+                    }
+                    nn = nn.saturating_sub(2);
+                } else {
+                    // No roots yet: a double-shift QR sweep on rows and columns l..nn.
+                    if budget == 0 {
+                        return None;
+                    }
+                    budget -= 1;
+                    if its > 0 && its % EXCEPTIONAL_SHIFT_EVERY == 0 {
+                        // Exceptional shift.
+                        t += x;
+                        for i in 1..=nn {
+                            at!(i, i) -= x;
+                        }
+                        s = at!(nn, nn - 1).abs() + at!(nn - 1, nn - 2).abs();
+                        x = 0.75 * s;
+                        y = x;
+                        w = -0.4375 * s * s;
+                    }
+                    its += 1;
+                    // Look for two consecutive small subdiagonal elements.
+                    let mut m = nn - 2;
+                    loop {
+                        z = at!(m, m);
+                        r = x - z;
+                        s = y - z;
+                        p = (r * s - w) / at!(m + 1, m) + at!(m, m + 1);
+                        q = at!(m + 1, m + 1) - z - r - s;
+                        r = at!(m + 2, m + 1);
+                        s = p.abs() + q.abs() + r.abs();
+                        p /= s;
+                        q /= s;
+                        r /= s;
+                        if m == l {
+                            break;
+                        }
+                        let u = at!(m, m - 1).abs() * (q.abs() + r.abs());
+                        let v =
+                            p.abs() * (at!(m - 1, m - 1).abs() + z.abs() + at!(m + 1, m + 1).abs());
+                        if u + v == v {
+                            break;
+                        }
+                        m -= 1;
+                    }
+                    for i in (m + 2)..=nn {
+                        at!(i, i - 2) = 0.0;
+                        if i != m + 2 {
+                            at!(i, i - 3) = 0.0;
+                        }
+                    }
+                    // Double QR step on rows l..nn and columns m..nn.
+                    for k in m..nn {
+                        if k != m {
+                            p = at!(k, k - 1);
+                            q = at!(k + 1, k - 1);
+                            r = 0.0;
+                            if k != nn - 1 {
+                                r = at!(k + 2, k - 1);
+                            }
+                            x = p.abs() + q.abs() + r.abs();
+                            if x != 0.0 {
+                                p /= x;
+                                q /= x;
+                                r /= x;
+                            }
+                        }
+                        s = sign((p * p + q * q + r * r).sqrt(), p);
+                        if s != 0.0 {
+                            if k == m {
+                                if l != m {
+                                    at!(k, k - 1) = -at!(k, k - 1);
+                                }
+                            } else {
+                                at!(k, k - 1) = -s * x;
+                            }
+                            p += s;
+                            x = p / s;
+                            y = q / s;
+                            z = r / s;
+                            q /= p;
+                            r /= p;
+                            for j in k..=nn {
+                                p = at!(k, j) + q * at!(k + 1, j);
+                                if k != nn - 1 {
+                                    p += r * at!(k + 2, j);
+                                    at!(k + 2, j) -= p * z;
+                                }
+                                at!(k + 1, j) -= p * y;
+                                at!(k, j) -= p * x;
+                            }
+                            let mmin = if nn < k + 3 { nn } else { k + 3 };
+                            for i in l..=mmin {
+                                p = x * at!(i, k) + y * at!(i, k + 1);
+                                if k != nn - 1 {
+                                    p += z * at!(i, k + 2);
+                                    at!(i, k + 2) -= p * r;
+                                }
+                                at!(i, k + 1) -= p * q;
+                                at!(i, k) -= p;
+                            }
+                        }
+                    }
+                }
+            }
+            if nn < 2 || l + 1 >= nn {
+                break;
+            }
+        }
+    }
+    let values: Vec<C64> = (1..=n).map(|i| C64::new(wr[i], wi[i])).collect();
+    values
+        .iter()
+        .all(|v| v.re.is_finite() && v.im.is_finite())
+        .then_some(values)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eigen::SchurFactors;
+
+    /// Sorted for comparison: by real part, then imaginary part.
+    fn sorted(mut v: Vec<C64>) -> Vec<C64> {
+        v.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+        v
+    }
+
+    fn random_matrix(n: usize, seed: u64, spread: i32) -> DMatrix<f64> {
+        let mut s = seed;
+        let mut rnd = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s as f64 / u64::MAX as f64) - 0.5
+        };
+        let mut a = DMatrix::from_fn(n, n, |_, _| rnd());
+        for i in 0..n {
+            let f = 10f64.powi((i as i32 % (2 * spread + 1)) - spread);
+            a.row_mut(i).scale_mut(f);
+            a.column_mut(i).scale_mut(1.0 / f);
+        }
+        a
+    }
+
+    /// The same spectrum as the full Schur route (nalgebra), to 1e-9 relative, on random
+    /// badly scaled matrices of several sizes, every eigenvalue matched.
+    #[test]
+    fn matches_schur_eigenvalues() {
+        for (n, seed) in [
+            (1, 3),
+            (2, 5),
+            (3, 11),
+            (7, 13),
+            (40, 17),
+            (92, 19),
+            (120, 23),
+        ] {
+            let a = random_matrix(n, seed, 3);
+            let fast = sorted(eigenvalues_only(a.clone()).unwrap());
+            let reference = sorted(
+                SchurFactors::new(a)
+                    .unwrap()
+                    .eigenvalues()
+                    .into_iter()
+                    .map(|(l, _)| l)
+                    .collect(),
+            );
+            assert_eq!(fast.len(), n);
+            let scale = reference.iter().map(|l| l.norm()).fold(1.0, f64::max);
+            for (f, r) in fast.iter().zip(&reference) {
+                assert!((f - r).norm() < 1e-9 * scale, "n = {n}: {f} vs {r}");
+            }
+        }
+    }
+
+    /// Known spectra: a damped oscillator (−ζω ± iω√(1−ζ²)), a diagonal matrix, a rotation
+    /// block with repeated eigenvalues, and a non-finite matrix refused.
+    #[test]
+    fn known_spectra_and_refusals() {
+        let (w, z) = (3.0f64, 0.1f64);
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * z * w]);
+        let v = eigenvalues_only(a).unwrap();
+        let wd = w * (1.0 - z * z).sqrt();
+        assert!(v.iter().any(|l| (l - C64::new(-z * w, wd)).norm() < 1e-12));
+        let d = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![3.0, -1.0, 2.0, 0.0]));
+        let v = sorted(eigenvalues_only(d).unwrap());
+        let want = [-1.0, 0.0, 2.0, 3.0];
+        assert!(v
+            .iter()
+            .zip(want)
+            .all(|(l, x)| (l - C64::new(x, 0.0)).norm() < 1e-14));
+        let mut r = DMatrix::zeros(4, 4);
+        for b in [0, 2] {
+            r[(b, b + 1)] = 1.0;
+            r[(b + 1, b)] = -1.0;
+        }
+        let v = eigenvalues_only(r).unwrap();
+        assert!(v
+            .iter()
+            .all(|l| (l.norm() - 1.0).abs() < 1e-12 && l.re.abs() < 1e-12));
+        let mut bad = DMatrix::identity(3, 3);
+        bad[(1, 2)] = f64::NAN;
+        assert!(eigenvalues_only(bad).is_none());
+    }
+}
