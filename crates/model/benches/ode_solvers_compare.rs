@@ -8,16 +8,16 @@
 //! accepted-step count is a multiple of `n_stiff`) and the workspace's step budget.
 //! Run: `cargo bench -p model --bench ode_solvers_compare`; prints a markdown table.
 
-use model::absorber::AbsorberArray;
 use model::assembly::AeroelasticSystem;
-use model::config::SimulationSettings;
 use model::simulate::Simulator;
-use model::{Bridge, BridgeConfig, DesignConfig};
+use model::Bridge;
 use ode_solvers::dop_shared::{IntegrationError, SolverResult};
 use ode_solvers::{DVector, Dop853, Dopri5, OutputType, System};
 use std::cell::{Cell, RefCell};
-use std::path::Path;
 use std::time::Instant;
+
+mod common;
+use common::setup;
 
 type State = DVector<f64>;
 
@@ -25,25 +25,6 @@ const SPEED_M_S: f64 = 65.0;
 const REPEATS: usize = 3;
 /// A run still going after this much wall time is stopped (through `solout`) and reported.
 const WALL_BUDGET_S: f64 = 120.0;
-
-fn setup(design: &str) -> (Bridge, AbsorberArray, SimulationSettings) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let mut cfg = BridgeConfig::load(&root.join("configs/runyang.json")).unwrap();
-    cfg.analysis.modes_per_field = 6;
-    let bridge = Bridge::new(&cfg).unwrap();
-    let array = if design.is_empty() {
-        AbsorberArray::empty()
-    } else {
-        DesignConfig::load(&root.join(design))
-            .unwrap()
-            .build(&bridge)
-            .unwrap()
-    };
-    let mut s = cfg.simulation.clone();
-    s.duration_s = 1200.0;
-    s.relative_tolerance = 1e-7;
-    (bridge, array, s)
-}
 
 /// The bridge right-hand side behind ode_solvers' `&self` interface. With `dim` below the
 /// full state length only the first `dim` (dynamic) states are integrated: the running

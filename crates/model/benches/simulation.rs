@@ -4,32 +4,13 @@
 //! ns per evaluation) are printed before the timings.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use model::absorber::AbsorberArray;
 use model::assembly::AeroelasticSystem;
 use model::simulate::Simulator;
-use model::{Bridge, BridgeConfig, DesignConfig};
 use std::hint::black_box;
-use std::path::Path;
 use std::time::Instant;
 
-fn setup(design: &str) -> (Bridge, AbsorberArray, model::config::SimulationSettings) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let mut cfg = BridgeConfig::load(&root.join("configs/runyang.json")).unwrap();
-    cfg.analysis.modes_per_field = 6;
-    let bridge = Bridge::new(&cfg).unwrap();
-    let array = if design.is_empty() {
-        AbsorberArray::empty()
-    } else {
-        DesignConfig::load(&root.join(design))
-            .unwrap()
-            .build(&bridge)
-            .unwrap()
-    };
-    let mut s = cfg.simulation.clone();
-    s.duration_s = 1200.0;
-    s.relative_tolerance = 1e-7;
-    (bridge, array, s)
-}
+mod common;
+use common::setup;
 
 fn report(name: &str, design: &str) {
     let (bridge, array, s) = setup(design);

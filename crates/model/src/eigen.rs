@@ -189,6 +189,27 @@ pub fn eigenvalues(a: DMatrix<f64>) -> Option<Vec<C64>> {
     )
 }
 
+/// A random non-symmetric n × n matrix (xorshift from `seed`, entries in ±0.5) whose rows and
+/// columns are scaled by 10^(k − spread), k = 0..2·spread, as in the badly scaled aeroelastic
+/// matrix; the spectrum is that of the unscaled matrix.
+#[cfg(test)]
+pub(crate) fn random_scaled_matrix(n: usize, seed: u64, spread: i32) -> DMatrix<f64> {
+    let mut s = seed;
+    let mut rnd = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s as f64 / u64::MAX as f64) - 0.5
+    };
+    let mut a = DMatrix::from_fn(n, n, |_, _| rnd());
+    for i in 0..n {
+        let f = 10f64.powi((i as i32 % (2 * spread + 1)) - spread);
+        a.row_mut(i).scale_mut(f);
+        a.column_mut(i).scale_mut(1.0 / f);
+    }
+    a
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -197,20 +218,7 @@ mod tests {
     #[test]
     fn eigenpairs_have_small_residual() {
         let n = 40;
-        let mut s = 7u64;
-        let mut rnd = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s as f64 / u64::MAX as f64) - 0.5
-        };
-        let mut a = DMatrix::from_fn(n, n, |_, _| rnd());
-        // Badly scaled rows/columns, as in the aeroelastic matrix.
-        for i in 0..n {
-            let f = 10f64.powi((i % 7) as i32 - 3);
-            a.row_mut(i).scale_mut(f);
-            a.column_mut(i).scale_mut(1.0 / f);
-        }
+        let a = random_scaled_matrix(n, 7, 3);
         let f = SchurFactors::new(a.clone()).unwrap();
         let ac = a.map(|x| C64::new(x, 0.0));
         let vals = f.eigenvalues();

@@ -219,29 +219,12 @@ fn hessenberg_eigenvalues(mut h: DMatrix<f64>) -> Option<Vec<C64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eigen::SchurFactors;
+    use crate::eigen::{random_scaled_matrix, SchurFactors};
 
     /// Sorted for comparison: by real part, then imaginary part.
     fn sorted(mut v: Vec<C64>) -> Vec<C64> {
         v.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
         v
-    }
-
-    fn random_matrix(n: usize, seed: u64, spread: i32) -> DMatrix<f64> {
-        let mut s = seed;
-        let mut rnd = || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s as f64 / u64::MAX as f64) - 0.5
-        };
-        let mut a = DMatrix::from_fn(n, n, |_, _| rnd());
-        for i in 0..n {
-            let f = 10f64.powi((i as i32 % (2 * spread + 1)) - spread);
-            a.row_mut(i).scale_mut(f);
-            a.column_mut(i).scale_mut(1.0 / f);
-        }
-        a
     }
 
     /// The same spectrum as the full Schur route (nalgebra), to 1e-9 relative, on random
@@ -257,7 +240,7 @@ mod tests {
             (92, 19),
             (120, 23),
         ] {
-            let a = random_matrix(n, seed, 3);
+            let a = random_scaled_matrix(n, seed, 3);
             let fast = sorted(eigenvalues_only(a.clone()).unwrap());
             let reference = sorted(
                 SchurFactors::new(a)
