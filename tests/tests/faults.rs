@@ -154,7 +154,8 @@ fn unwritable_output_folder_is_refused_before_any_work() {
     let blocker = d.join("a-file");
     std::fs::write(&blocker, b"x").unwrap();
     let target = blocker.join("out");
-    let t = Instant::now();
+    // "cannot create output folder" comes only from the check that opens a run (a failure
+    // after the work would name the result or checkpoint file instead), and no work was kept.
     let out = run(
         "optimize",
         &[STUDY, "--quiet", "--out", target.to_str().unwrap()],
@@ -163,8 +164,8 @@ fn unwritable_output_folder_is_refused_before_any_work() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("cannot create output folder"), "{err}");
     assert!(
-        t.elapsed() < Duration::from_secs(2),
-        "refused before any simulation"
+        !err.contains("checkpoint") && !err.contains("result.json"),
+        "{err}"
     );
     let out = run(
         "bridge",
@@ -176,7 +177,9 @@ fn unwritable_output_folder_is_refused_before_any_work() {
             target.to_str().unwrap(),
         ],
     );
-    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("cannot create output folder"), "{err}");
 }
 
 fn sweep_table(threads: &str, out: &Path) -> Vec<Vec<String>> {

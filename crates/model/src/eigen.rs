@@ -178,15 +178,18 @@ fn block_eigenvalues(t: &DMatrix<f64>, m: usize) -> [C64; 2] {
     }
 }
 
-/// All eigenvalues of `a` (values only), or `None` if the iteration fails.
+/// All eigenvalues of `a` (values only): the values-only QR iteration ([`crate::hqr`]), and
+/// the full Schur form if that does not converge; `None` if neither does.
 pub fn eigenvalues(a: DMatrix<f64>) -> Option<Vec<C64>> {
-    Some(
-        SchurFactors::new(a)?
-            .eigenvalues()
-            .into_iter()
-            .map(|(l, _)| l)
-            .collect(),
-    )
+    crate::hqr::eigenvalues_only(a.clone()).or_else(|| {
+        Some(
+            SchurFactors::new(a)?
+                .eigenvalues()
+                .into_iter()
+                .map(|(l, _)| l)
+                .collect(),
+        )
+    })
 }
 
 /// A random non-symmetric n × n matrix (xorshift from `seed`, entries in ±0.5) whose rows and

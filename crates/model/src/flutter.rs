@@ -136,22 +136,18 @@ impl<'a> FlutterAnalysis<'a> {
         })
     }
 
-    /// Largest real part of the eigenvalues (nondimensional), values only.
-    /// Uses the values-only QR iteration ([`crate::hqr`]), and the full Schur form if that
-    /// does not converge.
+    /// Largest real part of the eigenvalues (nondimensional), values only
+    /// ([`crate::eigen::eigenvalues`]).
     pub fn max_growth_rate(&self, speed_m_s: f64) -> Result<f64> {
         let a = self.system.matrix(self.bridge.scales.speed(speed_m_s));
-        let largest = |re: &mut dyn Iterator<Item = f64>| re.fold(f64::NEG_INFINITY, f64::max);
-        Ok(match crate::hqr::eigenvalues_only(a) {
-            Some(values) => largest(&mut values.iter().map(|l| l.re)),
-            None => largest(
-                &mut self
-                    .factors(speed_m_s)?
-                    .eigenvalues()
-                    .iter()
-                    .map(|(l, _)| l.re),
-            ),
-        })
+        let values = crate::eigen::eigenvalues(a).ok_or_else(|| ModelError::Eigen {
+            speed_m_s,
+            reason: "neither the QR iteration nor the Schur iteration converged".into(),
+        })?;
+        Ok(values
+            .iter()
+            .map(|l| l.re)
+            .fold(f64::NEG_INFINITY, f64::max))
     }
 
     /// Classified modes at one wind speed (one entry per complex pair, Im λ > 0, and one per

@@ -258,15 +258,11 @@ mod tests {
         }
     }
 
-    /// Known spectra: a damped oscillator (−ζω ± iω√(1−ζ²)), a diagonal matrix, a rotation
-    /// block with repeated eigenvalues, and a non-finite matrix refused.
+    /// Known spectra: a diagonal matrix, a rotation block with repeated eigenvalues, and a
+    /// non-finite matrix refused (the damped oscillator is `eigen`'s test, through
+    /// `eigen::eigenvalues`).
     #[test]
     fn known_spectra_and_refusals() {
-        let (w, z) = (3.0f64, 0.1f64);
-        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * z * w]);
-        let v = eigenvalues_only(a).unwrap();
-        let wd = w * (1.0 - z * z).sqrt();
-        assert!(v.iter().any(|l| (l - C64::new(-z * w, wd)).norm() < 1e-12));
         let d = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![3.0, -1.0, 2.0, 0.0]));
         let v = sorted(eigenvalues_only(d).unwrap());
         let want = [-1.0, 0.0, 2.0, 3.0];

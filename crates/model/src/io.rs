@@ -55,12 +55,21 @@ pub fn write_atomic_with(path: &Path, bytes: &[u8], before_rename: impl FnOnce()
 
 /// Serializes `value` as pretty JSON and writes it atomically.
 pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
+    write_json_with(path, value, || {})
+}
+
+/// [`write_json`] with a hook run after the temporary file is synced and before the rename.
+pub fn write_json_with<T: serde::Serialize>(
+    path: &Path,
+    value: &T,
+    before_rename: impl FnOnce(),
+) -> Result<()> {
     let mut text = serde_json::to_string_pretty(value).map_err(|e| ModelError::Io {
         path: path.display().to_string(),
         message: format!("cannot serialize: {e}"),
     })?;
     text.push('\n');
-    write_atomic(path, text.as_bytes())
+    write_atomic_with(path, text.as_bytes(), before_rename)
 }
 
 fn temporary_path(path: &Path) -> PathBuf {

@@ -219,9 +219,7 @@ fn write_slowly(path: &Path, doc: &CheckpointDoc) -> Result<(), Error> {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(0);
-    let mut text = serde_json::to_string_pretty(doc).map_err(Error::from)?;
-    text.push('\n');
-    model::io::write_atomic_with(path, text.as_bytes(), || {
+    model::io::write_json_with(path, doc, || {
         if delay > 0 {
             std::thread::sleep(std::time::Duration::from_millis(delay));
         }

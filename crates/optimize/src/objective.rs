@@ -14,7 +14,7 @@ use argmin::core::{CostFunction, Error};
 use model::absorber::AbsorberArray;
 use model::config::SimulationSettings;
 use model::flutter::FlutterAnalysis;
-use model::simulate::Simulator;
+use model::simulate::{SimulationSummary, Simulator};
 use model::Bridge;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -153,13 +153,7 @@ impl BridgeObjective {
         };
         o.uncontrolled = match target {
             Target::PostFlutter => o.uncontrolled_reference(&AbsorberArray::empty())?,
-            Target::Flutter => {
-                let f = &o.flutter;
-                let none = AbsorberArray::empty();
-                let speed = FlutterAnalysis::new(&o.bridge, &none)
-                    .lowest_flutter_speed(f.from_m_s, f.to_m_s, f.step_m_s)?;
-                -speed.unwrap_or(f.to_m_s)
-            }
+            Target::Flutter => -o.flutter_speed(&AbsorberArray::empty())?,
         };
         Ok(o)
     }
@@ -181,16 +175,31 @@ impl BridgeObjective {
         let mut total = 0.0;
         for &u in &self.post_flutter.speeds_m_s {
             let s = sim.run(u, false, None)?.summary;
-            total += match (self.post_flutter.metric, &s.divergence) {
-                (Metric::TraveledDistance, None) => s.traveled_distance_m,
-                (Metric::TraveledDistance, Some(d)) => {
+            total += match (self.metric(&s), &s.divergence) {
+                (Some(v), _) => v,
+                (None, Some(d)) if self.post_flutter.metric == Metric::TraveledDistance => {
                     s.traveled_distance_m * self.simulation.duration_s / d.time_s.max(1e-9)
                 }
-                (Metric::LcoAmplitude, None) => s.u_amplitude_m.unwrap_or(0.0),
-                (Metric::LcoAmplitude, Some(_)) => self.simulation.divergence_bound_m,
+                (None, _) => self.simulation.divergence_bound_m,
             };
         }
         Ok(total.max(1e-9))
+    }
+
+    /// The study's metric of one run; `None` if the run diverged.
+    fn metric(&self, s: &SimulationSummary) -> Option<f64> {
+        (!s.diverged).then(|| match self.post_flutter.metric {
+            Metric::TraveledDistance => s.traveled_distance_m,
+            Metric::LcoAmplitude => s.u_amplitude_m.unwrap_or(0.0),
+        })
+    }
+
+    /// Lowest linear flutter speed of `array` in the study's range (its top if none), m/s.
+    fn flutter_speed(&self, array: &AbsorberArray) -> model::Result<f64> {
+        let f = &self.flutter;
+        let speed = FlutterAnalysis::new(&self.bridge, array)
+            .lowest_flutter_speed(f.from_m_s, f.to_m_s, f.step_m_s)?;
+        Ok(speed.unwrap_or(f.to_m_s))
     }
 
     /// Per-speed metric values; `false` if any run diverged.
@@ -198,14 +207,10 @@ impl BridgeObjective {
         let sim = Simulator::new(&self.bridge, array, &self.simulation)?;
         let mut values = Vec::new();
         for &u in &self.post_flutter.speeds_m_s {
-            let s = sim.run(u, false, None)?.summary;
-            if s.diverged {
+            let Some(v) = self.metric(&sim.run(u, false, None)?.summary) else {
                 return Ok((values, false));
-            }
-            values.push(match self.post_flutter.metric {
-                Metric::TraveledDistance => s.traveled_distance_m,
-                Metric::LcoAmplitude => s.u_amplitude_m.unwrap_or(0.0),
-            });
+            };
+            values.push(v);
         }
         Ok((values, true))
     }
@@ -244,25 +249,17 @@ impl BridgeObjective {
                     ..penalty
                 },
             },
-            Target::Flutter => {
-                let f = &self.flutter;
-                match FlutterAnalysis::new(&self.bridge, &array)
-                    .lowest_flutter_speed(f.from_m_s, f.to_m_s, f.step_m_s)
-                {
-                    Ok(speed) => {
-                        let s = speed.unwrap_or(f.to_m_s);
-                        Evaluation {
-                            cost: -s,
-                            status: Status::Ok,
-                            values: vec![s],
-                        }
-                    }
-                    Err(_) => Evaluation {
-                        status: Status::Failed,
-                        ..penalty
-                    },
-                }
-            }
+            Target::Flutter => match self.flutter_speed(&array) {
+                Ok(s) => Evaluation {
+                    cost: -s,
+                    status: Status::Ok,
+                    values: vec![s],
+                },
+                Err(_) => Evaluation {
+                    status: Status::Failed,
+                    ..penalty
+                },
+            },
         }
     }
 }
