@@ -14,9 +14,18 @@
 //!    matrix is diagonal because the device inertia enters only through f_i), the stiffness
 //!    applied in O(N) through its rank-one cable term;
 //! 4. device accelerations ÿ_i = −f_i/μ_i − Σ_k φ_k(x̂_i)(q̈_k + s_i p̈_k).
+//!
+//! Hysteretic (Bouc–Wen) devices have two formulations ([`HysteresisForm`]): z integrated as a
+//! state with its rate law (signs live, or frozen per step with events), or — the default —
+//! rate independent: z is a function of the stroke on the device's current branch
+//! ([`BranchState`]), the branch changes at velocity reversals and zero crossings of z, which
+//! are located as events. The z slot of the state then integrates dz/dt = (dz/dy) ẏ alongside
+//! (it carries the same value, for output and for initial states), but the forces use the
+//! branch value, so small yield displacements are not stiff.
 
-use crate::absorber::{sign, AbsorberArray, Regime, RestoringLaw};
+use crate::absorber::{sign, AbsorberArray, BoucWen, BranchState, Regime, RestoringLaw};
 use crate::bridge::Bridge;
+use crate::config::HysteresisForm;
 use crate::galerkin::{basis, Field, Galerkin};
 use crate::quadrature::gauss_legendre;
 use std::sync::Arc;
@@ -124,6 +133,13 @@ pub struct AeroelasticSystem {
     regimes: Vec<Regime>,
     hysteretic_device: Vec<usize>,
     frozen_regimes: bool,
+    /// Rate-independent form: each cluster's Bouc–Wen law (if hysteretic), each hysteretic
+    /// device's branch (index j) and whether the branches were set from the initial state.
+    rate_independent: bool,
+    bouc_wen: Vec<Option<BoucWen>>,
+    branches: Vec<BranchState>,
+    hysteretic_cluster: Vec<usize>,
+    branches_initialized: bool,
 }
 
 impl AeroelasticSystem {
@@ -167,9 +183,13 @@ impl AeroelasticSystem {
             }
         }
         let mut hysteretic_device = vec![0; hysteretic];
-        for (i, d) in devices.iter().enumerate() {
-            if let Some(j) = d.z {
-                hysteretic_device[j - layout.z()] = i;
+        let mut hysteretic_cluster = vec![0; hysteretic];
+        for (c, cl) in array.clusters.iter().enumerate() {
+            for i in cl.devices.clone() {
+                if let Some(j) = devices[i].z {
+                    hysteretic_device[j - layout.z()] = i;
+                    hysteretic_cluster[j - layout.z()] = c;
+                }
             }
         }
         let laws = array
@@ -197,6 +217,15 @@ impl AeroelasticSystem {
             regimes: vec![[0.0, 0.0]; hysteretic],
             hysteretic_device,
             frozen_regimes: false,
+            rate_independent: false,
+            bouc_wen: array
+                .clusters
+                .iter()
+                .map(|c| c.law.as_bouc_wen().cloned())
+                .collect(),
+            branches: vec![BranchState::at_rest(0.0); hysteretic],
+            hysteretic_cluster,
+            branches_initialized: false,
             galerkin: g,
         }
     }
@@ -279,6 +308,11 @@ impl AeroelasticSystem {
                 let yd = x[ydi + i];
                 let dev = &self.devices[i];
                 let (f, zdot) = match dev.z {
+                    Some(j) if self.rate_independent => {
+                        let bw = self.bouc_wen[c].as_ref().expect("hysteretic law");
+                        let (z, dz_dy) = bw.branch_z(&self.branches[j - l.z()], y);
+                        (bw.force(y, yd, z), dz_dy * yd)
+                    }
                     Some(j) if self.frozen_regimes => {
                         law.evaluate_in_regime(y, yd, x[j], self.regimes[j - l.z()])
                     }
@@ -339,11 +373,46 @@ impl AeroelasticSystem {
         self.frozen_regimes = on && !self.hysteretic_device.is_empty();
     }
 
+    /// Chooses the formulation of the hysteretic devices. The rate-independent form needs
+    /// every hysteretic law to be a Bouc–Wen law and lands steps on its branch changes.
+    pub fn set_hysteresis(&mut self, form: HysteresisForm) {
+        self.rate_independent = form == HysteresisForm::RateIndependent
+            && !self.hysteretic_device.is_empty()
+            && self
+                .hysteretic_cluster
+                .iter()
+                .all(|&c| self.bouc_wen[c].is_some());
+        if self.rate_independent {
+            self.frozen_regimes = true;
+        }
+    }
+
+    /// The hysteretic force z of `device` in state `x`: the branch value in the
+    /// rate-independent form, the state's z otherwise; 0 for devices without z.
+    pub fn hysteretic_force(&self, device: usize, x: &[f64]) -> f64 {
+        let Some(j) = self.devices[device].z else {
+            return 0.0;
+        };
+        if self.rate_independent && self.branches_initialized {
+            let jj = j - self.layout.z();
+            let bw = self.bouc_wen[self.hysteretic_cluster[jj]]
+                .as_ref()
+                .expect("hysteretic law");
+            bw.branch_z(&self.branches[jj], x[self.layout.y() + device])
+                .0
+        } else {
+            x[j]
+        }
+    }
+
     /// Earliest sign change of ẏ_i or z_i of a hysteretic device inside the trial step, against
     /// the frozen regime; the identifier is 2j (ẏ) or 2j + 1 (z).
     pub fn first_switch(&self, step: &crate::integrate::StepView) -> Option<(f64, usize)> {
         if !self.frozen_regimes {
             return None;
+        }
+        if self.rate_independent {
+            return self.first_branch_change(step);
         }
         let l = self.layout;
         let mut best: Option<(f64, usize)> = None;
@@ -381,6 +450,9 @@ impl AeroelasticSystem {
         if !self.frozen_regimes {
             return false;
         }
+        if self.rate_independent {
+            return self.update_branches(x, switched);
+        }
         let l = self.layout;
         let mut changed = false;
         if let Some(code) = switched {
@@ -395,6 +467,86 @@ impl AeroelasticSystem {
                     self.regimes[j][c] = sign(x[idx]);
                     changed = true;
                 }
+            }
+        }
+        changed
+    }
+
+    /// Rate-independent form: the earliest velocity reversal (identifier 2j) or zero crossing
+    /// of z on an unloading branch (2j + 1) of a hysteretic device inside the trial step.
+    fn first_branch_change(&self, step: &crate::integrate::StepView) -> Option<(f64, usize)> {
+        let l = self.layout;
+        let mut best: Option<(f64, usize)> = None;
+        let mut consider = |t: f64, code: usize| {
+            if best.is_none_or(|(b, _)| t < b) {
+                best = Some((t, code));
+            }
+        };
+        for (j, &i) in self.hysteretic_device.iter().enumerate() {
+            let b = &self.branches[j];
+            if b.sigma_y == 0.0 {
+                continue;
+            }
+            let yd = l.y_dot() + i;
+            if sign(step.y_new[yd]) == -b.sigma_y {
+                consider(
+                    bisect(step, |t| b.sigma_y * step.interpolate(yd, t) > 0.0),
+                    2 * j,
+                );
+            }
+            let bw = self.bouc_wen[self.hysteretic_cluster[j]]
+                .as_ref()
+                .expect("hysteretic law");
+            if let Some(y0) = bw.zero_crossing_stroke(b) {
+                let yi = l.y() + i;
+                if b.sigma_y * (step.y_new[yi] - y0) > 0.0 {
+                    consider(
+                        bisect(step, |t| b.sigma_y * (step.interpolate(yi, t) - y0) <= 0.0),
+                        2 * j + 1,
+                    );
+                }
+            }
+        }
+        best
+    }
+
+    /// Rate-independent form: starts the branches from the initial state on the first call,
+    /// applies a located branch change, and gives a direction to devices that start moving.
+    fn update_branches(&mut self, x: &[f64], switched: Option<usize>) -> bool {
+        let l = self.layout;
+        let mut changed = false;
+        if !self.branches_initialized {
+            for (j, &i) in self.hysteretic_device.iter().enumerate() {
+                self.branches[j] = BranchState::unknown(x[l.y() + i], x[l.z() + j]);
+            }
+            self.branches_initialized = true;
+            changed = true;
+        }
+        if let Some(code) = switched {
+            let (j, crossing) = (code / 2, code % 2 == 1);
+            let i = self.hysteretic_device[j];
+            let bw = self.bouc_wen[self.hysteretic_cluster[j]]
+                .as_ref()
+                .expect("hysteretic law");
+            let b = self.branches[j];
+            let y = x[l.y() + i];
+            self.branches[j] = if crossing {
+                bw.branch_through(y, 0.0, b.sigma_y)
+            } else {
+                bw.branch_through(y, bw.branch_z(&b, y).0, -b.sigma_y)
+            };
+            changed = true;
+        }
+        for (j, &i) in self.hysteretic_device.iter().enumerate() {
+            let b = self.branches[j];
+            let yd = x[l.y_dot() + i];
+            if b.sigma_y == 0.0 && yd != 0.0 {
+                let bw = self.bouc_wen[self.hysteretic_cluster[j]]
+                    .as_ref()
+                    .expect("hysteretic law");
+                let y = x[l.y() + i];
+                self.branches[j] = bw.branch_through(y, bw.branch_z(&b, y).0, sign(yd));
+                changed = true;
             }
         }
         changed
@@ -425,4 +577,22 @@ impl AeroelasticSystem {
         }
         e
     }
+}
+
+/// Earliest time in the step at which `before(t)` stops holding (it holds at t_old and not at
+/// t_new), by bisection on the dense output to 1e-14 relative.
+fn bisect(step: &crate::integrate::StepView, before: impl Fn(f64) -> bool) -> f64 {
+    let (mut a, mut b) = (step.t_old, step.t_new);
+    for _ in 0..60 {
+        let m = 0.5 * (a + b);
+        if before(m) {
+            a = m;
+        } else {
+            b = m;
+        }
+        if b - a <= 1e-14 * b.abs().max(1e-300) {
+            break;
+        }
+    }
+    b
 }

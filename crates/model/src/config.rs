@@ -156,6 +156,18 @@ impl Default for AnalysisSettings {
     }
 }
 
+/// How the hysteretic force z of a Bouc–Wen device is computed (MODEL.md §7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum HysteresisForm {
+    /// z on the current loading/unloading branch as a function of the stroke
+    /// ([`crate::absorber::hysteresis_branch`]); branch changes located as events.
+    #[default]
+    RateIndependent,
+    /// z integrated as a state with ż = (k_a − k_b) ẏ [1 − (r_β sgn(ẏz) + 1 − r_β)|z/z_max|ⁿ].
+    Integrated,
+}
+
 /// Time-integration settings (MODEL.md §8).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -181,6 +193,10 @@ pub struct SimulationSettings {
     /// Freeze the sign functions of the hysteretic laws over each step and land the steps on
     /// their sign changes (true), or evaluate them live and let the error control cope (false).
     pub switching_events: bool,
+    /// Formulation of the hysteretic (Bouc–Wen) devices: `rate_independent` (z a function of
+    /// the stroke between velocity reversals; not stiff for small yield displacements; needs
+    /// `switching_events`) or `integrated` (z a state integrated with its rate law).
+    pub hysteresis: HysteresisForm,
     /// Initial perturbation q_k(0) = (amplitude / l)/k (MODEL.md §8).
     pub initial_vertical_amplitude_m: f64,
     /// Initial perturbation p_k(0) = amplitude/k (MODEL.md §8).
@@ -199,6 +215,7 @@ impl Default for SimulationSettings {
             max_steps: 5_000_000,
             min_step_s: 1e-7,
             switching_events: true,
+            hysteresis: HysteresisForm::RateIndependent,
             initial_vertical_amplitude_m: 0.01,
             initial_torsional_amplitude_rad: 0.001,
         }
@@ -547,6 +564,16 @@ impl SimulationSettings {
         MIN_STEP.check(self.min_step_s)?;
         INIT_U.check(self.initial_vertical_amplitude_m)?;
         INIT_THETA.check(self.initial_torsional_amplitude_rad)?;
+        if self.hysteresis == HysteresisForm::RateIndependent && !self.switching_events {
+            return Err(invalid(
+                "simulation.switching_events",
+                "false",
+                "-",
+                "true with simulation.hysteresis = \"rate_independent\" (the default; it lands \
+                 steps on the branch changes) — set simulation.hysteresis = \"integrated\" to \
+                 evaluate the signs live",
+            ));
+        }
         if self.sample_interval_s > self.duration_s {
             return Err(SAMPLE.reject_at(
                 SAMPLE.path,

@@ -28,6 +28,11 @@ impl AmplitudeWindows {
         }
     }
 
+    /// Start of the final quarter (the windows).
+    pub fn start(&self) -> f64 {
+        self.start
+    }
+
     /// Records |u| and |θ| at time t.
     #[inline]
     pub fn record(&mut self, t: f64, u: f64, theta: f64) {

@@ -180,6 +180,7 @@ impl<'a> Simulator<'a> {
         let sc = &self.bridge.scales;
         let mut system = AeroelasticSystem::new(self.bridge, self.array, sc.speed(speed_m_s));
         system.set_frozen_regimes(self.settings.switching_events);
+        system.set_hysteresis(self.settings.hysteresis);
         let layout = system.layout;
         let mut x = match initial {
             Some(x0) if x0.len() == layout.len() => x0.to_vec(),
@@ -279,9 +280,21 @@ impl<'a> Simulator<'a> {
                     self.settings.divergence_bound_deg
                 ));
             }
-            // Amplitudes at the accepted step ends.
+            // Amplitudes at the accepted step ends, and at the extrema of u(l/4) and θ(l/4)
+            // inside the step located on the dense output (so that the amplitude does not
+            // depend on where the steps happen to end).
             let [u, th, _, _] = quarter(y);
             windows.record(v.t_new, sc.metres(u), th * deg);
+            if v.t_new >= windows.start() {
+                if let Some((t, u)) = extremum_in_step(v, &quarter_phi, layout.q(), layout.q_dot())
+                {
+                    windows.record(t, sc.metres(u), 0.0);
+                }
+                if let Some((t, th)) = extremum_in_step(v, &quarter_phi, layout.p(), layout.p_dot())
+                {
+                    windows.record(t, 0.0, th * deg);
+                }
+            }
             for (c, cl) in self.array.clusters.iter().enumerate() {
                 for i in cl.devices.clone() {
                     strokes[c] = strokes[c].max(y[layout.y() + i].abs());
@@ -354,7 +367,7 @@ impl<'a> Simulator<'a> {
                     .devices
                     .clone()
                     .map(|i| {
-                        let z = system.z_index(i).map(|j| x[j]).unwrap_or(0.0);
+                        let z = system.hysteretic_force(i, &x);
                         cl.law.stored_energy(x[layout.y() + i], z)
                     })
                     .sum();
@@ -419,6 +432,36 @@ impl<'a> Simulator<'a> {
             history: record.then_some(history),
         })
     }
+}
+
+/// The time inside the step where the rate Σ φ_k x_{rate+k} changes sign (an extremum of
+/// Σ φ_k x_{value+k}) and the value there, by bisection on the dense output; `None` without a
+/// sign change.
+fn extremum_in_step(v: &StepView, phi: &[f64], value: usize, rate: usize) -> Option<(f64, f64)> {
+    let combine = |offset: usize, t: f64| -> f64 {
+        phi.iter()
+            .enumerate()
+            .map(|(k, p)| p * v.interpolate(offset + k, t))
+            .sum()
+    };
+    let (mut a, mut b) = (v.t_old, v.t_new);
+    let ra = combine(rate, a);
+    if ra == 0.0 || ra.signum() == combine(rate, b).signum() {
+        return None;
+    }
+    for _ in 0..50 {
+        let m = 0.5 * (a + b);
+        if combine(rate, m).signum() == ra.signum() {
+            a = m;
+        } else {
+            b = m;
+        }
+        if b - a <= 1e-13 * b.abs() {
+            break;
+        }
+    }
+    let t = 0.5 * (a + b);
+    Some((t, combine(value, t)))
 }
 
 fn finite_or_zero(x: f64) -> f64 {

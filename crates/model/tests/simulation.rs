@@ -5,7 +5,7 @@ mod common;
 use common::*;
 use model::absorber::{AbsorberArray, RestoringLaw, ViscoElastic};
 use model::assembly::AeroelasticSystem;
-use model::config::{CoefficientSource, SimulationSettings};
+use model::config::{CoefficientSource, HysteresisForm, SimulationSettings};
 use model::flutter::FlutterAnalysis;
 use model::integrate::{integrate, Control, OdeSystem, Settings};
 use model::simulate::Simulator;
@@ -259,6 +259,7 @@ fn switching_events_agree_with_live_signs_and_save_work() {
     for events in [true, false] {
         let mut s = settings(600.0);
         s.switching_events = events;
+        s.hysteresis = HysteresisForm::Integrated;
         out.push(
             Simulator::new(&bridge, &array, &s)
                 .unwrap()
@@ -282,5 +283,104 @@ fn switching_events_agree_with_live_signs_and_save_work() {
         "{} vs {}",
         a.rhs_evaluations,
         b.rhs_evaluations
+    );
+}
+
+/// MODEL.md §7, rate-independent form: z taken on the loading/unloading branches as a function
+/// of the stroke gives the same response as integrating ż (both with switching events) — H
+/// paper design (y_y = 5 m, n = 1) and the same design with n = 2.5, 65 m/s, 300 s, rtol 1e-9:
+/// amplitudes, traveled distance and strokes agree to 1e-5 (the tolerance-level differences of
+/// two formulations of one ODE).
+#[test]
+fn rate_independent_hysteresis_matches_integrated_z() {
+    let bridge = bridge_with_modes(4);
+    let mut base = design("configs/designs/h-paper.json");
+    for exponent in [1.0, 2.5] {
+        for c in &mut base.clusters {
+            if let model::design::LawConfig::Hysteretic { exponent: n, .. } = &mut c.law {
+                *n = exponent;
+            }
+        }
+        let array = base.build(&bridge).unwrap();
+        let run = |form: HysteresisForm| {
+            let mut s = settings(300.0);
+            s.relative_tolerance = 1e-9;
+            s.hysteresis = form;
+            Simulator::new(&bridge, &array, &s)
+                .unwrap()
+                .run(65.0, false, None)
+                .unwrap()
+                .summary
+        };
+        let (a, b) = (
+            run(HysteresisForm::RateIndependent),
+            run(HysteresisForm::Integrated),
+        );
+        let rel = |x: f64, y: f64| (x / y - 1.0).abs();
+        let ctx = format!("n = {exponent}: {a:?} vs {b:?}");
+        assert!(
+            rel(a.u_amplitude_m.unwrap(), b.u_amplitude_m.unwrap()) < 1e-5,
+            "{ctx}"
+        );
+        assert!(
+            rel(
+                a.theta_amplitude_deg.unwrap(),
+                b.theta_amplitude_deg.unwrap()
+            ) < 1e-5,
+            "{ctx}"
+        );
+        assert!(
+            rel(a.traveled_distance_m, b.traveled_distance_m) < 1e-5,
+            "{ctx}"
+        );
+        for (ca, cb) in a.clusters.iter().zip(&b.clusters) {
+            assert!(rel(ca.max_stroke_m, cb.max_stroke_m) < 1e-5, "{ctx}");
+            assert!(
+                rel(ca.dissipated_energy_j, cb.dissipated_energy_j) < 1e-4,
+                "{ctx}"
+            );
+        }
+    }
+}
+
+/// A millimetre yield displacement makes the integrated ż stiff (relaxation rate n|ẏ|/y_y);
+/// the rate-independent branches are not: the "yielding VE" design (y_y = 5 mm), 60 s at
+/// 65 m/s from a 2 m / 0.05 rad perturbation (so that the devices yield from the start), needs
+/// at least 10× fewer right-hand-side evaluations, with the same response (1e-4).
+#[test]
+fn rate_independent_hysteresis_is_not_stiff_for_millimetre_yield() {
+    let bridge = bridge_with_modes(4);
+    let array = design("configs/designs/h-yielding-ve-0.1pct-5mm.json")
+        .build(&bridge)
+        .unwrap();
+    let run = |form: HysteresisForm| {
+        let mut s = settings(60.0);
+        s.initial_vertical_amplitude_m = 2.0;
+        s.initial_torsional_amplitude_rad = 0.05;
+        s.hysteresis = form;
+        Simulator::new(&bridge, &array, &s)
+            .unwrap()
+            .run(65.0, false, None)
+            .unwrap()
+            .summary
+    };
+    let (a, b) = (
+        run(HysteresisForm::RateIndependent),
+        run(HysteresisForm::Integrated),
+    );
+    assert!(
+        10 * a.rhs_evaluations < b.rhs_evaluations,
+        "{} vs {} evaluations",
+        a.rhs_evaluations,
+        b.rhs_evaluations
+    );
+    let rel = |x: f64, y: f64| (x / y - 1.0).abs();
+    assert!(
+        rel(a.u_amplitude_m.unwrap(), b.u_amplitude_m.unwrap()) < 1e-4,
+        "{a:?} vs {b:?}"
+    );
+    assert!(
+        rel(a.traveled_distance_m, b.traveled_distance_m) < 1e-4,
+        "{a:?} vs {b:?}"
     );
 }

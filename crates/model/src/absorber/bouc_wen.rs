@@ -10,11 +10,18 @@
 //! with h ≥ 0, exponent n ≥ 1, viscous ratio ζ_t (c = 2μζ_tω_t). Then
 //! β_h + γ_h = (k_a − k_b)/z_max^n and the rate is written without overflow as
 //! ż = (k_a − k_b) ẏ [1 − (r_β sgn(ẏ z) + 1 − r_β) |z/z_max|^n].
+//!
+//! Two formulations are offered to the simulator: z as a state integrated with the rate above
+//! ([`RestoringLaw::evaluate_in_regime`]), or z as a function of the stroke on the current branch
+//! between velocity reversals ([`BoucWen::branch_z`], rate-independent; see
+//! [`super::hysteresis_branch`]), which is not stiff however small y_y is.
 
+use super::hysteresis_branch::BranchCurves;
 use super::{sign, Regime, RestoringLaw};
+use std::sync::Arc;
 
 /// Modified Bouc–Wen law (nondimensional).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct BoucWen {
     /// Initial tangent stiffness k_a.
     pub initial_stiffness: f64,
@@ -31,6 +38,44 @@ pub struct BoucWen {
     /// Exponent n ≥ 1.
     pub exponent: f64,
     integer_exponent: Option<i32>,
+    /// Loading and unloading curves s(τ) of the rate-independent form.
+    curves: Arc<BranchCurves>,
+}
+
+/// The branch a device is on, in the rate-independent formulation: z is a function of the
+/// stroke y between velocity reversals (MODEL.md §7; [`super::hysteresis_branch`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BranchState {
+    /// Direction of motion sgn ẏ on the branch; 0 before it is known (then z is continued
+    /// with the initial tangent k_a − k_b).
+    pub sigma_y: f64,
+    /// Sign of z on the branch (|z| = s z_max).
+    pub sigma_z: f64,
+    /// Whether |z| grows along the branch (sgn ẏ = sgn z).
+    pub loading: bool,
+    /// Stroke and hysteretic force where the branch starts.
+    pub y_anchor: f64,
+    pub z_anchor: f64,
+    /// Branch coordinate of the start: L⁻¹(s) when loading, U⁻¹(s) when unloading.
+    pub tau_anchor: f64,
+}
+
+impl BranchState {
+    /// A device at rest with z = 0 and an unknown direction.
+    pub fn at_rest(y: f64) -> BranchState {
+        BranchState::unknown(y, 0.0)
+    }
+    /// A device at stroke y and hysteretic force z whose direction of motion is not yet known.
+    pub fn unknown(y: f64, z: f64) -> BranchState {
+        BranchState {
+            sigma_y: 0.0,
+            sigma_z: sign(z),
+            loading: true,
+            y_anchor: y,
+            z_anchor: z,
+            tau_anchor: 0.0,
+        }
+    }
 }
 
 /// Physical parameters of a hysteretic device (already nondimensional lengths and rates).
@@ -73,7 +118,65 @@ impl BoucWen {
             loop_shape: p.loop_shape,
             exponent: p.exponent,
             integer_exponent,
+            curves: Arc::new(BranchCurves::new(p.exponent, 2.0 * p.loop_shape - 1.0)),
         }
+    }
+
+    /// Yield displacement y_y = z_max/(k_a − k_b).
+    pub fn yield_displacement(&self) -> f64 {
+        self.z_max / (self.initial_stiffness - self.post_yield_stiffness)
+    }
+
+    /// Restoring force f = c ẏ + k_b y + k_3 y³ + z.
+    #[inline]
+    pub fn force(&self, y: f64, y_dot: f64, z: f64) -> f64 {
+        self.damping * y_dot + self.post_yield_stiffness * y + self.cubic_stiffness * y * y * y + z
+    }
+
+    /// z and dz/dy at stroke y on branch `b` (rate-independent form, MODEL.md §7): with the
+    /// branch coordinate p = sgn(ẏ)(y − y_a)/y_y travelled from the start,
+    /// z = sgn(z) z_max L(τ_a + p) when loading and sgn(z) z_max U(τ_a − p) when unloading.
+    #[inline]
+    pub fn branch_z(&self, b: &BranchState, y: f64) -> (f64, f64) {
+        let kh = self.initial_stiffness - self.post_yield_stiffness;
+        if b.sigma_y == 0.0 {
+            return (b.z_anchor + kh * (y - b.y_anchor), kh);
+        }
+        let p = b.sigma_y * (y - b.y_anchor) * kh / self.z_max;
+        let (s, ds) = if b.loading {
+            self.curves.loading(b.tau_anchor + p)
+        } else {
+            self.curves.unloading(b.tau_anchor - p)
+        };
+        // dz/dy = sgn(z) z_max (±ds/dτ) sgn(ẏ)/y_y = k_h ds/dτ in both cases.
+        (b.sigma_z * self.z_max * s, kh * ds)
+    }
+
+    /// The branch through (y, z) for motion in direction `sigma_y` (±1): loading if z = 0 or
+    /// sgn z = sgn ẏ, unloading otherwise.
+    pub fn branch_through(&self, y: f64, z: f64, sigma_y: f64) -> BranchState {
+        let s = (z.abs() / self.z_max).min(1.0);
+        let sigma_z = if z == 0.0 { sigma_y } else { sign(z) };
+        let loading = sigma_z == sigma_y;
+        BranchState {
+            sigma_y,
+            sigma_z,
+            loading,
+            y_anchor: y,
+            z_anchor: z,
+            tau_anchor: if loading {
+                self.curves.loading_coordinate(s)
+            } else {
+                self.curves.unloading_coordinate(s)
+            },
+        }
+    }
+
+    /// On an unloading branch, the stroke at which z reaches 0 (then the branch continues as
+    /// loading in the same direction with the opposite sign of z).
+    pub fn zero_crossing_stroke(&self, b: &BranchState) -> Option<f64> {
+        (b.sigma_y != 0.0 && !b.loading)
+            .then(|| b.y_anchor + b.sigma_y * b.tau_anchor * self.yield_displacement())
     }
 
     /// β_h and γ_h of the classical form ż = [(k_a−k_b) − (γ_h + β_h sgn(ẏz))|z|^n] ẏ.
@@ -106,10 +209,7 @@ impl RestoringLaw for BoucWen {
     /// |z|^n = (σ_z z)^n — a polynomial in the state once the signs are frozen.
     #[inline]
     fn evaluate_in_regime(&self, y: f64, y_dot: f64, z: f64, regime: Regime) -> (f64, f64) {
-        let f = self.damping * y_dot
-            + self.post_yield_stiffness * y
-            + self.cubic_stiffness * y * y * y
-            + z;
+        let f = self.force(y, y_dot, z);
         let [sy, sz] = regime;
         let zeta = sz * z / self.z_max;
         let power = match self.integer_exponent {
@@ -122,6 +222,9 @@ impl RestoringLaw for BoucWen {
         let z_dot =
             (self.initial_stiffness - self.post_yield_stiffness) * y_dot * (1.0 - shape * power);
         (f, z_dot)
+    }
+    fn as_bouc_wen(&self) -> Option<&BoucWen> {
+        Some(self)
     }
     fn stored_energy(&self, y: f64, z: f64) -> f64 {
         let kh = self.initial_stiffness - self.post_yield_stiffness;
@@ -255,6 +358,67 @@ mod tests {
             (work / area - 1.0).abs() < 1e-4,
             "work {work} vs loop area {area}"
         );
+    }
+
+    /// Rate-independent form (MODEL.md §7): under an imposed stroke y = A sin t, z from the
+    /// loading/unloading branches — switched at the velocity reversals t = π/2 + kπ and at the
+    /// zero crossings of z — equals z integrated from its rate law by RK4 (n = 1, 2, 2.7;
+    /// strokes of 0.5 and 20 yield displacements), to 1e-7 of z_max.
+    #[test]
+    fn branches_reproduce_the_integrated_rate_law() {
+        use std::f64::consts::PI;
+        for &(n, r_beta) in &[(1.0, 0.75), (2.0, 0.6), (2.7, 0.9)] {
+            let p = BoucWenParameters {
+                mu: 3.3e-5,
+                omega_t: 615.0,
+                damping_ratio: 0.0,
+                post_yield_stiffness_ratio: 0.1,
+                yield_displacement: 0.2 / 1490.0,
+                loop_shape: r_beta,
+                hardening_ratio: 0.0,
+                exponent: n,
+            };
+            let law = BoucWen::new(p);
+            let yy = law.yield_displacement();
+            for amplitude in [0.5 * yy, 20.0 * yy] {
+                let steps = 200_000;
+                let h = 3.0 * PI / steps as f64;
+                let (mut z, mut worst) = (0.0f64, 0.0f64);
+                let mut branch = BranchState::at_rest(0.0);
+                for i in 0..steps {
+                    let t = i as f64 * h;
+                    let rate = |t: f64, z: f64| {
+                        law.evaluate(amplitude * t.sin(), amplitude * t.cos(), z).1
+                    };
+                    let k1 = rate(t, z);
+                    let k2 = rate(t + h / 2.0, z + h / 2.0 * k1);
+                    let k3 = rate(t + h / 2.0, z + h / 2.0 * k2);
+                    let k4 = rate(t + h, z + h * k3);
+                    z += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+                    let t1 = t + h;
+                    let y1 = amplitude * t1.sin();
+                    // Branch changes: start, velocity reversals, zero crossings of z.
+                    let direction = sign(t1.cos());
+                    if branch.sigma_y == 0.0 || direction != branch.sigma_y {
+                        let y0 = amplitude * t.sin();
+                        let z0 = law.branch_z(&branch, y0).0;
+                        branch = law.branch_through(y0, z0, direction);
+                    }
+                    if let Some(y0) = law.zero_crossing_stroke(&branch) {
+                        if branch.sigma_y * (y1 - y0) > 0.0 {
+                            branch = law.branch_through(y0, 0.0, branch.sigma_y);
+                        }
+                    }
+                    let zb = law.branch_z(&branch, y1).0;
+                    worst = worst.max((zb - z).abs() / law.z_max);
+                }
+                assert!(
+                    worst < 1e-7,
+                    "n {n}, A/y_y {}: |Δz|/z_max = {worst}",
+                    amplitude / yy
+                );
+            }
+        }
     }
 
     /// β_h ≥ |γ_h| and β_h + γ_h > 0 for the whole loop-shape range.

@@ -10,9 +10,10 @@
 //! [`crate::design::LawConfig`] that builds it.
 
 pub mod bouc_wen;
+pub mod hysteresis_branch;
 pub mod viscoelastic;
 
-pub use bouc_wen::BoucWen;
+pub use bouc_wen::{BoucWen, BranchState};
 pub use viscoelastic::ViscoElastic;
 
 use std::fmt::Debug;
@@ -38,6 +39,11 @@ pub trait RestoringLaw: Debug + Send + Sync {
     /// the state; equal to `evaluate` when the regime matches the state.
     fn evaluate_in_regime(&self, y: f64, y_dot: f64, z: f64, _regime: Regime) -> (f64, f64) {
         self.evaluate(y, y_dot, z)
+    }
+    /// The law as a Bouc–Wen law, if it is one (its rate-independent branch form is then
+    /// available to the simulator).
+    fn as_bouc_wen(&self) -> Option<&BoucWen> {
+        None
     }
     /// Energy stored in the law's springs at (y, z); the work f·ẏ done on a device minus the
     /// change of this energy is what it dissipated.
