@@ -423,19 +423,8 @@ impl AeroelasticSystem {
                 if frozen == 0.0 || now == 0.0 || now == frozen {
                     continue;
                 }
-                // Bisection on the dense output for the root of this component.
-                let (mut a, mut b) = (step.t_old, step.t_new);
-                for _ in 0..60 {
-                    let m = 0.5 * (a + b);
-                    if sign(step.interpolate(idx, m)) == frozen {
-                        a = m;
-                    } else {
-                        b = m;
-                    }
-                    if b - a <= 1e-14 * b.abs().max(1e-300) {
-                        break;
-                    }
-                }
+                // Root of this component on the dense output.
+                let b = bisect(step, |t| frozen * step.interpolate(idx, t));
                 if best.is_none_or(|(t, _)| b < t) {
                     best = Some((b, 2 * j + c));
                 }
@@ -489,10 +478,7 @@ impl AeroelasticSystem {
             }
             let yd = l.y_dot() + i;
             if sign(step.y_new[yd]) == -b.sigma_y {
-                consider(
-                    bisect(step, |t| b.sigma_y * step.interpolate(yd, t) > 0.0),
-                    2 * j,
-                );
+                consider(bisect(step, |t| b.sigma_y * step.interpolate(yd, t)), 2 * j);
             }
             let bw = self.bouc_wen[self.hysteretic_cluster[j]]
                 .as_ref()
@@ -501,7 +487,7 @@ impl AeroelasticSystem {
                 let yi = l.y() + i;
                 if b.sigma_y * (step.y_new[yi] - y0) > 0.0 {
                     consider(
-                        bisect(step, |t| b.sigma_y * (step.interpolate(yi, t) - y0) <= 0.0),
+                        bisect(step, |t| b.sigma_y * (y0 - step.interpolate(yi, t))),
                         2 * j + 1,
                     );
                 }
@@ -579,20 +565,9 @@ impl AeroelasticSystem {
     }
 }
 
-/// Earliest time in the step at which `before(t)` stops holding (it holds at t_old and not at
-/// t_new), by bisection on the dense output to 1e-14 relative.
-fn bisect(step: &crate::integrate::StepView, before: impl Fn(f64) -> bool) -> f64 {
-    let (mut a, mut b) = (step.t_old, step.t_new);
-    for _ in 0..60 {
-        let m = 0.5 * (a + b);
-        if before(m) {
-            a = m;
-        } else {
-            b = m;
-        }
-        if b - a <= 1e-14 * b.abs().max(1e-300) {
-            break;
-        }
-    }
-    b
+/// Earliest time in the step at which `g` (positive at t_old) turns non-positive, on the
+/// dense output ([`crate::dense_root::sign_change`]).
+fn bisect(step: &crate::integrate::StepView, g: impl Fn(f64) -> f64) -> f64 {
+    let (a, b) = (step.t_old, step.t_new);
+    crate::dense_root::sign_change(a, b, g(a), g(b), g)
 }

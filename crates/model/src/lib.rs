@@ -23,6 +23,7 @@ pub mod assembly;
 pub mod bridge;
 pub mod cable;
 pub mod config;
+pub mod dense_root;
 pub mod design;
 pub mod eigen;
 pub mod error;

@@ -67,6 +67,10 @@ pub struct SimulationSummary {
     pub traveled_distance_m: f64,
     pub diverged: bool,
     pub divergence: Option<Divergence>,
+    /// Set when a watcher ended the run early ([`Simulator::run_watched`]): the time reached;
+    /// the amplitudes and distances then cover the run up to there.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub abandoned_at_s: Option<f64>,
     pub steps: u64,
     pub rejected_steps: u64,
     pub rhs_evaluations: u64,
@@ -74,6 +78,28 @@ pub struct SimulationSummary {
     pub clusters: Vec<ClusterResponse>,
     /// Energy balance over the last 25 % of the run.
     pub energy_last_quarter: EnergyBalance,
+}
+
+/// The response so far, as seen by a [`Simulator::run_watched`] watcher.
+pub struct RunProgress<'a> {
+    /// Simulated time reached (s).
+    pub time_s: f64,
+    /// D = ∫|u̇(l/4)| dt so far (m).
+    pub traveled_m: f64,
+    /// Largest |y| per cluster so far (nondimensional; see [`RunProgress::stroke_m`]).
+    max_stroke: &'a [f64],
+    length_m: f64,
+}
+
+impl RunProgress<'_> {
+    /// Largest device stroke of cluster `c` so far (m).
+    pub fn stroke_m(&self, c: usize) -> f64 {
+        self.max_stroke[c] * self.length_m
+    }
+    /// Number of clusters.
+    pub fn clusters(&self) -> usize {
+        self.max_stroke.len()
+    }
 }
 
 /// A simulation result: the summary and, if requested, the history.
@@ -176,6 +202,21 @@ impl<'a> Simulator<'a> {
         record: bool,
         interrupt: Option<&AtomicBool>,
     ) -> Result<SimulationResult> {
+        self.run_watched(speed_m_s, initial, record, interrupt, None)
+    }
+
+    /// As [`Simulator::run_from`], with a watcher called after every accepted step with the
+    /// response so far; when it returns true the run ends there with
+    /// [`SimulationSummary::abandoned`] set (an optimizer's early abandonment: the traveled
+    /// distance and the strokes only grow).
+    pub fn run_watched(
+        &self,
+        speed_m_s: f64,
+        initial: Option<&[f64]>,
+        record: bool,
+        interrupt: Option<&AtomicBool>,
+        mut watch: Option<&mut dyn FnMut(&RunProgress) -> bool>,
+    ) -> Result<SimulationResult> {
         let started = Instant::now();
         let sc = &self.bridge.scales;
         let mut system = AeroelasticSystem::new(self.bridge, self.array, sc.speed(speed_m_s));
@@ -245,6 +286,7 @@ impl<'a> Simulator<'a> {
         next_sample += 1;
         let mut interrupted = false;
         let mut t_last = 0.0;
+        let mut abandoned = false;
         let observer = |v: &StepView| -> Control {
             t_last = v.t_new;
             if let Some(flag) = interrupt {
@@ -300,6 +342,18 @@ impl<'a> Simulator<'a> {
                     strokes[c] = strokes[c].max(y[layout.y() + i].abs());
                 }
             }
+            if let Some(w) = watch.as_mut() {
+                let progress = RunProgress {
+                    time_s: sc.seconds(v.t_new),
+                    traveled_m: sc.metres(y[layout.traveled()]),
+                    max_stroke: &strokes,
+                    length_m: sc.length_m,
+                };
+                if w(&progress) {
+                    abandoned = true;
+                    return Control::Stop("abandoned".into());
+                }
+            }
             // Samples inside (t_old, t_new].
             while (next_sample as f64) * dt <= v.t_new + 1e-12 * t_end {
                 let ts = (next_sample as f64 * dt).min(t_end);
@@ -353,6 +407,7 @@ impl<'a> Simulator<'a> {
                 })
             }
         };
+        let divergence = divergence.filter(|_| !abandoned);
         let diverged = divergence.is_some();
         let (u_amp, th_amp) = windows.amplitudes();
         let energy = sc.energy_j();
@@ -415,6 +470,7 @@ impl<'a> Simulator<'a> {
                 0.0
             },
             diverged,
+            abandoned_at_s: abandoned.then(|| sc.seconds(t_reached)),
             divergence: divergence.map(|reason| Divergence {
                 time_s: sc.seconds(t_reached),
                 speed_m_s,
@@ -435,8 +491,7 @@ impl<'a> Simulator<'a> {
 }
 
 /// The time inside the step where the rate Σ φ_k x_{rate+k} changes sign (an extremum of
-/// Σ φ_k x_{value+k}) and the value there, by bisection on the dense output; `None` without a
-/// sign change.
+/// Σ φ_k x_{value+k}) and the value there, on the dense output; `None` without a sign change.
 fn extremum_in_step(v: &StepView, phi: &[f64], value: usize, rate: usize) -> Option<(f64, f64)> {
     let combine = |offset: usize, t: f64| -> f64 {
         phi.iter()
@@ -444,23 +499,12 @@ fn extremum_in_step(v: &StepView, phi: &[f64], value: usize, rate: usize) -> Opt
             .map(|(k, p)| p * v.interpolate(offset + k, t))
             .sum()
     };
-    let (mut a, mut b) = (v.t_old, v.t_new);
-    let ra = combine(rate, a);
-    if ra == 0.0 || ra.signum() == combine(rate, b).signum() {
+    let (a, b) = (v.t_old, v.t_new);
+    let (ra, rb) = (combine(rate, a), combine(rate, b));
+    if ra == 0.0 || ra.signum() == rb.signum() {
         return None;
     }
-    for _ in 0..50 {
-        let m = 0.5 * (a + b);
-        if combine(rate, m).signum() == ra.signum() {
-            a = m;
-        } else {
-            b = m;
-        }
-        if b - a <= 1e-13 * b.abs() {
-            break;
-        }
-    }
-    let t = 0.5 * (a + b);
+    let t = crate::dense_root::sign_change(a, b, ra, rb, |t| combine(rate, t));
     Some((t, combine(value, t)))
 }
 

@@ -106,21 +106,14 @@ pub fn run_batch(
         let p = PreparedStudy::load(&relative(path, &e.study), target, &o)?;
         let out = root.join(&e.name);
         match run_study(&p, &out, fresh, quiet, stop)? {
-            Outcome::Finished(r, secs) => {
-                if secs == 0.0 {
-                    println!(
-                        "{}: already finished (objective {:.6e})",
-                        e.name, r.best_objective
-                    );
-                } else {
-                    crate::report::print_result(&r, &out, secs);
-                }
+            Outcome::Finished { result, seconds } => {
+                crate::report::print_result(&result, &out, Some(seconds));
             }
-            Outcome::Interrupted => {
-                eprintln!(
-                    "interrupted during {}: rerun the same command to resume",
-                    e.name
-                );
+            Outcome::AlreadyFinished(result) => {
+                crate::report::print_result(&result, &out, None);
+            }
+            Outcome::Interrupted { kept_evaluations } => {
+                crate::report::print_interrupted(&e.name, &out, kept_evaluations);
                 return Ok(true);
             }
         }

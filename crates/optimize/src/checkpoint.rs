@@ -7,7 +7,12 @@
 //! particles, velocities, personal and global bests and the xoshiro RNG state; for
 //! Nelder–Mead its simplex. Floats round-trip exactly (serde_json `float_roundtrip`), so a
 //! resumed run repeats exactly the evaluations an uninterrupted one would have made.
+//!
+//! A run interrupted in the middle of an iteration (or of the initial evaluations, before any
+//! solver state exists: `state` is then `null`) adds the evaluations it had finished since that
+//! state (`pending`, see [`crate::evaluator`]); the resumed run takes them from there.
 
+use crate::evaluator::{Journal, JournalEntry};
 use crate::objective::{Ledger, LedgerCounts};
 use argmin::core::checkpointing::{Checkpoint, CheckpointingFrequency};
 use argmin::core::Error;
@@ -16,8 +21,8 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
-/// Version of the checkpoint layout.
-pub const FORMAT: u32 = 1;
+/// Version of the checkpoint layout (2: pending evaluations, elapsed time, null states).
+pub const FORMAT: u32 = 2;
 
 /// Result of a finished phase.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -112,6 +117,12 @@ pub struct CheckpointDoc {
     /// Cost fields of the state that are ±∞ or NaN (stored as 0 in `state`).
     #[serde(default)]
     pub non_finite: std::collections::BTreeMap<String, String>,
+    /// Evaluations finished after `state` by an interrupted run.
+    #[serde(default)]
+    pub pending: Vec<JournalEntry>,
+    /// Wall time of the run up to this checkpoint, all sessions (s); not part of any result.
+    #[serde(default)]
+    pub elapsed_s: f64,
 }
 
 /// Why a checkpoint cannot be used.
@@ -171,6 +182,7 @@ pub fn read_matching(
 }
 
 /// argmin checkpoint of one phase, written as JSON after every iteration.
+#[derive(Clone)]
 pub struct JsonCheckpoint {
     pub path: PathBuf,
     pub config_hash: String,
@@ -178,6 +190,10 @@ pub struct JsonCheckpoint {
     pub phase_name: String,
     pub record: Arc<Mutex<RunRecord>>,
     pub ledger: Arc<Ledger>,
+    /// Emptied with every write: the evaluations it held are now part of the saved state.
+    pub journal: Journal,
+    /// Total wall time of the run so far (s).
+    pub elapsed: Arc<dyn Fn() -> f64 + Send + Sync>,
 }
 
 /// A solver whose serializable core can be saved and whose runtime parts are rebuilt on load.
@@ -206,8 +222,41 @@ impl JsonCheckpoint {
             solver,
             state,
             non_finite,
+            pending: Vec::new(),
+            elapsed_s: (self.elapsed)(),
         };
-        write_slowly(&self.path, &doc)
+        // The journal is emptied under its lock once the state that includes it is on disk.
+        let mut journal = self.journal.lock().expect("journal lock");
+        write_slowly(&self.path, &doc)?;
+        journal.clear();
+        Ok(())
+    }
+
+    /// An interrupted run: keeps the last saved state of this phase (or, if there is none,
+    /// writes `record` and `ledger` as they were when the phase started, with a `null` state)
+    /// and adds the evaluations finished since. Returns how many were kept.
+    pub fn write_interrupted(&self, record_at_start: &RunRecord) -> Result<usize, Error> {
+        let journal = self.journal.lock().expect("journal lock");
+        let existing = read(&self.path).map_err(|e| Error::msg(e.to_string()))?;
+        let mut doc = match existing {
+            Some(d) if d.phase == self.phase && !d.state.is_null() => d,
+            _ => CheckpointDoc {
+                format: FORMAT,
+                config_hash: self.config_hash.clone(),
+                phase: self.phase,
+                phase_name: self.phase_name.clone(),
+                record: record_at_start.clone(),
+                solver: serde_json::Value::Null,
+                state: serde_json::Value::Null,
+                non_finite: Default::default(),
+                pending: Vec::new(),
+                elapsed_s: 0.0,
+            },
+        };
+        doc.pending = journal.clone();
+        doc.elapsed_s = (self.elapsed)();
+        write_slowly(&self.path, &doc)?;
+        Ok(doc.pending.len())
     }
 }
 
@@ -269,7 +318,11 @@ where
     fn load(&self) -> Result<Option<(S, I)>, Error> {
         let doc = read(&self.file.path).map_err(|e| Error::msg(e.to_string()))?;
         match doc {
-            Some(d) if d.phase == self.file.phase && d.config_hash == self.file.config_hash => {
+            Some(d)
+                if d.phase == self.file.phase
+                    && d.config_hash == self.file.config_hash
+                    && !d.state.is_null() =>
+            {
                 let core: S::Core = serde_json::from_value(d.solver).map_err(Error::from)?;
                 let mut state: I = serde_json::from_value(d.state).map_err(Error::from)?;
                 for (name, x) in state.cost_fields() {

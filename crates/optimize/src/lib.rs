@@ -16,10 +16,14 @@
 
 pub mod batch;
 pub mod checkpoint;
+pub mod evaluator;
 pub mod objective;
+pub mod progress;
 pub mod report;
+pub mod simplex;
 pub mod solver;
 pub mod space;
 pub mod study;
 pub mod study_run;
+pub mod swarm;
 pub mod tuning;

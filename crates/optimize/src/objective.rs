@@ -1,20 +1,33 @@
-//! Objectives: argmin `CostFunction`s over the normalized design coordinates.
+//! Objectives over the normalized design coordinates.
 //!
 //! - post-flutter (MODEL.md §8): Σ over the wind speeds of the deck's traveled distance at l/4
 //!   (or of the LCO amplitude) from the fixed initial perturbation; lower is better;
 //! - flutter (MODEL.md §6): −U_f, the negated linear flutter speed of the array.
 //!
 //! A design whose layout is infeasible (devices outside the span, overlapping clusters), or whose
-//! simulation diverges or fails, gets a finite penalty and is counted in the [`Ledger`]: the
-//! solvers never see NaN, and Nelder–Mead (which unwraps costs) never sees an error.
+//! simulation diverges or fails, gets a finite penalty P (the study's factor × the uncontrolled
+//! objective) and is counted in the [`Ledger`]: the solvers never see NaN.
+//!
+//! **Stroke limits** (feasibility rules, K. Deb, *Comput. Methods Appl. Mech. Engrg.* 186,
+//! 2000, encoded in one scalar so that argmin's solvers compare designs as the rules do): with
+//! `stroke_limit_m` set, a feasible design costs min(J, P); a design whose largest stroke
+//! exceeds its cluster's limit at any speed costs P (1 + v/(1 + v)) ∈ (P, 2P), with v the largest
+//! relative excess (stroke/limit − 1), so that it ranks behind every feasible design and
+//! infeasible designs rank by their violation; diverged, failed and badly laid-out designs cost
+//! 2P (an unbounded violation). A penalty was chosen over a second objective because argmin's
+//! swarm and simplex compare single costs; the encoding is exact for the rules' three cases.
+//!
+//! **Early abandonment**: the traveled distance and the strokes only grow during a run, so the
+//! cost so far is a lower bound of the final cost; an evaluation told a threshold (the value it
+//! must beat to matter to the solver, [`crate::evaluator`]) stops its simulation as soon as the
+//! bound exceeds it and returns the bound.
 
 use crate::space::DesignSpace;
 use crate::study::{FlutterSettings, Metric, PostFlutterSettings};
-use argmin::core::{CostFunction, Error};
 use model::absorber::AbsorberArray;
 use model::config::SimulationSettings;
 use model::flutter::FlutterAnalysis;
-use model::simulate::{SimulationSummary, Simulator};
+use model::simulate::{RunProgress, SimulationSummary, Simulator};
 use model::Bridge;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -27,6 +40,8 @@ pub struct Ledger {
     diverged: AtomicU64,
     infeasible: AtomicU64,
     failed: AtomicU64,
+    stroke: AtomicU64,
+    abandoned: AtomicU64,
 }
 
 /// A snapshot of the [`Ledger`].
@@ -34,8 +49,15 @@ pub struct Ledger {
 pub struct LedgerCounts {
     pub evaluations: u64,
     pub diverged: u64,
+    /// Layouts outside the valid ranges (e.g. overlapping clusters).
     pub infeasible: u64,
     pub failed: u64,
+    /// Designs over the stroke limit.
+    #[serde(default)]
+    pub stroke: u64,
+    /// Simulations stopped early because they could no longer matter.
+    #[serde(default)]
+    pub abandoned: u64,
 }
 
 impl Ledger {
@@ -46,6 +68,8 @@ impl Ledger {
             diverged: self.diverged.load(Ordering::SeqCst),
             infeasible: self.infeasible.load(Ordering::SeqCst),
             failed: self.failed.load(Ordering::SeqCst),
+            stroke: self.stroke.load(Ordering::SeqCst),
+            abandoned: self.abandoned.load(Ordering::SeqCst),
         }
     }
     /// Restores counts from a checkpoint.
@@ -54,6 +78,8 @@ impl Ledger {
         self.diverged.store(c.diverged, Ordering::SeqCst);
         self.infeasible.store(c.infeasible, Ordering::SeqCst);
         self.failed.store(c.failed, Ordering::SeqCst);
+        self.stroke.store(c.stroke, Ordering::SeqCst);
+        self.abandoned.store(c.abandoned, Ordering::SeqCst);
     }
     /// Records one evaluation with its status.
     pub fn record(&self, status: Status) {
@@ -63,6 +89,8 @@ impl Ledger {
             Status::Diverged => &self.diverged,
             Status::Infeasible => &self.infeasible,
             Status::Failed => &self.failed,
+            Status::StrokeLimit => &self.stroke,
+            Status::Abandoned => &self.abandoned,
         };
         c.fetch_add(1, Ordering::SeqCst);
     }
@@ -76,12 +104,19 @@ pub enum Status {
     Diverged,
     Infeasible,
     Failed,
+    /// Over the stroke limit.
+    StrokeLimit,
+    /// Stopped early above its threshold (cost = the lower bound reached).
+    Abandoned,
 }
 
 /// What every study objective offers the solver driver.
-pub trait StudyObjective: CostFunction<Param = Vec<f64>, Output = f64> + Sync + Send {
+pub trait StudyObjective: Sync + Send {
     /// The evaluation counters.
     fn ledger(&self) -> &Arc<Ledger>;
+    /// Evaluates the design at `u` and records it in the ledger; the objective may stop as soon
+    /// as its cost is known to exceed `threshold` and return a value above it.
+    fn evaluate_below(&self, u: &[f64], threshold: f64) -> Evaluation;
     /// A typical magnitude of the cost (scales the Nelder–Mead collapse test).
     fn cost_scale(&self) -> f64 {
         1.0
@@ -114,6 +149,19 @@ pub struct Evaluation {
     pub status: Status,
     /// Per wind speed: the metric (post-flutter), or the flutter speed (flutter target).
     pub values: Vec<f64>,
+    /// Largest device stroke per cluster over the speeds run (m; post-flutter).
+    pub strokes_m: Vec<f64>,
+}
+
+impl Evaluation {
+    fn penalty(cost: f64, status: Status) -> Evaluation {
+        Evaluation {
+            cost,
+            status,
+            values: vec![],
+            strokes_m: vec![],
+        }
+    }
 }
 
 /// The bridge design objective.
@@ -124,6 +172,8 @@ pub struct BridgeObjective {
     pub post_flutter: PostFlutterSettings,
     pub flutter: FlutterSettings,
     pub simulation: SimulationSettings,
+    /// Per-cluster stroke limits (m), if the study has any.
+    pub stroke_limits_m: Option<Vec<f64>>,
     /// Objective of the uncontrolled bridge: post-flutter, the reference of the penalty;
     /// flutter, minus its flutter speed (m/s).
     pub uncontrolled: f64,
@@ -140,6 +190,7 @@ impl BridgeObjective {
         post_flutter: PostFlutterSettings,
         flutter: FlutterSettings,
         simulation: SimulationSettings,
+        stroke_limits_m: Option<Vec<f64>>,
     ) -> model::Result<BridgeObjective> {
         let mut o = BridgeObjective {
             bridge,
@@ -148,6 +199,7 @@ impl BridgeObjective {
             post_flutter,
             flutter,
             simulation,
+            stroke_limits_m,
             uncontrolled: 0.0,
             ledger: Arc::new(Ledger::default()),
         };
@@ -158,12 +210,38 @@ impl BridgeObjective {
         Ok(o)
     }
 
-    /// The penalty of a diverged, failed or infeasible design.
+    /// The penalty P of a diverged, failed or infeasible design (no stroke limits), the
+    /// scale of the feasibility encoding otherwise.
     pub fn penalty(&self) -> f64 {
         match self.target {
             Target::PostFlutter => self.post_flutter.diverged_penalty_factor * self.uncontrolled,
             Target::Flutter => 0.0,
         }
+    }
+
+    /// Cost of a design that diverged, failed or has an invalid layout: P, or 2P (an
+    /// unbounded violation) under stroke limits.
+    fn worst(&self) -> f64 {
+        match (&self.stroke_limits_m, self.target) {
+            (Some(_), Target::PostFlutter) => 2.0 * self.penalty(),
+            _ => self.penalty(),
+        }
+    }
+
+    /// Cost of a design over its stroke limits by the relative excess v > 0: P (1 + v/(1 + v)).
+    fn over_stroke(&self, v: f64) -> f64 {
+        self.penalty() * (1.0 + v / (1.0 + v))
+    }
+
+    /// Largest relative excess max_c (stroke_c/limit_c − 1) of per-cluster strokes (m); ≤ 0
+    /// when within the limits.
+    fn violation(&self, strokes: impl Iterator<Item = (usize, f64)>) -> f64 {
+        let Some(limits) = &self.stroke_limits_m else {
+            return f64::NEG_INFINITY;
+        };
+        strokes
+            .map(|(c, s)| s / limits[c] - 1.0)
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 
     /// The uncontrolled objective, the scale of the penalty. A speed at which the bare deck
@@ -202,79 +280,113 @@ impl BridgeObjective {
         Ok(speed.unwrap_or(f.to_m_s))
     }
 
-    /// Per-speed metric values; `false` if any run diverged.
-    fn post_flutter_values(&self, array: &AbsorberArray) -> model::Result<(Vec<f64>, bool)> {
-        let sim = Simulator::new(&self.bridge, array, &self.simulation)?;
+    /// The post-flutter cost of `array` (see the module documentation), stopping as soon as
+    /// it is known to exceed `threshold`.
+    fn post_flutter_below(&self, array: &AbsorberArray, threshold: f64) -> Evaluation {
+        let Ok(sim) = Simulator::new(&self.bridge, array, &self.simulation) else {
+            return Evaluation::penalty(self.worst(), Status::Failed);
+        };
+        let limited = self.stroke_limits_m.is_some();
+        let traveled = self.post_flutter.metric == Metric::TraveledDistance;
+        let penalty = self.penalty();
         let mut values = Vec::new();
+        let mut strokes = vec![0.0f64; array.clusters.len()];
         for &u in &self.post_flutter.speeds_m_s {
-            let Some(v) = self.metric(&sim.run(u, false, None)?.summary) else {
-                return Ok((values, false));
+            let so_far: f64 = values.iter().sum();
+            let before = self.violation(strokes.iter().copied().enumerate());
+            let mut bound = 0.0;
+            // Lower bound of the final cost from the response so far.
+            let mut watch = |p: &RunProgress| -> bool {
+                let v = before.max(self.violation((0..p.clusters()).map(|c| (c, p.stroke_m(c)))));
+                bound = if v > 0.0 {
+                    self.over_stroke(v)
+                } else {
+                    let metric = so_far + if traveled { p.traveled_m } else { 0.0 };
+                    if limited {
+                        metric.min(penalty)
+                    } else {
+                        metric
+                    }
+                };
+                bound > threshold
+            };
+            let watcher: Option<&mut dyn FnMut(&RunProgress) -> bool> =
+                threshold.is_finite().then_some(&mut watch as _);
+            let summary = match sim.run_watched(u, None, false, None, watcher) {
+                Ok(r) => r.summary,
+                Err(_) => return Evaluation::penalty(self.worst(), Status::Failed),
+            };
+            for (c, cl) in summary.clusters.iter().enumerate() {
+                strokes[c] = strokes[c].max(cl.max_stroke_m);
+            }
+            if summary.abandoned_at_s.is_some() {
+                return Evaluation {
+                    cost: bound,
+                    status: Status::Abandoned,
+                    values,
+                    strokes_m: strokes,
+                };
+            }
+            let Some(v) = self.metric(&summary) else {
+                return Evaluation {
+                    cost: self.worst(),
+                    status: Status::Diverged,
+                    values,
+                    strokes_m: strokes,
+                };
             };
             values.push(v);
         }
-        Ok((values, true))
+        let total: f64 = values.iter().sum();
+        let v = self.violation(strokes.iter().copied().enumerate());
+        let (cost, status) = if v > 0.0 {
+            (self.over_stroke(v), Status::StrokeLimit)
+        } else if limited {
+            (total.min(penalty), Status::Ok)
+        } else {
+            (total, Status::Ok)
+        };
+        Evaluation {
+            cost,
+            status,
+            values,
+            strokes_m: strokes,
+        }
     }
 
     /// Evaluates the design at normalized coordinates `u` and records it in the ledger.
     pub fn evaluate(&self, u: &[f64]) -> Evaluation {
-        let e = self.evaluate_uncounted(u);
-        self.ledger.record(e.status);
-        e
+        self.evaluate_below(u, f64::INFINITY)
     }
 
-    fn evaluate_uncounted(&self, u: &[f64]) -> Evaluation {
-        let penalty = Evaluation {
-            cost: self.penalty(),
-            status: Status::Infeasible,
-            values: vec![],
-        };
+    fn evaluate_uncounted(&self, u: &[f64], threshold: f64) -> Evaluation {
         let design = self.space.design(u, "candidate");
         let Ok(array) = design.build(&self.bridge) else {
-            return penalty;
+            return Evaluation::penalty(self.worst(), Status::Infeasible);
         };
         match self.target {
-            Target::PostFlutter => match self.post_flutter_values(&array) {
-                Ok((values, true)) => Evaluation {
-                    cost: values.iter().sum(),
-                    status: Status::Ok,
-                    values,
-                },
-                Ok((values, false)) => Evaluation {
-                    status: Status::Diverged,
-                    values,
-                    ..penalty
-                },
-                Err(_) => Evaluation {
-                    status: Status::Failed,
-                    ..penalty
-                },
-            },
+            Target::PostFlutter => self.post_flutter_below(&array, threshold),
             Target::Flutter => match self.flutter_speed(&array) {
                 Ok(s) => Evaluation {
                     cost: -s,
                     status: Status::Ok,
                     values: vec![s],
+                    strokes_m: vec![],
                 },
-                Err(_) => Evaluation {
-                    status: Status::Failed,
-                    ..penalty
-                },
+                Err(_) => Evaluation::penalty(self.worst(), Status::Failed),
             },
         }
-    }
-}
-
-impl CostFunction for BridgeObjective {
-    type Param = Vec<f64>;
-    type Output = f64;
-    fn cost(&self, u: &Vec<f64>) -> Result<f64, Error> {
-        Ok(self.evaluate(u).cost)
     }
 }
 
 impl StudyObjective for BridgeObjective {
     fn ledger(&self) -> &Arc<Ledger> {
         &self.ledger
+    }
+    fn evaluate_below(&self, u: &[f64], threshold: f64) -> Evaluation {
+        let e = self.evaluate_uncounted(u, threshold);
+        self.ledger.record(e.status);
+        e
     }
     fn cost_scale(&self) -> f64 {
         match self.target {

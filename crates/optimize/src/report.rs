@@ -16,27 +16,66 @@ use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-/// Prints a study's result.
-pub fn print_result(r: &StudyResult, out: &Path, seconds: f64) {
+/// Prints a study's result; `seconds` is the wall time of a run that finished now (all its
+/// sessions), `None` for a study found already finished (nothing was run or written).
+pub fn print_result(r: &StudyResult, out: &Path, seconds: Option<f64>) {
+    let best = crate::study_run::describe_cost(r.target, r.best_objective);
+    let reference = crate::study_run::describe_cost(r.target, r.uncontrolled_objective);
+    let status = match seconds {
+        Some(s) => format!(", {}", crate::progress::clock(s)),
+        None => " — already finished, nothing was run".to_string(),
+    };
     println!(
-        "{}: best objective {:.6e} (uncontrolled {:.6e}) after {} iterations, {} evaluations ({} diverged, {} infeasible, {} failed){}",
+        "{}: best {best} (uncontrolled {reference}) after {} iterations, {} evaluations ({} diverged, {} infeasible, {} over the stroke limit, {} failed, {} abandoned early){status}",
         r.study,
-        r.best_objective,
-        r.uncontrolled_objective,
         r.iterations,
         r.evaluations,
         r.diverged_evaluations,
         r.infeasible_evaluations,
+        r.stroke_limited_evaluations,
         r.failed_evaluations,
-        if seconds > 0.0 { format!(", {seconds:.1} s") } else { String::new() }
+        r.abandoned_evaluations,
     );
     for (k, v) in &r.best_parameters {
         println!("  {k:<36} {v:.6}");
     }
-    println!(
-        "wrote {}/{{result.json, best_design.json, checkpoint.json}}",
-        out.display()
-    );
+    for (c, s) in r.best_strokes_m.iter().enumerate() {
+        let limit = r
+            .stroke_limits_m
+            .as_ref()
+            .map(|l| format!(" (limit {:.3} m)", l[c]))
+            .unwrap_or_default();
+        println!("  largest stroke, cluster {c:<20} {s:.3} m{limit}");
+    }
+    if seconds.is_some() {
+        println!(
+            "wrote {}/{{result.json, best_design.json, best_so_far.json, checkpoint.json}}",
+            out.display()
+        );
+    } else {
+        println!(
+            "results in {}/result.json (use --fresh to run again)",
+            out.display()
+        );
+    }
+}
+
+/// Prints what an interrupted run kept.
+pub fn print_interrupted(study: &str, out: &Path, kept_evaluations: usize) {
+    let ckpt = out.join("checkpoint.json");
+    if ckpt.exists() {
+        let partial = if kept_evaluations > 0 {
+            format!(" with {kept_evaluations} finished evaluations of the unfinished iteration")
+        } else {
+            String::new()
+        };
+        eprintln!(
+            "{study}: interrupted; checkpoint {}{partial}; rerun the same command to resume",
+            ckpt.display()
+        );
+    } else {
+        eprintln!("{study}: interrupted before any evaluation finished; nothing was kept");
+    }
 }
 
 /// `optimize tune`: LP allocation + Den Hartog tuning, compared with the paper's layout.

@@ -1,28 +1,30 @@
-//! Solver driver: argmin `ParticleSwarm` and `NelderMead` run by argmin's `Executor` on a
-//! [`StudyObjective`], with the JSON checkpoint, a progress/JSON observer and a guard that
-//! stops cleanly (Ctrl-C, evaluation budget) after a checkpoint has been written.
+//! Solver driver: our particle swarm ([`crate::swarm`]) and Nelder–Mead ([`crate::simplex`])
+//! run by argmin's `Executor` on a [`StudyObjective`] through the [`Evaluator`] (parallel,
+//! thresholds for exact early abandonment, journaled), with the JSON checkpoint, a progress
+//! observer and a guard that stops cleanly (Ctrl-C/SIGTERM, evaluation budget).
 //!
 //! Phases: `pso`; `nm-0`, `nm-1`, … (Nelder–Mead, restarted around its best vertex whenever the
 //! simplex collapses, while iterations remain and restarts still improve); `pso-then-nm` runs
-//! both. Handled argmin limitations (see `shared/CRATES.md`): the swarm's RNG is a seeded,
-//! serializable xoshiro; after each swarm iteration, a particle clamped onto a bound gets the
-//! outward component of its velocity reflected (argmin clamps positions but keeps velocities,
-//! so particles would stick to the bounds); Nelder–Mead has no bounds and works on coordinates
-//! folded into [0, 1] by the objective.
+//! both. Nelder–Mead has no bounds and works on coordinates folded into [0, 1] by the
+//! objective.
+//!
+//! Interruption: the stop flag is checked before every evaluation. Evaluations already running
+//! finish; the run then writes the last saved solver state plus the evaluations finished since
+//! ([`JsonCheckpoint::write_interrupted`]) and returns `interrupted`.
 
 use crate::checkpoint::{
     read, Checkpointable, HistoryPoint, JsonCheckpoint, PhaseCheckpoint, PhaseSummary, RunRecord,
 };
+use crate::evaluator::{Evaluator, Interrupted, Journal};
 use crate::objective::{Ledger, StudyObjective};
+use crate::progress::Progress;
+use crate::simplex::{NelderMead, SimplexState};
 use crate::study::{Method, SolverSettings};
+use crate::swarm::{ParticleSwarm, SwarmState};
 use argmin::core::observers::{Observe, ObserverMode};
 use argmin::core::{
-    CostFunction, Error, Executor, IterState, PopulationState, Problem, Solver, State,
-    TerminationReason, TerminationStatus, KV,
+    Error, Executor, Problem, Solver, State, TerminationReason, TerminationStatus, KV,
 };
-use argmin::solver::neldermead::NelderMead;
-use argmin::solver::particleswarm::{Particle, ParticleSwarm};
-use indicatif::ProgressBar;
 use rand_xoshiro::rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
@@ -30,81 +32,29 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
-type Swarm = ParticleSwarm<Vec<f64>, f64, Xoshiro256PlusPlus>;
-type SwarmState = PopulationState<Particle<Vec<f64>, f64>, f64>;
-type Simplex = NelderMead<Vec<f64>, f64>;
-type SimplexState = IterState<Vec<f64>, (), (), (), (), f64>;
-
-/// The objective borrowed as an argmin problem.
-struct ObjectiveRef<'a, O>(&'a O);
-
-impl<O: StudyObjective> CostFunction for ObjectiveRef<'_, O> {
-    type Param = Vec<f64>;
-    type Output = f64;
-    fn cost(&self, p: &Vec<f64>) -> Result<f64, Error> {
-        self.0.cost(p)
-    }
-}
-
-/// Post-iteration fix-ups per state type.
-pub trait AfterIteration {
-    fn after_iteration(&mut self, _bounds: &(Vec<f64>, Vec<f64>)) {}
+/// The best point of a state.
+pub trait BestPoint {
     fn best_vector(&self) -> Option<Vec<f64>>;
 }
 
-impl AfterIteration for SimplexState {
+impl BestPoint for SimplexState {
     fn best_vector(&self) -> Option<Vec<f64>> {
         self.get_best_param().cloned()
     }
 }
 
-impl AfterIteration for SwarmState {
-    /// Reflects the outward velocity component of particles clamped onto a bound. `Particle`'s
-    /// velocity is private in argmin, so it is edited through its serde representation.
-    fn after_iteration(&mut self, (lo, hi): &(Vec<f64>, Vec<f64>)) {
-        let Some(pop) = self.population.as_mut() else {
-            return;
-        };
-        for p in pop.iter_mut() {
-            let Ok(mut v) = serde_json::to_value(&*p) else {
-                continue;
-            };
-            let mut changed = false;
-            if let (Some(pos), Some(vel)) = (
-                v["position"].as_array().cloned(),
-                v["velocity"].as_array_mut(),
-            ) {
-                for d in 0..pos.len().min(vel.len()) {
-                    let (x, vd) = (
-                        pos[d].as_f64().unwrap_or(0.5),
-                        vel[d].as_f64().unwrap_or(0.0),
-                    );
-                    if (x <= lo[d] && vd < 0.0) || (x >= hi[d] && vd > 0.0) {
-                        vel[d] = serde_json::json!(-0.5 * vd);
-                        changed = true;
-                    }
-                }
-            }
-            if changed {
-                if let Ok(np) = serde_json::from_value(v) {
-                    *p = np;
-                }
-            }
-        }
-    }
+impl BestPoint for SwarmState {
     fn best_vector(&self) -> Option<Vec<f64>> {
         self.get_best_param().map(|p| p.position.clone())
     }
 }
 
-/// A solver with a stop guard (interrupt flag, evaluation budget, simplex collapse) and the
-/// swarm's velocity fix.
+/// A solver with a stop guard (interrupt flag, evaluation budget) checked between iterations.
 pub struct Guarded<S> {
     pub inner: S,
     stop: &'static AtomicBool,
     ledger: Arc<Ledger>,
     max_evaluations: u64,
-    bounds: (Vec<f64>, Vec<f64>),
 }
 
 impl<S: Serialize + serde::de::DeserializeOwned + Clone> Checkpointable for Guarded<S> {
@@ -118,7 +68,6 @@ impl<S: Serialize + serde::de::DeserializeOwned + Clone> Checkpointable for Guar
             stop: self.stop,
             ledger: self.ledger.clone(),
             max_evaluations: self.max_evaluations,
-            bounds: self.bounds.clone(),
         }
     }
 }
@@ -126,7 +75,7 @@ impl<S: Serialize + serde::de::DeserializeOwned + Clone> Checkpointable for Guar
 impl<O, S, I> Solver<O, I> for Guarded<S>
 where
     S: Solver<O, I>,
-    I: State + AfterIteration,
+    I: State,
 {
     fn name(&self) -> &str {
         self.inner.name()
@@ -135,9 +84,7 @@ where
         self.inner.init(problem, state)
     }
     fn next_iter(&mut self, problem: &mut Problem<O>, state: I) -> Result<(I, Option<KV>), Error> {
-        let (mut s, kv) = self.inner.next_iter(problem, state)?;
-        s.after_iteration(&self.bounds);
-        Ok((s, kv))
+        self.inner.next_iter(problem, state)
     }
     fn terminate(&mut self, state: &I) -> TerminationStatus {
         if self.stop.load(Ordering::SeqCst) {
@@ -155,19 +102,20 @@ where
 /// Callback receiving every improved best (coordinates, cost).
 pub type BestCallback = Arc<dyn Fn(&[f64], f64) + Send + Sync>;
 
-/// Records the best-so-far history, writes `best_so_far.json` through a callback and moves the
-/// progress bar.
+/// Records the best-so-far history, writes `best_so_far.json` through a callback and reports
+/// progress after each iteration.
 struct RunObserver {
     phase: String,
     record: Arc<Mutex<RunRecord>>,
     ledger: Arc<Ledger>,
-    bar: Option<ProgressBar>,
+    progress: Arc<Progress>,
     on_best: BestCallback,
+    describe_cost: Arc<dyn Fn(f64) -> String + Send + Sync>,
     last_best: f64,
 }
 
 impl RunObserver {
-    fn note<I: State<Float = f64> + AfterIteration>(&mut self, state: &I, iteration: u64) {
+    fn note<I: State<Float = f64> + BestPoint>(&mut self, state: &I, iteration: u64) {
         let best = state.get_best_cost();
         let evaluations = self.ledger.counts().evaluations;
         self.record
@@ -186,25 +134,18 @@ impl RunObserver {
                 (self.on_best)(&p, best);
             }
         }
-        if let Some(b) = &self.bar {
-            b.set_message(format!(
-                "{} best {best:.6e}, {evaluations} evaluations",
-                self.phase
-            ));
-        }
+        self.progress
+            .iteration(&self.phase, iteration, &(self.describe_cost)(best));
     }
 }
 
-impl<I: State<Float = f64> + AfterIteration> Observe<I> for RunObserver {
+impl<I: State<Float = f64> + BestPoint> Observe<I> for RunObserver {
     fn observe_init(&mut self, _name: &str, state: &I, _kv: &KV) -> Result<(), Error> {
         self.note(state, 0);
         Ok(())
     }
     fn observe_iter(&mut self, state: &I, _kv: &KV) -> Result<(), Error> {
         self.note(state, state.get_iter() + 1);
-        if let Some(b) = &self.bar {
-            b.inc(1);
-        }
         Ok(())
     }
 }
@@ -214,9 +155,16 @@ pub struct RunContext {
     pub checkpoint_path: PathBuf,
     pub config_hash: String,
     pub stop: &'static AtomicBool,
-    pub bar: Option<ProgressBar>,
     /// Called with every improved best (coordinates, cost): e.g. writes `best_so_far.json`.
     pub on_best: BestCallback,
+    /// Starting points for the swarm's first particles (normalized coordinates).
+    pub seeds: Vec<Vec<f64>>,
+    /// Reports nothing when true.
+    pub quiet: bool,
+    /// Progress name (the study).
+    pub name: String,
+    /// Formats a cost for the progress lines (unit of the objective).
+    pub describe_cost: Arc<dyn Fn(f64) -> String + Send + Sync>,
 }
 
 /// The outcome of a (possibly resumed) run.
@@ -226,14 +174,35 @@ pub struct RunOutcome {
     pub best_cost: f64,
     pub iterations: u64,
     pub record: RunRecord,
-    pub interrupted: bool,
+    /// Interrupted: how many evaluations of the unfinished iteration the checkpoint keeps.
+    pub interrupted: Option<usize>,
+    /// Wall time of the whole run, all sessions (s).
+    pub elapsed_s: f64,
 }
 
 /// Maximum number of Nelder–Mead restarts.
 const MAX_RESTARTS: usize = 20;
 
-/// Runs the study's solver(s) from `start` (coordinates of the base design), resuming from the
-/// checkpoint if it matches (the caller has checked the hash).
+/// Evaluations a study is expected to make (the progress bar's length): the swarm's
+/// particles × (iterations + 1) and, for Nelder–Mead, the simplex plus about 1.5 per
+/// iteration.
+pub fn planned_evaluations(settings: &SolverSettings, dim: usize) -> u64 {
+    let pso = settings.particles as u64 * (settings.iterations + 1);
+    let nm = (dim as u64 + 1) + settings.nm_iterations * 3 / 2;
+    let planned = match settings.method {
+        Method::Pso => pso,
+        Method::NelderMead => nm,
+        Method::PsoThenNm => pso + nm,
+    };
+    if settings.max_evaluations > 0 {
+        planned.min(settings.max_evaluations)
+    } else {
+        planned
+    }
+}
+
+/// Runs the study's solver(s) from `start` (coordinates of the base design, or the best
+/// seed), resuming from the checkpoint if it matches (the caller has checked the hash).
 pub fn run<O: StudyObjective>(
     objective: &O,
     settings: &SolverSettings,
@@ -244,17 +213,43 @@ pub fn run<O: StudyObjective>(
     let bounds = (vec![0.0; dim], vec![1.0; dim]);
     let ledger = objective.ledger().clone();
     let record = Arc::new(Mutex::new(RunRecord::default()));
+    let journal: Journal = Arc::new(Mutex::new(Vec::new()));
+    let mut elapsed_before = 0.0;
     if let Some(doc) = read(&ctx.checkpoint_path).map_err(|e| Error::msg(e.to_string()))? {
         ledger.restore(doc.record.ledger);
         *record.lock().expect("record lock") = doc.record;
+        *journal.lock().expect("journal lock") = doc.pending;
+        elapsed_before = doc.elapsed_s;
     }
+    let progress = Arc::new(Progress::new(
+        &ctx.name,
+        planned_evaluations(settings, dim),
+        ledger.counts().evaluations,
+        elapsed_before,
+        ctx.quiet,
+    ));
+    let elapsed: Arc<dyn Fn() -> f64 + Send + Sync> = {
+        let p = progress.clone();
+        Arc::new(move || p.elapsed())
+    };
+    let tick: Arc<dyn Fn() + Send + Sync> = {
+        let p = progress.clone();
+        Arc::new(move || p.evaluation())
+    };
+    let evaluator = Evaluator::new(
+        objective,
+        journal.clone(),
+        ctx.stop,
+        settings.early_abandonment,
+        tick,
+    );
     let mut names: Vec<String> = Vec::new();
     if matches!(settings.method, Method::Pso | Method::PsoThenNm) {
         names.push("pso".into());
     }
     let use_nm = matches!(settings.method, Method::NelderMead | Method::PsoThenNm);
     let mut phase = 0usize;
-    let mut interrupted = false;
+    let mut interrupted = None;
     loop {
         let name = if phase < names.len() {
             names[phase].clone()
@@ -298,6 +293,11 @@ pub fn run<O: StudyObjective>(
         if settings.max_evaluations > 0 && ledger.counts().evaluations >= settings.max_evaluations {
             break;
         }
+        let record_at_start = {
+            let mut r = record.lock().expect("record lock").clone();
+            r.ledger = ledger.counts();
+            r
+        };
         let file = JsonCheckpoint {
             path: ctx.checkpoint_path.clone(),
             config_hash: ctx.config_hash.clone(),
@@ -305,43 +305,57 @@ pub fn run<O: StudyObjective>(
             phase_name: name.clone(),
             record: record.clone(),
             ledger: ledger.clone(),
+            journal: journal.clone(),
+            elapsed: elapsed.clone(),
         };
         let observer = RunObserver {
             phase: name.clone(),
             record: record.clone(),
             ledger: ledger.clone(),
-            bar: ctx.bar.clone(),
+            progress: progress.clone(),
             on_best: ctx.on_best.clone(),
+            describe_cost: ctx.describe_cost.clone(),
             last_best: done
                 .iter()
                 .map(|p| p.best_cost)
                 .fold(f64::INFINITY, f64::min),
         };
-        let problem = ObjectiveRef(objective);
-        let summary = if name == "pso" {
-            let swarm: Swarm = ParticleSwarm::new(bounds.clone(), settings.particles)
-                .with_rng_generator(Xoshiro256PlusPlus::seed_from_u64(settings.seed));
-            let solver = Guarded {
-                inner: swarm,
+        fn guard<S>(inner: S, ctx: &RunContext, ledger: &Arc<Ledger>, max: u64) -> Guarded<S> {
+            Guarded {
+                inner,
                 stop: ctx.stop,
                 ledger: ledger.clone(),
-                max_evaluations: settings.max_evaluations,
-                bounds: bounds.clone(),
-            };
+                max_evaluations: max,
+            }
+        }
+        let result = if name == "pso" {
+            let swarm = ParticleSwarm::new(
+                bounds.clone(),
+                settings.particles,
+                Xoshiro256PlusPlus::seed_from_u64(settings.seed),
+            )
+            .with_seeds(ctx.seeds.clone());
+            let solver = guard(swarm, ctx, &ledger, settings.max_evaluations);
             let template = solver.with_core(solver.inner.clone());
-            let res = Executor::new(problem, solver)
+            Executor::new(&evaluator, solver)
                 .configure(|s: SwarmState| s.max_iters(settings.iterations))
                 .add_observer(observer, ObserverMode::Always)
-                .checkpointing(PhaseCheckpoint { file, template })
-                .run()?;
-            let st = res.state();
-            summarize(
-                &name,
-                st.best_vector(),
-                st.get_best_cost(),
-                st.get_iter(),
-                st.get_termination_reason(),
-            )
+                .checkpointing(PhaseCheckpoint {
+                    file: file.clone(),
+                    template,
+                })
+                .ctrlc(false)
+                .run()
+                .map(|res| {
+                    let st = res.state();
+                    summarize(
+                        &name,
+                        st.best_vector(),
+                        st.get_best_cost(),
+                        st.get_iter(),
+                        st.get_termination_reason(),
+                    )
+                })
         } else {
             let from = best_of(&done)
                 .map(|p| p.best_param.clone())
@@ -358,34 +372,44 @@ pub fn run<O: StudyObjective>(
                 simplex.push(v);
             }
             let tol = settings.nm_collapse_tolerance * objective.cost_scale();
-            let nm: Simplex = NelderMead::new(simplex)
-                .with_sd_tolerance(tol)
-                .map_err(|e| Error::msg(e.to_string()))?;
-            let solver = Guarded {
-                inner: nm,
-                stop: ctx.stop,
-                ledger: ledger.clone(),
-                max_evaluations: settings.max_evaluations,
-                bounds: bounds.clone(),
-            };
+            let solver = guard(
+                NelderMead::new(simplex, tol)?,
+                ctx,
+                &ledger,
+                settings.max_evaluations,
+            );
             let template = solver.with_core(solver.inner.clone());
             let remaining = settings.nm_iterations - nm_used;
-            let res = Executor::new(problem, solver)
+            Executor::new(&evaluator, solver)
                 .configure(|s: SimplexState| s.max_iters(remaining))
                 .add_observer(observer, ObserverMode::Always)
-                .checkpointing(PhaseCheckpoint { file, template })
-                .run()?;
-            let st = res.state();
-            summarize(
-                &name,
-                st.best_vector(),
-                st.get_best_cost(),
-                st.get_iter(),
-                st.get_termination_reason(),
-            )
+                .checkpointing(PhaseCheckpoint {
+                    file: file.clone(),
+                    template,
+                })
+                .ctrlc(false)
+                .run()
+                .map(|res| {
+                    let st = res.state();
+                    summarize(
+                        &name,
+                        st.best_vector(),
+                        st.get_best_cost(),
+                        st.get_iter(),
+                        st.get_termination_reason(),
+                    )
+                })
+        };
+        let summary = match result {
+            Ok(s) => s,
+            Err(e) if e.downcast_ref::<Interrupted>().is_some() => {
+                interrupted = Some(file.write_interrupted(&record_at_start)?);
+                break;
+            }
+            Err(e) => return Err(e),
         };
         if summary.termination == "interrupted" {
-            interrupted = true;
+            interrupted = Some(0);
             break;
         }
         record
@@ -395,6 +419,7 @@ pub fn run<O: StudyObjective>(
             .push(summary);
         phase += 1;
     }
+    progress.finish();
     let mut rec = record.lock().expect("record lock").clone();
     rec.ledger = ledger.counts();
     let best = best_of(&rec.phases_done);
@@ -406,6 +431,7 @@ pub fn run<O: StudyObjective>(
         iterations: rec.phases_done.iter().map(|p| p.iterations).sum(),
         record: rec,
         interrupted,
+        elapsed_s: progress.elapsed(),
     })
 }
 

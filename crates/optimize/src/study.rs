@@ -38,6 +38,31 @@ pub struct StudyConfig {
     /// Solver settings.
     #[serde(default)]
     pub solver: SolverSettings,
+    /// Largest device stroke allowed at any of the post-flutter speeds (m): one value for every
+    /// cluster or one per cluster of the base design. A design that exceeds it is infeasible
+    /// (ranked behind every feasible design, infeasible ones by their violation).
+    #[serde(default)]
+    pub stroke_limit_m: Option<StrokeLimit>,
+}
+
+/// The stroke limit of a study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum StrokeLimit {
+    /// The same limit for every cluster (m).
+    All(f64),
+    /// One limit per cluster of the base design (m).
+    PerCluster(Vec<f64>),
+}
+
+impl StrokeLimit {
+    /// The limit of cluster `c` (m).
+    pub fn of(&self, c: usize) -> f64 {
+        match self {
+            StrokeLimit::All(x) => *x,
+            StrokeLimit::PerCluster(v) => v.get(c).copied().unwrap_or(f64::INFINITY),
+        }
+    }
 }
 
 /// Which response the post-flutter objective sums over the wind speeds.
@@ -242,6 +267,9 @@ pub struct SolverSettings {
     pub nm_collapse_tolerance: f64,
     /// Stop once this many objective evaluations have been spent (0 = no limit).
     pub max_evaluations: u64,
+    /// Stop a simulation as soon as its (monotone) objective can no longer beat what the
+    /// solver compares it with (exact: every decision of the solver is unchanged).
+    pub early_abandonment: bool,
 }
 
 impl Default for SolverSettings {
@@ -255,6 +283,7 @@ impl Default for SolverSettings {
             nm_initial_step: 0.1,
             nm_collapse_tolerance: 1e-6,
             max_evaluations: 0,
+            early_abandonment: true,
         }
     }
 }
@@ -296,6 +325,8 @@ pub mod spec {
         FieldSpec::new("flutter.to_m_s", "m/s", Bound::LeftOpen(0.0, 300.0));
     pub const FLUTTER_STEP: FieldSpec =
         FieldSpec::new("flutter.step_m_s", "m/s", Bound::LeftOpen(0.0, 100.0));
+    pub const STROKE_LIMIT: FieldSpec =
+        FieldSpec::new("stroke_limit_m", "m", Bound::LeftOpen(0.0, 1e4));
 
     pub fn all() -> Vec<FieldSpec> {
         vec![
@@ -310,6 +341,8 @@ pub mod spec {
             FLUTTER_FROM,
             FLUTTER_TO,
             FLUTTER_STEP,
+            STROKE_LIMIT,
+            FieldSpec::new("stroke_limit_m[]", "m", Bound::LeftOpen(0.0, 1e4)),
             FieldSpec::new(
                 "variables[].min",
                 "parameter's unit",
@@ -400,6 +433,25 @@ impl StudyConfig {
             if v.scale == Scale::Log && v.min <= 0.0 {
                 return Err(spec.reject_at(&p("min"), v.min, "> 0 for a log-scale variable"));
             }
+        }
+        match &self.stroke_limit_m {
+            Some(StrokeLimit::All(x)) => {
+                STROKE_LIMIT.check(*x)?;
+            }
+            Some(StrokeLimit::PerCluster(v)) => {
+                if v.is_empty() {
+                    return Err(invalid(
+                        "stroke_limit_m",
+                        "[]",
+                        "m",
+                        "a number, or one number per cluster of the base design",
+                    ));
+                }
+                for (i, &x) in v.iter().enumerate() {
+                    STROKE_LIMIT.check_at(&format!("stroke_limit_m[{i}]"), x)?;
+                }
+            }
+            None => {}
         }
         if self.variables.is_empty() {
             return Err(invalid(

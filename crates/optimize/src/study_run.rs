@@ -6,9 +6,8 @@ use crate::checkpoint::{read_matching, RunRecord};
 use crate::objective::{BridgeObjective, Evaluation, LedgerCounts, StudyObjective, Target};
 use crate::solver::{run, RunContext};
 use crate::space::{reflect, DesignSpace};
-use crate::study::{Method, StudyConfig};
+use crate::study::{Method, StrokeLimit, StudyConfig};
 use anyhow::{Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
 use model::design::DesignConfig;
 use model::io::{prepare_output_dir, write_json};
 use model::{Bridge, BridgeConfig};
@@ -17,7 +16,6 @@ use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-use std::time::Instant;
 
 /// Command-line choices that override the study document.
 #[derive(Debug, Clone, Default, Serialize)]
@@ -54,12 +52,21 @@ pub struct StudyResult {
     pub best_parameters: Vec<(String, f64)>,
     /// Per wind speed, the best design's metric (post-flutter) or its flutter speed.
     pub best_values: Vec<f64>,
+    /// The best design's largest device stroke per cluster over the post-flutter speeds (m).
+    pub best_strokes_m: Vec<f64>,
+    /// The study's stroke limit per cluster (m), if any.
+    pub stroke_limits_m: Option<Vec<f64>>,
     pub uncontrolled_objective: f64,
     pub iterations: u64,
     pub evaluations: u64,
     pub diverged_evaluations: u64,
     pub infeasible_evaluations: u64,
     pub failed_evaluations: u64,
+    /// Evaluations over the stroke limit.
+    pub stroke_limited_evaluations: u64,
+    /// Simulations stopped early because they could no longer beat what the solver compared
+    /// them with (exact early abandonment).
+    pub abandoned_evaluations: u64,
     pub record: RunRecord,
     /// The study document with the command-line overrides applied.
     pub effective_study: StudyConfig,
@@ -134,6 +141,20 @@ impl PreparedStudy {
     pub fn objective(&self) -> Result<BridgeObjective> {
         let space = DesignSpace::new(&self.study, self.base.clone(), &self.bridge)
             .map_err(|e| e.in_document(&self.study.name))?;
+        let clusters = self.base.clusters.len();
+        let limits = match &self.study.stroke_limit_m {
+            None => None,
+            Some(StrokeLimit::PerCluster(v)) if v.len() != clusters => {
+                return Err(model::error::invalid(
+                    format!("{}: stroke_limit_m", self.study.name),
+                    format!("{} limits", v.len()),
+                    "m",
+                    format!("one limit, or {clusters} (one per cluster of the base design)"),
+                )
+                .into())
+            }
+            Some(l) => Some((0..clusters).map(|c| l.of(c)).collect()),
+        };
         Ok(BridgeObjective::new(
             self.bridge.clone(),
             space,
@@ -141,16 +162,23 @@ impl PreparedStudy {
             self.study.post_flutter.clone(),
             self.study.flutter.clone(),
             self.bridge_config.simulation.clone(),
+            limits,
         )?)
     }
 }
 
 /// How a study run ended.
 pub enum Outcome {
-    /// Finished now or earlier (`result.json` present and matching).
-    Finished(Box<StudyResult>, f64),
-    /// Stopped by Ctrl-C after writing a checkpoint.
-    Interrupted,
+    /// Finished in this session, after `seconds` of wall time over all its sessions.
+    Finished {
+        result: Box<StudyResult>,
+        seconds: f64,
+    },
+    /// Finished earlier: a matching `result.json` was found and nothing was run or written.
+    AlreadyFinished(Box<StudyResult>),
+    /// Stopped by an interrupt after writing a checkpoint that keeps `kept_evaluations`
+    /// evaluations of the unfinished iteration.
+    Interrupted { kept_evaluations: usize },
 }
 
 /// Runs (or resumes, or skips if finished) a prepared study into `out`.
@@ -177,7 +205,7 @@ pub fn run_study(
     if let Ok(text) = std::fs::read_to_string(&result_path) {
         if let Ok(r) = serde_json::from_str::<StudyResult>(&text) {
             if r.config_hash == p.config_hash {
-                return Ok(Outcome::Finished(Box::new(r), 0.0));
+                return Ok(Outcome::AlreadyFinished(Box::new(r)));
             }
         }
     }
@@ -190,25 +218,8 @@ pub fn run_study(
             doc.record.ledger.evaluations
         );
     }
-    let started = Instant::now();
     let objective = p.objective()?;
     let s = &p.study.solver;
-    let planned = match s.method {
-        Method::Pso => s.iterations,
-        Method::NelderMead => s.nm_iterations,
-        Method::PsoThenNm => s.iterations + s.nm_iterations,
-    };
-    let bar = (!quiet).then(|| {
-        let b = ProgressBar::new(planned);
-        b.set_style(
-            ProgressStyle::with_template(
-                "{prefix} {bar:30} it {pos}/{len} {elapsed_precise} ETA {eta} {msg}",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        b.set_prefix(p.study.name.clone());
-        b
-    });
     let space = objective.space.clone();
     let best_path: PathBuf = out.join("best_so_far.json");
     let on_best = Arc::new(move |u: &[f64], cost: f64| {
@@ -218,20 +229,23 @@ pub fn run_study(
             &serde_json::json!({"objective": cost, "parameters": space.describe(u), "design": d}),
         );
     });
+    let target = p.target;
     let ctx = RunContext {
         checkpoint_path: ckpt,
         config_hash: p.config_hash.clone(),
         stop,
-        bar: bar.clone(),
         on_best,
+        seeds: Vec::new(),
+        quiet,
+        name: p.study.name.clone(),
+        describe_cost: Arc::new(move |c| describe_cost(target, c)),
     };
     let outcome = run(&objective, s, &objective.space.start_point(), &ctx)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
-    if outcome.interrupted {
-        return Ok(Outcome::Interrupted);
+    if let Some(kept) = outcome.interrupted {
+        return Ok(Outcome::Interrupted {
+            kept_evaluations: kept,
+        });
     }
     let best_u: Vec<f64> = outcome.best_param.iter().map(|&x| reflect(x)).collect();
     let best_design = objective
@@ -241,6 +255,7 @@ pub fn run_study(
     let counts_before: LedgerCounts = objective.ledger().counts();
     let e: Evaluation = objective.evaluate(&best_u);
     objective.ledger().restore(counts_before);
+    let stroke_limits_m = objective.stroke_limits_m.clone();
     let c = outcome.record.ledger;
     let result = StudyResult {
         study: p.study.name.clone(),
@@ -250,20 +265,33 @@ pub fn run_study(
         best_parameters: objective.space.describe(&best_u),
         best_design: best_design.clone(),
         best_values: e.values,
+        best_strokes_m: e.strokes_m,
+        stroke_limits_m,
         uncontrolled_objective: objective.uncontrolled,
         iterations: outcome.iterations,
         evaluations: c.evaluations,
         diverged_evaluations: c.diverged,
         infeasible_evaluations: c.infeasible,
         failed_evaluations: c.failed,
+        stroke_limited_evaluations: c.stroke,
+        abandoned_evaluations: c.abandoned,
         record: outcome.record,
         effective_study: p.study.clone(),
         bridge_config: p.bridge_config.clone(),
     };
     write_json(&out.join("best_design.json"), &best_design)?;
     write_json(&result_path, &result)?;
-    Ok(Outcome::Finished(
-        Box::new(result),
-        started.elapsed().as_secs_f64(),
-    ))
+    Ok(Outcome::Finished {
+        result: Box::new(result),
+        seconds: outcome.elapsed_s,
+    })
+}
+
+/// A cost in the user's unit: the post-flutter sum in metres (or a feasibility penalty), the
+/// flutter target's −U_f as a speed.
+pub fn describe_cost(target: Target, cost: f64) -> String {
+    match target {
+        Target::PostFlutter => format!("{cost:.4e} m"),
+        Target::Flutter => format!("flutter speed {:.2} m/s", -cost),
+    }
 }

@@ -40,6 +40,8 @@ pub struct BoucWen {
     integer_exponent: Option<i32>,
     /// Loading and unloading curves s(τ) of the rate-independent form.
     curves: Arc<BranchCurves>,
+    /// y_y = z_max/(k_a − k_b).
+    yield_displacement: f64,
 }
 
 /// The branch a device is on, in the rate-independent formulation: z is a function of the
@@ -119,12 +121,13 @@ impl BoucWen {
             exponent: p.exponent,
             integer_exponent,
             curves: Arc::new(BranchCurves::new(p.exponent, 2.0 * p.loop_shape - 1.0)),
+            yield_displacement: p.yield_displacement,
         }
     }
 
     /// Yield displacement y_y = z_max/(k_a − k_b).
     pub fn yield_displacement(&self) -> f64 {
-        self.z_max / (self.initial_stiffness - self.post_yield_stiffness)
+        self.yield_displacement
     }
 
     /// Restoring force f = c ẏ + k_b y + k_3 y³ + z.
@@ -142,7 +145,7 @@ impl BoucWen {
         if b.sigma_y == 0.0 {
             return (b.z_anchor + kh * (y - b.y_anchor), kh);
         }
-        let p = b.sigma_y * (y - b.y_anchor) * kh / self.z_max;
+        let p = b.sigma_y * (y - b.y_anchor) / self.yield_displacement;
         let (s, ds) = if b.loading {
             self.curves.loading(b.tau_anchor + p)
         } else {

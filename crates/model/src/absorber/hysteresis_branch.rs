@@ -76,9 +76,10 @@ impl BranchCurves {
     pub fn loading(&self, tau: f64) -> (f64, f64) {
         match &self.tables {
             None => {
-                // L = 1 − e^{−τ}, L' = e^{−τ} = 1 − L.
-                let l = -(-tau).exp_m1();
-                (l, 1.0 - l)
+                // L = 1 − e^{−τ}, L' = e^{−τ} (exp rather than exp_m1: s is needed to an
+                // absolute, not relative, accuracy).
+                let e = (-tau).exp();
+                (1.0 - e, e)
             }
             Some((l, _)) => l.eval(tau),
         }
@@ -92,8 +93,11 @@ impl BranchCurves {
                 let a = self.unloading_rate;
                 if a == 0.0 {
                     (tau, 1.0)
+                } else if a >= 0.05 {
+                    // U = (e^{aτ} − 1)/a, U' = e^{aτ}; absolute error ≤ 2 ulp/a.
+                    let e = (a * tau).exp();
+                    ((e - 1.0) / a, e)
                 } else {
-                    // U = (e^{aτ} − 1)/a, U' = e^{aτ} = 1 + aU.
                     let u = (a * tau).exp_m1() / a;
                     (u, 1.0 + a * u)
                 }

@@ -186,15 +186,16 @@ fn run_command(a: RunArgs) -> Result<u8> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("out/optimize").join(&p.study.name));
     match run_study(&p, &out, a.fresh, a.quiet, &STOP)? {
-        Outcome::Finished(r, seconds) => {
-            optimize::report::print_result(&r, &out, seconds);
+        Outcome::Finished { result, seconds } => {
+            optimize::report::print_result(&result, &out, Some(seconds));
             Ok(0)
         }
-        Outcome::Interrupted => {
-            eprintln!(
-                "interrupted: checkpoint written to {}; rerun the same command to resume",
-                out.join("checkpoint.json").display()
-            );
+        Outcome::AlreadyFinished(result) => {
+            optimize::report::print_result(&result, &out, None);
+            Ok(0)
+        }
+        Outcome::Interrupted { kept_evaluations } => {
+            optimize::report::print_interrupted(&p.study.name, &out, kept_evaluations);
             Ok(130)
         }
     }

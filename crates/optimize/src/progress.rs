@@ -1,0 +1,148 @@
+//! Progress of a study run, counted in objective evaluations (the unit of work): a progress
+//! bar on a terminal, one plain line per solver iteration otherwise (log files, cluster jobs).
+//!
+//! The estimate of the remaining time is the wall time per evaluation of this session times
+//! the evaluations left, so it neither jumps between redraws nor counts resumed work as done
+//! in no time; the elapsed time includes the sessions before a resume.
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+/// Progress reporter of one study run.
+pub struct Progress {
+    name: String,
+    planned: u64,
+    /// Evaluations done when this session started (resumed work).
+    resumed: u64,
+    done: AtomicU64,
+    started: Instant,
+    /// Wall time of the sessions before this one (s).
+    elapsed_before: f64,
+    bar: Option<ProgressBar>,
+    plain: bool,
+}
+
+impl Progress {
+    /// A reporter for `planned` evaluations of which `done` were made by earlier sessions
+    /// that took `elapsed_before` seconds; `quiet` reports nothing.
+    pub fn new(name: &str, planned: u64, done: u64, elapsed_before: f64, quiet: bool) -> Progress {
+        let terminal = std::io::stderr().is_terminal();
+        let bar = (!quiet && terminal).then(|| {
+            let b = ProgressBar::with_draw_target(
+                Some(planned.max(done)),
+                ProgressDrawTarget::stderr(),
+            );
+            b.set_style(
+                ProgressStyle::with_template("{prefix} {bar:30} {pos}/{len} evaluations {msg}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            b.set_prefix(name.to_string());
+            b.set_position(done);
+            b.enable_steady_tick(Duration::from_secs(1));
+            b
+        });
+        Progress {
+            name: name.to_string(),
+            planned: planned.max(done),
+            resumed: done,
+            done: AtomicU64::new(done),
+            started: Instant::now(),
+            elapsed_before,
+            bar,
+            plain: !quiet && !terminal,
+        }
+    }
+
+    /// Total wall time of the run so far, this session and the earlier ones (s).
+    pub fn elapsed(&self) -> f64 {
+        self.elapsed_before + self.started.elapsed().as_secs_f64()
+    }
+
+    /// Estimated seconds left, from this session's rate; `None` before the first evaluation.
+    pub fn remaining(&self) -> Option<f64> {
+        let done = self.done.load(Ordering::SeqCst);
+        let this_session = done.saturating_sub(self.resumed);
+        (this_session > 0).then(|| {
+            let per = self.started.elapsed().as_secs_f64() / this_session as f64;
+            per * self.planned.saturating_sub(done) as f64
+        })
+    }
+
+    fn timing(&self) -> String {
+        let eta = self
+            .remaining()
+            .map(|s| format!("ETA {}", clock(s)))
+            .unwrap_or_else(|| "ETA –".into());
+        format!("elapsed {}, {eta}", clock(self.elapsed()))
+    }
+
+    /// One evaluation finished (called from the worker threads).
+    pub fn evaluation(&self) {
+        let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
+        if let Some(b) = &self.bar {
+            if done > self.planned {
+                b.set_length(done);
+            }
+            b.set_position(done);
+        }
+    }
+
+    /// An iteration of `phase` ended with the best cost `best` (in the objective's unit).
+    pub fn iteration(&self, phase: &str, iteration: u64, best: &str) {
+        let done = self.done.load(Ordering::SeqCst);
+        let text = format!(
+            "{phase} iteration {iteration}, best {best}, {}",
+            self.timing()
+        );
+        if let Some(b) = &self.bar {
+            b.set_message(text);
+        } else if self.plain {
+            eprintln!("{}: {text}, {done}/{} evaluations", self.name, self.planned);
+        }
+    }
+
+    /// Removes the bar.
+    pub fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+/// `1h02m03s`, `4m05s`, `6s`.
+pub fn clock(seconds: f64) -> String {
+    let s = seconds.max(0.0).round() as u64;
+    match (s / 3600, (s / 60) % 60, s % 60) {
+        (0, 0, sec) => format!("{sec}s"),
+        (0, m, sec) => format!("{m}m{sec:02}s"),
+        (h, m, sec) => format!("{h}h{m:02}m{sec:02}s"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clock_formats() {
+        assert_eq!(clock(6.4), "6s");
+        assert_eq!(clock(245.0), "4m05s");
+        assert_eq!(clock(3723.0), "1h02m03s");
+    }
+
+    /// The estimate comes from this session's evaluations only: resumed work is not counted
+    /// as done in no time.
+    #[test]
+    fn remaining_time_ignores_resumed_work() {
+        let p = Progress::new("t", 100, 50, 10.0, true);
+        assert!(p.remaining().is_none());
+        std::thread::sleep(Duration::from_millis(20));
+        p.evaluation();
+        let r = p.remaining().expect("one evaluation done");
+        // ≥ 20 ms per evaluation × 49 left.
+        assert!(r >= 49.0 * 0.02, "{r}");
+        assert!(p.elapsed() >= 10.0);
+    }
+}
