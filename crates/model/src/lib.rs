@@ -33,6 +33,7 @@ pub mod fit;
 pub mod flutter;
 pub mod galerkin;
 pub mod hqr;
+pub mod hysteretic_tuning;
 pub mod integrate;
 pub mod io;
 pub mod json;

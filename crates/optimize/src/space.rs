@@ -6,10 +6,16 @@
 //! no bounds, honours them. The total device mass is a fixed budget shared among the clusters in
 //! proportion to their mass shares; mirrored clusters copy their partner's law and mass and sit
 //! at l − x.
+//!
+//! Hysteretic laws can be searched in the design file's parameters or in the engineer's
+//! ([`model::hysteretic_tuning`]: post-yield frequency, pre/post-yield frequency ratio,
+//! post-yield damping ratio, hardening stroke), not both on one cluster; the engineer
+//! parameters are applied after the others, so that they see the cluster's yield displacement.
 
 use crate::study::{ClusterSelection, Parameter, Scale, SelectionKeyword, StudyConfig, Variable};
 use model::design::{DesignConfig, LawConfig};
 use model::error::{invalid, Result};
+use model::hysteretic_tuning::HystereticTuning;
 use model::Bridge;
 use serde::Serialize;
 
@@ -101,6 +107,41 @@ impl DesignSpace {
                         ));
                     }
                     set.push((v.parameter, c));
+                    let clash = |p: Parameter| {
+                        (p.engineer() && v.parameter.replaced_by_engineer())
+                            || (p.replaced_by_engineer() && v.parameter.engineer())
+                    };
+                    if let Some((other, _)) = set.iter().find(|(p, k)| *k == c && clash(*p)) {
+                        return Err(invalid(
+                            format!("variables[{i}].parameter"),
+                            v.parameter.name(),
+                            "-",
+                            format!(
+                                "not together with {} on cluster {c}: use the design file's \
+                                 parameters (tuning_frequency_hz, damping_ratio, \
+                                 post_yield_stiffness_ratio, hardening_ratio) or the engineer's \
+                                 (post_yield_frequency_hz, pre_to_post_frequency_ratio, \
+                                 post_yield_damping_ratio, hardening_stroke_m)",
+                                other.name()
+                            ),
+                        ));
+                    }
+                    if v.parameter.engineer() {
+                        if let LawConfig::Hysteretic {
+                            post_yield_stiffness_ratio,
+                            ..
+                        } = base.clusters[c].law
+                        {
+                            if post_yield_stiffness_ratio <= 0.0 {
+                                return Err(invalid(
+                                    format!("base_design.clusters[{c}].law.post_yield_stiffness_ratio"),
+                                    post_yield_stiffness_ratio,
+                                    "-",
+                                    "> 0 when the study searches the engineer parameters (k_b = 0 has no post-yield frequency)",
+                                ));
+                            }
+                        }
+                    }
                     if v.parameter.hysteretic_only()
                         && matches!(base.clusters[c].law, LawConfig::Viscoelastic { .. })
                     {
@@ -179,50 +220,23 @@ impl DesignSpace {
 
     /// The base design's values as coordinates (the natural starting point).
     pub fn start_point(&self) -> Vec<f64> {
+        self.coordinates_of(&self.base)
+    }
+
+    /// The coordinates of a design with the base design's clusters (each dimension reads its
+    /// first cluster; clamped to the bounds). A visco-elastic cluster has no hysteretic
+    /// parameters: those coordinates are taken from the base design.
+    pub fn coordinates_of(&self, design: &DesignConfig) -> Vec<f64> {
         self.dims
             .iter()
             .map(|d| {
                 let c = d.clusters[0];
-                d.coordinate(self.base_value(d.parameter, c))
+                let v = value_in(design, d.parameter, c)
+                    .or_else(|| value_in(&self.base, d.parameter, c))
+                    .unwrap_or(d.min);
+                d.coordinate(v)
             })
             .collect()
-    }
-
-    fn base_value(&self, p: Parameter, c: usize) -> f64 {
-        let cl = &self.base.clusters[c];
-        let total = self.base.total_mass_kg();
-        match (p, &cl.law) {
-            (Parameter::CentreM, _) => cl.centre_m,
-            (Parameter::MassShare, _) => cl.mass_kg / total * self.base.clusters.len() as f64,
-            (Parameter::TuningFrequencyHz, l) => l.tuning_frequency_hz(),
-            (Parameter::DampingRatio, LawConfig::Viscoelastic { damping_ratio, .. })
-            | (Parameter::DampingRatio, LawConfig::Hysteretic { damping_ratio, .. }) => {
-                *damping_ratio
-            }
-            (
-                Parameter::PostYieldStiffnessRatio,
-                LawConfig::Hysteretic {
-                    post_yield_stiffness_ratio,
-                    ..
-                },
-            ) => *post_yield_stiffness_ratio,
-            (
-                Parameter::YieldDisplacementM,
-                LawConfig::Hysteretic {
-                    yield_displacement_m,
-                    ..
-                },
-            ) => *yield_displacement_m,
-            (Parameter::LoopShape, LawConfig::Hysteretic { loop_shape, .. }) => *loop_shape,
-            (
-                Parameter::HardeningRatio,
-                LawConfig::Hysteretic {
-                    hardening_ratio, ..
-                },
-            ) => *hardening_ratio,
-            (Parameter::Exponent, LawConfig::Hysteretic { exponent, .. }) => *exponent,
-            _ => f64::NAN,
-        }
     }
 
     /// The design at coordinates `u` (not yet validated against the bridge: a layout may
@@ -237,13 +251,30 @@ impl DesignSpace {
             .iter()
             .map(|c| c.mass_kg / total)
             .collect();
+        let mut tuning: Vec<Option<HystereticTuning>> = vec![None; d.clusters.len()];
         for (dim, v) in self.dims.iter().zip(self.physical(u)) {
             for &c in &dim.clusters {
                 if dim.parameter == Parameter::MassShare {
                     shares[c] = v;
+                } else if dim.parameter.engineer() {
+                    let t = tuning[c].get_or_insert_with(|| {
+                        HystereticTuning::of(&self.base.clusters[c].law)
+                            .expect("checked: engineer parameters on hysteretic clusters")
+                    });
+                    match dim.parameter {
+                        Parameter::PostYieldFrequencyHz => t.post_yield_frequency_hz = v,
+                        Parameter::PreToPostFrequencyRatio => t.pre_to_post_frequency_ratio = v,
+                        Parameter::PostYieldDampingRatio => t.post_yield_damping_ratio = v,
+                        _ => t.hardening_stroke_m = v,
+                    }
                 } else {
                     set_parameter(&mut d.clusters[c], dim.parameter, v);
                 }
+            }
+        }
+        for (cl, t) in d.clusters.iter_mut().zip(&tuning) {
+            if let Some(t) = t {
+                t.apply(&mut cl.law);
             }
         }
         for &[a, b] in &self.mirror {
@@ -270,6 +301,48 @@ impl DesignSpace {
             .zip(self.physical(u))
             .collect()
     }
+}
+
+/// The value of parameter `p` of cluster `c` of `design` (`None` if its law has no such
+/// parameter).
+fn value_in(design: &DesignConfig, p: Parameter, c: usize) -> Option<f64> {
+    let cl = design.clusters.get(c)?;
+    let total = design.total_mass_kg();
+    let tuning = HystereticTuning::of(&cl.law);
+    Some(match (p, &cl.law) {
+        (Parameter::CentreM, _) => cl.centre_m,
+        (Parameter::MassShare, _) => cl.mass_kg / total * design.clusters.len() as f64,
+        (Parameter::TuningFrequencyHz, l) => l.tuning_frequency_hz(),
+        (Parameter::DampingRatio, LawConfig::Viscoelastic { damping_ratio, .. })
+        | (Parameter::DampingRatio, LawConfig::Hysteretic { damping_ratio, .. }) => *damping_ratio,
+        (
+            Parameter::PostYieldStiffnessRatio,
+            LawConfig::Hysteretic {
+                post_yield_stiffness_ratio,
+                ..
+            },
+        ) => *post_yield_stiffness_ratio,
+        (
+            Parameter::YieldDisplacementM,
+            LawConfig::Hysteretic {
+                yield_displacement_m,
+                ..
+            },
+        ) => *yield_displacement_m,
+        (Parameter::LoopShape, LawConfig::Hysteretic { loop_shape, .. }) => *loop_shape,
+        (
+            Parameter::HardeningRatio,
+            LawConfig::Hysteretic {
+                hardening_ratio, ..
+            },
+        ) => *hardening_ratio,
+        (Parameter::Exponent, LawConfig::Hysteretic { exponent, .. }) => *exponent,
+        (Parameter::PostYieldFrequencyHz, _) => tuning?.post_yield_frequency_hz,
+        (Parameter::PreToPostFrequencyRatio, _) => tuning?.pre_to_post_frequency_ratio,
+        (Parameter::PostYieldDampingRatio, _) => tuning?.post_yield_damping_ratio,
+        (Parameter::HardeningStrokeM, _) => tuning?.hardening_stroke_m,
+        _ => return None,
+    })
 }
 
 fn set_parameter(c: &mut model::design::ClusterConfig, p: Parameter, v: f64) {

@@ -38,11 +38,27 @@ pub struct StudyConfig {
     /// Solver settings.
     #[serde(default)]
     pub solver: SolverSettings,
+    /// Designs whose coordinates start the swarm's first particles (and a Nelder–Mead-only
+    /// study, from the first of them), e.g. a visco-elastic optimum turned into a yielding VE.
+    #[serde(default)]
+    pub seeds: Vec<Seed>,
     /// Largest device stroke allowed at any of the post-flutter speeds (m): one value for every
     /// cluster or one per cluster of the base design. A design that exceeds it is infeasible
     /// (ranked behind every feasible design, infeasible ones by their violation).
     #[serde(default)]
     pub stroke_limit_m: Option<StrokeLimit>,
+}
+
+/// A starting design of a study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Seed {
+    /// A design document or a study's `result.json` (its best design), relative to the study.
+    pub design: PathBuf,
+    /// Turn its visco-elastic clusters into yielding VEs first
+    /// ([`model::hysteretic_tuning::yielding_ve`]).
+    #[serde(default)]
+    pub as_yielding_ve: Option<model::hysteretic_tuning::YieldingVe>,
 }
 
 /// The stroke limit of a study.
@@ -138,6 +154,14 @@ pub enum Parameter {
     LoopShape,
     HardeningRatio,
     Exponent,
+    /// Engineer parametrization of a hysteretic law ([`model::hysteretic_tuning`]): f_b (Hz).
+    PostYieldFrequencyHz,
+    /// r = f_a/f_b > 1.
+    PreToPostFrequencyRatio,
+    /// ζ_b = c/(2μω_b).
+    PostYieldDampingRatio,
+    /// Stroke y_h at which the cubic spring doubles the post-yield force (m).
+    HardeningStrokeM,
 }
 
 impl Parameter {
@@ -153,7 +177,33 @@ impl Parameter {
             Parameter::LoopShape => "loop_shape",
             Parameter::HardeningRatio => "hardening_ratio",
             Parameter::Exponent => "exponent",
+            Parameter::PostYieldFrequencyHz => "post_yield_frequency_hz",
+            Parameter::PreToPostFrequencyRatio => "pre_to_post_frequency_ratio",
+            Parameter::PostYieldDampingRatio => "post_yield_damping_ratio",
+            Parameter::HardeningStrokeM => "hardening_stroke_m",
         }
+    }
+    /// Whether the parameter belongs to the engineer parametrization of a hysteretic law
+    /// (set together after the design file's own parameters).
+    pub fn engineer(self) -> bool {
+        matches!(
+            self,
+            Parameter::PostYieldFrequencyHz
+                | Parameter::PreToPostFrequencyRatio
+                | Parameter::PostYieldDampingRatio
+                | Parameter::HardeningStrokeM
+        )
+    }
+    /// The design-file parameters that the engineer parametrization replaces (a cluster uses
+    /// one set or the other).
+    pub fn replaced_by_engineer(self) -> bool {
+        matches!(
+            self,
+            Parameter::TuningFrequencyHz
+                | Parameter::DampingRatio
+                | Parameter::PostYieldStiffnessRatio
+                | Parameter::HardeningRatio
+        )
     }
     /// Whether the parameter exists only for hysteretic laws.
     pub fn hysteretic_only(self) -> bool {
@@ -164,6 +214,10 @@ impl Parameter {
                 | Parameter::LoopShape
                 | Parameter::HardeningRatio
                 | Parameter::Exponent
+                | Parameter::PostYieldFrequencyHz
+                | Parameter::PreToPostFrequencyRatio
+                | Parameter::PostYieldDampingRatio
+                | Parameter::HardeningStrokeM
         )
     }
     /// The validity range of the parameter itself (the design document's range).
@@ -179,6 +233,20 @@ impl Parameter {
             Parameter::LoopShape => d::LOOP,
             Parameter::HardeningRatio => d::HARDENING,
             Parameter::Exponent => d::EXPONENT,
+            Parameter::PostYieldFrequencyHz => {
+                FieldSpec::new("post_yield_frequency_hz", "Hz", Bound::Closed(1e-3, 10.0))
+            }
+            Parameter::PreToPostFrequencyRatio => FieldSpec::new(
+                "pre_to_post_frequency_ratio",
+                "-",
+                Bound::LeftOpen(1.0, 100.0),
+            ),
+            Parameter::PostYieldDampingRatio => {
+                FieldSpec::new("post_yield_damping_ratio", "-", Bound::Closed(0.0, 2.0))
+            }
+            Parameter::HardeningStrokeM => {
+                FieldSpec::new("hardening_stroke_m", "m", Bound::LeftOpen(0.0, 1e6))
+            }
         }
     }
 }

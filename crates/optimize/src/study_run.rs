@@ -6,7 +6,7 @@ use crate::checkpoint::{read_matching, RunRecord};
 use crate::objective::{BridgeObjective, Evaluation, LedgerCounts, StudyObjective, Target};
 use crate::solver::{run, RunContext};
 use crate::space::{reflect, DesignSpace};
-use crate::study::{Method, StrokeLimit, StudyConfig};
+use crate::study::{Method, Seed, StrokeLimit, StudyConfig};
 use anyhow::{Context, Result};
 use model::design::DesignConfig;
 use model::io::{prepare_output_dir, write_json};
@@ -38,7 +38,33 @@ pub struct PreparedStudy {
     pub bridge_config: BridgeConfig,
     pub bridge: Bridge,
     pub base: DesignConfig,
+    /// The seed designs, loaded and transformed as the study asks.
+    pub seeds: Vec<DesignConfig>,
     pub config_hash: String,
+}
+
+/// Loads a seed design: a design document, or a study's `result.json` (its best design).
+fn load_seed(study_path: &Path, seed: &Seed) -> Result<DesignConfig> {
+    let path = StudyConfig::resolve(study_path, &seed.design);
+    let design = match DesignConfig::load(&path) {
+        Ok(d) => d,
+        Err(design_error) => {
+            let text = std::fs::read_to_string(&path).map_err(|_| design_error)?;
+            match serde_json::from_str::<StudyResult>(&text) {
+                Ok(r) => r.best_design,
+                Err(_) => {
+                    return Err(anyhow::anyhow!(
+                        "{}: seeds[].design is neither a design document nor a study result.json",
+                        path.display()
+                    ))
+                }
+            }
+        }
+    };
+    Ok(match &seed.as_yielding_ve {
+        Some(how) => model::hysteretic_tuning::yielding_ve(&design, how),
+        None => design,
+    })
 }
 
 /// `result.json`.
@@ -121,9 +147,25 @@ impl PreparedStudy {
         let base = DesignConfig::load(&base_path)?;
         base.validate(&bridge)
             .map_err(|e| e.in_document(&base_path.display().to_string()))?;
+        let seeds = study
+            .seeds
+            .iter()
+            .map(|s| load_seed(path, s))
+            .collect::<Result<Vec<_>>>()?;
+        for (i, d) in seeds.iter().enumerate() {
+            if d.clusters.len() != base.clusters.len() {
+                return Err(model::error::invalid(
+                    format!("{}: seeds[{i}].design", path.display()),
+                    format!("{} clusters", d.clusters.len()),
+                    "-",
+                    format!("{} clusters, like the base design", base.clusters.len()),
+                )
+                .into());
+            }
+        }
         let hashed = serde_json::json!({
             "study": study, "target": target, "bridge": bridge_config, "base_design": base,
-            "program": env!("CARGO_PKG_VERSION"),
+            "seeds": seeds, "program": env!("CARGO_PKG_VERSION"),
         });
         let digest = Sha256::digest(serde_json::to_vec(&hashed)?);
         let config_hash = digest.iter().take(12).map(|b| format!("{b:02x}")).collect();
@@ -133,6 +175,7 @@ impl PreparedStudy {
             bridge_config,
             bridge,
             base,
+            seeds,
             config_hash,
         })
     }
@@ -235,13 +278,21 @@ pub fn run_study(
         config_hash: p.config_hash.clone(),
         stop,
         on_best,
-        seeds: Vec::new(),
+        seeds: p
+            .seeds
+            .iter()
+            .map(|d| objective.space.coordinates_of(d))
+            .collect(),
         quiet,
         name: p.study.name.clone(),
         describe_cost: Arc::new(move |c| describe_cost(target, c)),
     };
-    let outcome = run(&objective, s, &objective.space.start_point(), &ctx)
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let start = ctx
+        .seeds
+        .first()
+        .cloned()
+        .unwrap_or_else(|| objective.space.start_point());
+    let outcome = run(&objective, s, &start, &ctx).map_err(|e| anyhow::anyhow!("{e}"))?;
     if let Some(kept) = outcome.interrupted {
         return Ok(Outcome::Interrupted {
             kept_evaluations: kept,

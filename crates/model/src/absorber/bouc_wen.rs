@@ -148,8 +148,12 @@ impl BoucWen {
         let p = b.sigma_y * (y - b.y_anchor) / self.yield_displacement;
         let (s, ds) = if b.loading {
             self.curves.loading(b.tau_anchor + p)
-        } else {
+        } else if b.tau_anchor - p >= 0.0 || !self.smooth_zero_crossing() {
             self.curves.unloading(b.tau_anchor - p)
+        } else {
+            // Past the zero crossing of z the branch reloads with the other sign of z.
+            let (s, ds) = self.curves.loading(p - b.tau_anchor);
+            (-s, ds)
         };
         // dz/dy = sgn(z) z_max (±ds/dτ) sgn(ẏ)/y_y = k_h ds/dτ in both cases.
         (b.sigma_z * self.z_max * s, kh * ds)
@@ -175,10 +179,21 @@ impl BoucWen {
         }
     }
 
-    /// On an unloading branch, the stroke at which z reaches 0 (then the branch continues as
-    /// loading in the same direction with the opposite sign of z).
+    /// Whether z(y) is smooth enough where it crosses zero for the integrator to step across
+    /// it: for n > 1 the unloading and reloading curves agree there in slope and curvature
+    /// (U'' = L'' = 0 at s = 0), so an unloading branch simply continues into the reloading
+    /// one; for n = 1 the curvature jumps (U'' = a, L'' = −1 at s = 0) and the steps land on
+    /// the crossing (measured: 2.3× fewer evaluations for the H paper design at 65 m/s with
+    /// landing, 1.2–1.5× fewer without it for n = 2, 3).
+    pub fn smooth_zero_crossing(&self) -> bool {
+        self.exponent > 1.0
+    }
+
+    /// On an unloading branch of a law with n = 1, the stroke at which z reaches 0 (then the
+    /// branch continues as loading in the same direction with the opposite sign of z); `None`
+    /// for n > 1, whose unloading branch runs on through the crossing.
     pub fn zero_crossing_stroke(&self, b: &BranchState) -> Option<f64> {
-        (b.sigma_y != 0.0 && !b.loading)
+        (!self.smooth_zero_crossing() && b.sigma_y != 0.0 && !b.loading)
             .then(|| b.y_anchor + b.sigma_y * b.tau_anchor * self.yield_displacement())
     }
 
