@@ -101,6 +101,7 @@ pub fn run_batch(
             nm_iterations: cli.nm_iterations.or(e.nm_iterations),
             max_evaluations: cli.max_evaluations,
             mass_budget_fraction: cli.mass_budget_fraction.or(e.mass_budget_fraction),
+            ..Overrides::default()
         };
         let target = e.target.unwrap_or(default_target);
         let p = PreparedStudy::load(&relative(path, &e.study), target, &o)?;

@@ -20,6 +20,7 @@ pub mod evaluator;
 pub mod objective;
 pub mod progress;
 pub mod report;
+pub mod robustness;
 pub mod simplex;
 pub mod solver;
 pub mod space;

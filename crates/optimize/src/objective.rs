@@ -22,6 +22,7 @@
 //! must beat to matter to the solver, [`crate::evaluator`]) stops its simulation as soon as the
 //! bound exceeds it and returns the bound.
 
+use crate::robustness::Perturbation;
 use crate::space::DesignSpace;
 use crate::study::{FlutterSettings, Metric, PostFlutterSettings};
 use model::absorber::AbsorberArray;
@@ -174,6 +175,8 @@ pub struct BridgeObjective {
     pub simulation: SimulationSettings,
     /// Per-cluster stroke limits (m), if the study has any.
     pub stroke_limits_m: Option<Vec<f64>>,
+    /// Robust studies: the perturbations whose worst case is minimized, each with its bridge.
+    pub variants: Vec<(Perturbation, Bridge)>,
     /// Objective of the uncontrolled bridge: post-flutter, the reference of the penalty;
     /// flutter, minus its flutter speed (m/s).
     pub uncontrolled: f64,
@@ -191,6 +194,7 @@ impl BridgeObjective {
         flutter: FlutterSettings,
         simulation: SimulationSettings,
         stroke_limits_m: Option<Vec<f64>>,
+        variants: Vec<(Perturbation, Bridge)>,
     ) -> model::Result<BridgeObjective> {
         let mut o = BridgeObjective {
             bridge,
@@ -200,12 +204,13 @@ impl BridgeObjective {
             flutter,
             simulation,
             stroke_limits_m,
+            variants,
             uncontrolled: 0.0,
             ledger: Arc::new(Ledger::default()),
         };
         o.uncontrolled = match target {
             Target::PostFlutter => o.uncontrolled_reference(&AbsorberArray::empty())?,
-            Target::Flutter => -o.flutter_speed(&AbsorberArray::empty())?,
+            Target::Flutter => -o.flutter_speed(&o.bridge, &AbsorberArray::empty())?,
         };
         Ok(o)
     }
@@ -234,9 +239,9 @@ impl BridgeObjective {
     }
 
     /// Largest relative excess max_c (stroke_c/limit_c − 1) of per-cluster strokes (m); ≤ 0
-    /// when within the limits.
-    fn violation(&self, strokes: impl Iterator<Item = (usize, f64)>) -> f64 {
-        let Some(limits) = &self.stroke_limits_m else {
+    /// when within the limits, −∞ without limits.
+    fn violation(limits: Option<&[f64]>, strokes: impl Iterator<Item = (usize, f64)>) -> f64 {
+        let Some(limits) = limits else {
             return f64::NEG_INFINITY;
         };
         strokes
@@ -273,17 +278,23 @@ impl BridgeObjective {
     }
 
     /// Lowest linear flutter speed of `array` in the study's range (its top if none), m/s.
-    fn flutter_speed(&self, array: &AbsorberArray) -> model::Result<f64> {
+    fn flutter_speed(&self, bridge: &Bridge, array: &AbsorberArray) -> model::Result<f64> {
         let f = &self.flutter;
-        let speed = FlutterAnalysis::new(&self.bridge, array)
+        let speed = FlutterAnalysis::new(bridge, array)
             .lowest_flutter_speed(f.from_m_s, f.to_m_s, f.step_m_s)?;
         Ok(speed.unwrap_or(f.to_m_s))
     }
 
     /// The post-flutter cost of `array` (see the module documentation), stopping as soon as
     /// it is known to exceed `threshold`.
-    fn post_flutter_below(&self, array: &AbsorberArray, threshold: f64) -> Evaluation {
-        let Ok(sim) = Simulator::new(&self.bridge, array, &self.simulation) else {
+    fn post_flutter_below(
+        &self,
+        bridge: &Bridge,
+        array: &AbsorberArray,
+        limits: Option<&[f64]>,
+        threshold: f64,
+    ) -> Evaluation {
+        let Ok(sim) = Simulator::new(bridge, array, &self.simulation) else {
             return Evaluation::penalty(self.worst(), Status::Failed);
         };
         let limited = self.stroke_limits_m.is_some();
@@ -293,11 +304,12 @@ impl BridgeObjective {
         let mut strokes = vec![0.0f64; array.clusters.len()];
         for &u in &self.post_flutter.speeds_m_s {
             let so_far: f64 = values.iter().sum();
-            let before = self.violation(strokes.iter().copied().enumerate());
+            let before = Self::violation(limits, strokes.iter().copied().enumerate());
             let mut bound = 0.0;
             // Lower bound of the final cost from the response so far.
             let mut watch = |p: &RunProgress| -> bool {
-                let v = before.max(self.violation((0..p.clusters()).map(|c| (c, p.stroke_m(c)))));
+                let now = (0..p.clusters()).map(|c| (c, p.stroke_m(c)));
+                let v = before.max(Self::violation(limits, now));
                 bound = if v > 0.0 {
                     self.over_stroke(v)
                 } else {
@@ -338,7 +350,7 @@ impl BridgeObjective {
             values.push(v);
         }
         let total: f64 = values.iter().sum();
-        let v = self.violation(strokes.iter().copied().enumerate());
+        let v = Self::violation(limits, strokes.iter().copied().enumerate());
         let (cost, status) = if v > 0.0 {
             (self.over_stroke(v), Status::StrokeLimit)
         } else if limited {
@@ -364,9 +376,55 @@ impl BridgeObjective {
         let Ok(array) = design.build(&self.bridge) else {
             return Evaluation::penalty(self.worst(), Status::Infeasible);
         };
+        let nominal = self.evaluate_array(
+            &self.bridge,
+            &array,
+            self.stroke_limits_m.as_deref(),
+            threshold,
+        );
+        // Robust studies: the worst case over the perturbed bridges and designs (the nominal
+        // values and strokes are reported).
+        let mut worst = nominal.clone();
+        for (p, bridge) in &self.variants {
+            if worst.status == Status::Abandoned {
+                break;
+            }
+            let limits = self.stroke_limits_m.as_ref().map(|l| match *p {
+                Perturbation::ClusterOut(k) => l
+                    .iter()
+                    .enumerate()
+                    .filter(|(c, _)| *c != k)
+                    .map(|(_, &x)| x)
+                    .collect(),
+                _ => l.clone(),
+            });
+            let e = match p.design(&design).build(bridge) {
+                Ok(a) => self.evaluate_array(bridge, &a, limits.as_deref(), threshold),
+                Err(_) => Evaluation::penalty(self.worst(), Status::Infeasible),
+            };
+            if e.cost > worst.cost || e.status == Status::Abandoned {
+                worst = e;
+            }
+        }
+        Evaluation {
+            cost: worst.cost,
+            status: worst.status,
+            values: nominal.values,
+            strokes_m: nominal.strokes_m,
+        }
+    }
+
+    /// The target's cost of one array on one bridge.
+    fn evaluate_array(
+        &self,
+        bridge: &Bridge,
+        array: &AbsorberArray,
+        limits: Option<&[f64]>,
+        threshold: f64,
+    ) -> Evaluation {
         match self.target {
-            Target::PostFlutter => self.post_flutter_below(&array, threshold),
-            Target::Flutter => match self.flutter_speed(&array) {
+            Target::PostFlutter => self.post_flutter_below(bridge, array, limits, threshold),
+            Target::Flutter => match self.flutter_speed(bridge, array) {
                 Ok(s) => Evaluation {
                     cost: -s,
                     status: Status::Ok,

@@ -42,11 +42,54 @@ pub struct StudyConfig {
     /// study, from the first of them), e.g. a visco-elastic optimum turned into a yielding VE.
     #[serde(default)]
     pub seeds: Vec<Seed>,
+    /// Minimize the worst case over these perturbations (and the nominal design) instead of
+    /// the nominal objective ([`crate::robustness`]).
+    #[serde(default)]
+    pub robust: Option<RobustSettings>,
     /// Largest device stroke allowed at any of the post-flutter speeds (m): one value for every
     /// cluster or one per cluster of the base design. A design that exceeds it is infeasible
     /// (ranked behind every feasible design, infeasible ones by their violation).
     #[serde(default)]
     pub stroke_limit_m: Option<StrokeLimit>,
+}
+
+/// The perturbations of a robust study.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobustSettings {
+    /// Relative changes δ of the bridge stiffness (k_d, k_θ, H_c × (1 + δ)), e.g. [-0.05, 0.05].
+    pub stiffness: Vec<f64>,
+    /// Relative changes δ of every device's tuning frequency, e.g. [-0.05, 0.05].
+    pub tuning: Vec<f64>,
+    /// Also each cluster out of service in turn.
+    pub cluster_out: bool,
+}
+
+impl Default for RobustSettings {
+    fn default() -> Self {
+        RobustSettings {
+            stiffness: vec![-0.05, 0.05],
+            tuning: vec![-0.05, 0.05],
+            cluster_out: false,
+        }
+    }
+}
+
+impl RobustSettings {
+    /// The perturbations for a base design of `clusters` clusters.
+    pub fn perturbations(&self, clusters: usize) -> Vec<crate::robustness::Perturbation> {
+        use crate::robustness::Perturbation;
+        let mut v: Vec<Perturbation> = self
+            .stiffness
+            .iter()
+            .map(|&d| Perturbation::Stiffness(d))
+            .collect();
+        v.extend(self.tuning.iter().map(|&d| Perturbation::Tuning(d)));
+        if self.cluster_out {
+            v.extend((0..clusters).map(Perturbation::ClusterOut));
+        }
+        v
+    }
 }
 
 /// A starting design of a study.
@@ -393,6 +436,11 @@ pub mod spec {
         FieldSpec::new("flutter.to_m_s", "m/s", Bound::LeftOpen(0.0, 300.0));
     pub const FLUTTER_STEP: FieldSpec =
         FieldSpec::new("flutter.step_m_s", "m/s", Bound::LeftOpen(0.0, 100.0));
+    pub const ROBUST_DELTA: FieldSpec = FieldSpec::new(
+        "robust.stiffness[] / robust.tuning[]",
+        "-",
+        Bound::Closed(-0.5, 0.5),
+    );
     pub const STROKE_LIMIT: FieldSpec =
         FieldSpec::new("stroke_limit_m", "m", Bound::LeftOpen(0.0, 1e4));
 
@@ -410,6 +458,7 @@ pub mod spec {
             FLUTTER_TO,
             FLUTTER_STEP,
             STROKE_LIMIT,
+            ROBUST_DELTA,
             FieldSpec::new("stroke_limit_m[]", "m", Bound::LeftOpen(0.0, 1e4)),
             FieldSpec::new(
                 "variables[].min",
@@ -500,6 +549,14 @@ impl StudyConfig {
             }
             if v.scale == Scale::Log && v.min <= 0.0 {
                 return Err(spec.reject_at(&p("min"), v.min, "> 0 for a log-scale variable"));
+            }
+        }
+        if let Some(r) = &self.robust {
+            for (i, &d) in r.stiffness.iter().enumerate() {
+                ROBUST_DELTA.check_at(&format!("robust.stiffness[{i}]"), d)?;
+            }
+            for (i, &d) in r.tuning.iter().enumerate() {
+                ROBUST_DELTA.check_at(&format!("robust.tuning[{i}]"), d)?;
             }
         }
         match &self.stroke_limit_m {

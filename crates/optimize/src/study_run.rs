@@ -29,6 +29,10 @@ pub struct Overrides {
     pub nm_iterations: Option<u64>,
     pub max_evaluations: Option<u64>,
     pub mass_budget_fraction: Option<f64>,
+    /// Replaces the study's stroke limit (`Some(None)` removes it).
+    pub stroke_limit_m: Option<Option<StrokeLimit>>,
+    /// Replaces the study's seeds.
+    pub seeds: Option<Vec<Seed>>,
 }
 
 /// A loaded study, ready to run.
@@ -129,6 +133,12 @@ impl PreparedStudy {
         if let Some(v) = o.mass_budget_fraction {
             study.mass_budget_fraction = Some(v);
         }
+        if let Some(v) = &o.stroke_limit_m {
+            study.stroke_limit_m = v.clone();
+        }
+        if let Some(v) = &o.seeds {
+            study.seeds = v.clone();
+        }
         study.validate()?;
         let bridge_path = StudyConfig::resolve(path, &study.bridge);
         let mut bridge_config = BridgeConfig::load(&bridge_path)?;
@@ -198,6 +208,14 @@ impl PreparedStudy {
             }
             Some(l) => Some((0..clusters).map(|c| l.of(c)).collect()),
         };
+        let variants = match &self.study.robust {
+            None => Vec::new(),
+            Some(r) => r
+                .perturbations(clusters)
+                .into_iter()
+                .map(|p| Ok((p, Bridge::new(&p.bridge(&self.bridge_config))?)))
+                .collect::<model::Result<_>>()?,
+        };
         Ok(BridgeObjective::new(
             self.bridge.clone(),
             space,
@@ -206,6 +224,7 @@ impl PreparedStudy {
             self.study.flutter.clone(),
             self.bridge_config.simulation.clone(),
             limits,
+            variants,
         )?)
     }
 }

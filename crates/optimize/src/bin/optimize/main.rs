@@ -166,6 +166,7 @@ fn run_command(a: RunArgs) -> Result<u8> {
         nm_iterations: a.nm_iterations,
         max_evaluations: a.max_evaluations,
         mass_budget_fraction: a.mass_fraction,
+        ..Overrides::default()
     };
     if let Some(batch) = &a.batch {
         let interrupted = optimize::batch::run_batch(batch, a.target, &o, a.fresh, a.quiet, &STOP)?;
