@@ -183,19 +183,32 @@ pub struct BridgeObjective {
     ledger: Arc<Ledger>,
 }
 
+/// What a [`BridgeObjective`] is made of.
+pub struct ObjectiveParts {
+    pub bridge: Bridge,
+    pub space: DesignSpace,
+    pub target: Target,
+    pub post_flutter: PostFlutterSettings,
+    pub flutter: FlutterSettings,
+    pub simulation: SimulationSettings,
+    pub stroke_limits_m: Option<Vec<f64>>,
+    pub variants: Vec<(Perturbation, Bridge)>,
+}
+
 impl BridgeObjective {
     /// Builds the objective; the uncontrolled bridge is evaluated once (post-flutter: to scale
     /// the divergence penalty; flutter: for the report).
-    pub fn new(
-        bridge: Bridge,
-        space: DesignSpace,
-        target: Target,
-        post_flutter: PostFlutterSettings,
-        flutter: FlutterSettings,
-        simulation: SimulationSettings,
-        stroke_limits_m: Option<Vec<f64>>,
-        variants: Vec<(Perturbation, Bridge)>,
-    ) -> model::Result<BridgeObjective> {
+    pub fn new(parts: ObjectiveParts) -> model::Result<BridgeObjective> {
+        let ObjectiveParts {
+            bridge,
+            space,
+            target,
+            post_flutter,
+            flutter,
+            simulation,
+            stroke_limits_m,
+            variants,
+        } = parts;
         let mut o = BridgeObjective {
             bridge,
             space,

@@ -3,7 +3,9 @@
 //! `result.json` (deterministic: no timings) and `best_design.json` (a design `bridge` accepts).
 
 use crate::checkpoint::{read_matching, RunRecord};
-use crate::objective::{BridgeObjective, Evaluation, LedgerCounts, StudyObjective, Target};
+use crate::objective::{
+    BridgeObjective, Evaluation, LedgerCounts, ObjectiveParts, StudyObjective, Target,
+};
 use crate::solver::{run, RunContext};
 use crate::space::{reflect, DesignSpace};
 use crate::study::{Method, Seed, StrokeLimit, StudyConfig};
@@ -216,16 +218,16 @@ impl PreparedStudy {
                 .map(|p| Ok((p, Bridge::new(&p.bridge(&self.bridge_config))?)))
                 .collect::<model::Result<_>>()?,
         };
-        Ok(BridgeObjective::new(
-            self.bridge.clone(),
+        Ok(BridgeObjective::new(ObjectiveParts {
+            bridge: self.bridge.clone(),
             space,
-            self.target,
-            self.study.post_flutter.clone(),
-            self.study.flutter.clone(),
-            self.bridge_config.simulation.clone(),
-            limits,
+            target: self.target,
+            post_flutter: self.study.post_flutter.clone(),
+            flutter: self.study.flutter.clone(),
+            simulation: self.bridge_config.simulation.clone(),
+            stroke_limits_m: limits,
             variants,
-        )?)
+        })?)
     }
 }
 
