@@ -11,15 +11,19 @@
 //! [`study`] reads the study document, [`space`] maps normalized coordinates to designs,
 //! [`objective`] implements argmin's `CostFunction`, [`solver`] drives argmin's particle swarm
 //! and Nelder–Mead with [`checkpoint`]ing; [`tuning`] solves the linear-TMD allocation LP with
-//! clarabel and tunes by Den Hartog; [`study_run`] runs one study into a folder, [`batch`] a list,
-//! and [`report`] compares the results.
+//! clarabel and tunes by Den Hartog; [`study_run`] runs one study into a folder (locked by
+//! [`folder_lock`]), [`batch`] a list, and [`report`] compares the results; [`slurm`] writes a
+//! batch's job-array scripts and [`status`] reads the state of its study folders.
 
 pub mod batch;
 pub mod checkpoint;
+pub mod folder_lock;
 pub mod objective;
 pub mod report;
+pub mod slurm;
 pub mod solver;
 pub mod space;
+pub mod status;
 pub mod study;
 pub mod study_run;
 pub mod tuning;

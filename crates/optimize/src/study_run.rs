@@ -162,6 +162,7 @@ pub fn run_study(
     stop: &'static AtomicBool,
 ) -> Result<Outcome> {
     prepare_output_dir(out)?;
+    let _lock = crate::folder_lock::FolderLock::acquire(out)?; // held until this run returns
     crate::checkpoint::remove_stale_temporaries(out);
     let ckpt = out.join("checkpoint.json");
     let result_path = out.join("result.json");
