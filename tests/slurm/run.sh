@@ -77,6 +77,7 @@ trap 'exit 130' INT TERM
 fail() { echo "slurm-test: CHECK FAILED: $*" >&2; exit 1; }
 
 # ---------------------------------------------------------------- install and build
+[ "$(id -u)" = 0 ] || fail "needs root (apt-get install, Slurm daemons running as root)"
 if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
     say "installing slurm-wlm and munge (apt-get)"
     apt-get update -qq
@@ -100,6 +101,7 @@ has() { grep -q -e "$2" <<<"$1"; } # (not `cmd | grep -q`: with pipefail, SIGPIP
 has "$(munge -n -S "$SOCKET" | unmunge -S "$SOCKET")" "STATUS: *Success" || fail "munge does not work"
 
 HOST="$(hostname -s)"
+CPUS=$(($(nproc) < 2 ? $(nproc) : 2))
 export SLURM_CONF="$WORK/slurm.conf"
 cat >"$SLURM_CONF" <<EOF
 ClusterName=tmdtest
@@ -130,7 +132,7 @@ SelectTypeParameters=CR_Core
 ReturnToService=2
 KillWait=10
 MinJobAge=3600
-NodeName=$HOST NodeAddr=127.0.0.1 CPUs=2 State=UNKNOWN
+NodeName=$HOST NodeAddr=127.0.0.1 CPUs=$CPUS State=UNKNOWN
 PartitionName=debug Nodes=$HOST Default=YES MaxTime=INFINITE State=UP
 EOF
 say "starting slurmctld and slurmd (host $HOST, port $PORT)"
@@ -170,7 +172,7 @@ say "submitting: optimize slurm cluster.json --cpus-per-task 1 --array-limit 2 -
 (cd "$WORK" && "$OPTIMIZE" slurm cluster.json --cpus-per-task 1 --array-limit 2 --time 00:30:00 --submit) | tee "$WORK/submit.txt"
 ARRAY="$(sed -n 's/^submitted array job \([0-9]*\).*/\1/p' "$WORK/submit.txt")"
 REPORT="$(sed -n 's/^submitted report job \([0-9]*\).*/\1/p' "$WORK/submit.txt")"
-[ -n "$ARRAY" ] && [ -n "$REPORT" ] || fail "no job ids in the output of optimize slurm --submit"
+{ [ -n "$ARRAY" ] && [ -n "$REPORT" ]; } || fail "no job ids in the output of optimize slurm --submit"
 JOBS=("$ARRAY" "$REPORT")
 grep -q '^#SBATCH --array=0-3%2$' "$WORK/out/slurm/batch.sbatch" || fail "array line"
 has "$(scontrol show job "$REPORT")" "Dependency=afterok:${ARRAY}_0" ||
