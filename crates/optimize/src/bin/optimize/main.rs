@@ -23,7 +23,10 @@ use optimize::study::Method;
 use optimize::study_run::{run_study, Outcome, Overrides, PreparedStudy};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+mod cluster;
+mod stop_signals;
 
 #[derive(Parser)]
 #[command(
@@ -46,9 +49,9 @@ enum Command {
     /// Compare optimized designs with the uncontrolled bridge: report.md and the paper's figures.
     Report(ReportArgs),
     /// Write Slurm job scripts for a batch (an array task per study, a report job); --submit runs sbatch.
-    Slurm(SlurmArgs),
+    Slurm(cluster::SlurmArgs),
     /// State of each study of a batch (not started, running, partial, finished), from its folders.
-    Status(StatusArgs),
+    Status(cluster::StatusArgs),
 }
 
 #[derive(Args)]
@@ -132,74 +135,7 @@ struct ReportArgs {
     no_sweep: bool,
 }
 
-#[derive(Args)]
-struct SlurmArgs {
-    /// Batch document.
-    batch: PathBuf,
-    /// Objective of the studies that do not set their own.
-    #[arg(long, default_value = "post-flutter")]
-    target: Target,
-    /// Slurm partition(s).
-    #[arg(long)]
-    partition: Option<String>,
-    /// Time limit per task, HH:MM:SS or D-HH:MM:SS (a task warned 120 s before stops and requeues).
-    #[arg(long, value_name = "HH:MM:SS")]
-    time: Option<String>,
-    /// CPUs per task (RAYON_NUM_THREADS; results do not depend on it).
-    #[arg(long, value_name = "C", default_value_t = 1)]
-    cpus_per_task: u32,
-    /// At most K tasks at once (default: all).
-    #[arg(long, value_name = "K")]
-    array_limit: Option<u32>,
-    /// Submit the array with sbatch, then the report job after it.
-    #[arg(long)]
-    submit: bool,
-}
-
-#[derive(Args)]
-struct StatusArgs {
-    /// Batch document (all its studies) or a batch output folder (its study folders).
-    path: PathBuf,
-}
-
 static STOP: AtomicBool = AtomicBool::new(false);
-/// The SIGTERM/SIGUSR1 that asked a run to stop (0: none).
-static STOP_SIGNAL: AtomicI32 = AtomicI32::new(0);
-/// Whether a study is running (and checks STOP); otherwise SIGTERM/SIGUSR1 act as by default.
-static STOPPABLE: AtomicBool = AtomicBool::new(false);
-
-/// SIGTERM (preemption, scancel) and SIGUSR1 (Slurm's time-limit warning) stop a running study
-/// at its next checkpoint, like Ctrl-C; the run then exits with `slurm::EXIT_STOPPED`.
-fn install_stop_signals() {
-    use signal_hook::consts::{SIGTERM, SIGUSR1};
-    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGTERM, SIGUSR1]) else {
-        return;
-    };
-    std::thread::spawn(move || {
-        for sig in signals.forever() {
-            if !STOPPABLE.load(Ordering::SeqCst) {
-                let _ = signal_hook::low_level::emulate_default_handler(sig);
-            }
-            STOP.store(true, Ordering::SeqCst);
-            if STOP_SIGNAL.swap(sig, Ordering::SeqCst) == 0 {
-                let name = if sig == SIGTERM { "SIGTERM" } else { "SIGUSR1" };
-                eprintln!(
-                    "\n{name}: stopping at the next checkpoint (then exit {}; rerun to resume)",
-                    optimize::slurm::EXIT_STOPPED
-                );
-            }
-        }
-    });
-}
-
-/// Exit code of a run stopped after writing its checkpoint.
-fn stopped_code() -> u8 {
-    if STOP_SIGNAL.load(Ordering::SeqCst) != 0 {
-        optimize::slurm::EXIT_STOPPED
-    } else {
-        130
-    }
-}
 
 fn install_ctrlc() {
     let _ = ctrlc::set_handler(|| {
@@ -216,7 +152,7 @@ fn install_ctrlc() {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     install_ctrlc();
-    install_stop_signals();
+    stop_signals::install();
     let result = match cli.command {
         Some(Command::Tune(a)) => optimize::report::tune_command(
             &a.config,
@@ -228,11 +164,8 @@ fn main() -> ExitCode {
         Some(Command::Report(a)) => {
             optimize::report::report_command(&a.dirs, &a.out, a.duration, !a.no_sweep)
         }
-        Some(Command::Slurm(a)) => slurm_command(a),
-        Some(Command::Status(a)) => optimize::status::collect(&a.path).map(|(root, rows)| {
-            print!("{}", optimize::status::render(&root, &rows));
-            0
-        }),
+        Some(Command::Slurm(a)) => cluster::slurm_command(a),
+        Some(Command::Status(a)) => cluster::status_command(a),
         None => run_command(cli.run),
     };
     match result {
@@ -259,11 +192,11 @@ fn run_command(a: RunArgs) -> Result<u8> {
         let batch = optimize::batch::Batch::load(path)?;
         if !a.report_only {
             let task = batch.task(a.task, std::env::var("SLURM_ARRAY_TASK_ID").ok())?;
-            STOPPABLE.store(true, Ordering::SeqCst);
-            let interrupted = batch.run_studies(task, a.target, &o, a.fresh, a.quiet, &STOP)?;
-            STOPPABLE.store(false, Ordering::SeqCst);
+            let interrupted = stop_signals::stoppable(|| {
+                batch.run_studies(task, a.target, &o, a.fresh, a.quiet, &STOP)
+            })?;
             if interrupted {
-                return Ok(stopped_code());
+                return Ok(stop_signals::stopped_code());
             }
             if task.is_some() || !batch.config.report {
                 return Ok(0);
@@ -286,10 +219,7 @@ fn run_command(a: RunArgs) -> Result<u8> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out/optimize").join(&p.study.name));
-    STOPPABLE.store(true, Ordering::SeqCst);
-    let outcome = run_study(&p, &out, a.fresh, a.quiet, &STOP)?;
-    STOPPABLE.store(false, Ordering::SeqCst);
-    match outcome {
+    match stop_signals::stoppable(|| run_study(&p, &out, a.fresh, a.quiet, &STOP))? {
         Outcome::Finished(r, seconds) => {
             optimize::report::print_result(&r, &out, seconds);
             Ok(0)
@@ -299,47 +229,9 @@ fn run_command(a: RunArgs) -> Result<u8> {
                 "interrupted: checkpoint written to {}; rerun the same command to resume",
                 out.join("checkpoint.json").display()
             );
-            Ok(stopped_code())
+            Ok(stop_signals::stopped_code())
         }
     }
-}
-
-fn slurm_command(a: SlurmArgs) -> Result<u8> {
-    let batch = optimize::batch::Batch::load(&a.batch)?;
-    let o = optimize::slurm::SlurmOptions {
-        partition: a.partition,
-        time: a.time,
-        cpus_per_task: a.cpus_per_task,
-        array_limit: a.array_limit,
-        target: a.target,
-    };
-    let s = optimize::slurm::write_scripts(&batch, &std::env::current_exe()?, &o)?;
-    println!(
-        "wrote {} ({} tasks; logs in {})",
-        s.array.display(),
-        s.tasks,
-        s.logs.display()
-    );
-    if let Some(r) = &s.report {
-        println!("wrote {} (the report job)", r.display());
-    }
-    if a.submit {
-        let ids = optimize::slurm::submit(&s)?;
-        println!("submitted array job {} ({} tasks)", ids.array_job, s.tasks);
-        if let Some(r) = &ids.report_job {
-            println!(
-                "submitted report job {r} (--dependency={}: runs when every task succeeded)",
-                ids.dependency
-            );
-        }
-    } else {
-        println!(
-            "submit with --submit, or: sbatch {}, then the report job with --dependency=afterok:<id>_0:...",
-            s.array.display()
-        );
-    }
-    println!("follow with: optimize status {}", batch.root.display());
-    Ok(0)
 }
 
 fn exit_code(e: &anyhow::Error) -> u8 {
