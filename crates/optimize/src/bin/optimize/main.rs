@@ -6,10 +6,15 @@
 //! optimize --target post-flutter --batch configs/batch-paper.json
 //! optimize tune BRIDGE [--mass-fraction 0.001] [--out DIR]
 //! optimize report DIR... [--out DIR]
+//! optimize --batch BATCH --task I | --report-only    (one study of a batch; its report alone)
+//! optimize slurm BATCH [--partition P] [--time HH:MM:SS] [--cpus-per-task C] [--array-limit K] [--submit]
+//! optimize status BATCH|OUT
 //! ```
 //!
-//! Exit codes: 0 success; 2 bad input (including a foreign or corrupt checkpoint and an
-//! unwritable output folder); 1 a failed computation; 130 interrupted after a checkpoint.
+//! Exit codes: 0 success; 2 bad input (including a foreign or corrupt checkpoint, an
+//! unwritable output folder and a study folder locked by another process); 1 a failed
+//! computation; 130 interrupted by Ctrl-C after a checkpoint; 75 stopped by SIGTERM or SIGUSR1
+//! (preemption, time limit) after a checkpoint — rerun the same command to resume.
 
 use anyhow::Result;
 use clap::{Args, Parser, Subcommand};
@@ -19,6 +24,9 @@ use optimize::study_run::{run_study, Outcome, Overrides, PreparedStudy};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
+
+mod cluster;
+mod stop_signals;
 
 #[derive(Parser)]
 #[command(
@@ -40,6 +48,10 @@ enum Command {
     Tune(TuneArgs),
     /// Compare optimized designs with the uncontrolled bridge: report.md and the paper's figures.
     Report(ReportArgs),
+    /// Write Slurm job scripts for a batch (an array task per study, a report job); --submit runs sbatch.
+    Slurm(cluster::SlurmArgs),
+    /// State of each study of a batch (not started, running, partial, finished), from its folders.
+    Status(cluster::StatusArgs),
 }
 
 #[derive(Args)]
@@ -76,6 +88,12 @@ struct RunArgs {
     /// Total device mass as a fraction of m_d·l (overrides mass_budget_fraction).
     #[arg(long)]
     mass_fraction: Option<f64>,
+    /// Run only study I of the batch (0-based; default $SLURM_ARRAY_TASK_ID when set).
+    #[arg(long, requires = "batch", conflicts_with = "study", value_name = "I")]
+    task: Option<usize>,
+    /// Only write the batch's report (OUT/report/); every study must be finished.
+    #[arg(long, requires = "batch", conflicts_with_all = ["task", "study"])]
+    report_only: bool,
     /// Discard an existing checkpoint and result in the output folder.
     #[arg(long)]
     fresh: bool,
@@ -134,6 +152,7 @@ fn install_ctrlc() {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     install_ctrlc();
+    stop_signals::install();
     let result = match cli.command {
         Some(Command::Tune(a)) => optimize::report::tune_command(
             &a.config,
@@ -145,6 +164,8 @@ fn main() -> ExitCode {
         Some(Command::Report(a)) => {
             optimize::report::report_command(&a.dirs, &a.out, a.duration, !a.no_sweep)
         }
+        Some(Command::Slurm(a)) => cluster::slurm_command(a),
+        Some(Command::Status(a)) => cluster::status_command(a),
         None => run_command(cli.run),
     };
     match result {
@@ -168,9 +189,22 @@ fn run_command(a: RunArgs) -> Result<u8> {
         mass_budget_fraction: a.mass_fraction,
         ..Overrides::default()
     };
-    if let Some(batch) = &a.batch {
-        let interrupted = optimize::batch::run_batch(batch, a.target, &o, a.fresh, a.quiet, &STOP)?;
-        return Ok(if interrupted { 130 } else { 0 });
+    if let Some(path) = &a.batch {
+        let batch = optimize::batch::Batch::load(path)?;
+        if !a.report_only {
+            let task = batch.task(a.task, std::env::var("SLURM_ARRAY_TASK_ID").ok())?;
+            let interrupted = stop_signals::stoppable(|| {
+                batch.run_studies(task, a.target, &o, a.fresh, a.quiet, &STOP)
+            })?;
+            if interrupted {
+                return Ok(stop_signals::stopped_code());
+            }
+            if task.is_some() || !batch.config.report {
+                return Ok(0);
+            }
+        }
+        batch.write_report(a.target, &o)?;
+        return Ok(0);
     }
     let Some(study) = &a.study else {
         return Err(model::error::invalid(
@@ -186,7 +220,7 @@ fn run_command(a: RunArgs) -> Result<u8> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out/optimize").join(&p.study.name));
-    match run_study(&p, &out, a.fresh, a.quiet, &STOP)? {
+    match stop_signals::stoppable(|| run_study(&p, &out, a.fresh, a.quiet, &STOP))? {
         Outcome::Finished { result, seconds } => {
             optimize::report::print_result(&result, &out, Some(seconds));
             Ok(0)
@@ -197,7 +231,7 @@ fn run_command(a: RunArgs) -> Result<u8> {
         }
         Outcome::Interrupted { kept_evaluations } => {
             optimize::report::print_interrupted(&p.study.name, &out, kept_evaluations);
-            Ok(130)
+            Ok(stop_signals::stopped_code())
         }
     }
 }
@@ -213,6 +247,8 @@ fn exit_code(e: &anyhow::Error) -> u8 {
     }
     if e.downcast_ref::<optimize::checkpoint::CheckpointError>()
         .is_some()
+        || e.downcast_ref::<optimize::folder_lock::LockError>()
+            .is_some()
     {
         return 2;
     }
