@@ -16,6 +16,10 @@
 //! batch's job-array scripts and [`status`] reads the state of its study folders.
 
 pub mod batch;
+pub mod cell_evaluation;
+pub mod chart;
+pub mod chart_figure;
+pub mod chart_report;
 pub mod checkpoint;
 pub mod evaluator;
 pub mod folder_lock;

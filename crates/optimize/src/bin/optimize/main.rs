@@ -52,6 +52,18 @@ enum Command {
     Slurm(cluster::SlurmArgs),
     /// State of each study of a batch (not started, running, partial, finished), from its folders.
     Status(cluster::StatusArgs),
+    /// VE-vs-H design chart: optimize both laws on a grid of mass budgets × stroke limits,
+    /// evaluate every optimum (branch, long run, robustness), write chart.md and chart.svg.
+    Chart(ChartArgs),
+}
+
+#[derive(Args)]
+struct ChartArgs {
+    /// Chart document (JSON), e.g. configs/chart-paper.json.
+    chart: PathBuf,
+    /// No progress output.
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(Args)]
@@ -166,6 +178,10 @@ fn main() -> ExitCode {
         }
         Some(Command::Slurm(a)) => cluster::slurm_command(a),
         Some(Command::Status(a)) => cluster::status_command(a),
+        Some(Command::Chart(a)) => stop_signals::stoppable(|| {
+            optimize::chart::chart_command(&a.chart, a.quiet, &STOP)
+                .map(|code| if code == 130 { stop_signals::stopped_code() } else { code })
+        }),
         None => run_command(cli.run),
     };
     match result {

@@ -1,0 +1,251 @@
+//! What a design chart knows about one optimized design (issue 8, items 4–7): its linear
+//! flutter speed, its responses at the report speeds, its whole branch (a sweep of wind
+//! speeds, Fig. 5), its long-run behaviour (a short optimization horizon must not flatter it)
+//! and its robustness to the perturbations of [`crate::robustness`].
+//!
+//! Every simulation starts from the perturbation of MODEL.md §8; they run in parallel and the
+//! results are collected in order, so they do not depend on the number of threads.
+
+use crate::robustness::Perturbation;
+use model::absorber::AbsorberArray;
+use model::config::SimulationSettings;
+use model::design::DesignConfig;
+use model::flutter::{speed_grid, FlutterAnalysis};
+use model::simulate::{SimulationSummary, Simulator};
+use model::{Bridge, BridgeConfig};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// What to evaluate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EvaluationSettings {
+    /// Wind speeds of the response table (m/s).
+    pub speeds_m_s: Vec<f64>,
+    /// Simulated time of every run but the long-run check (s).
+    pub duration_s: f64,
+    /// The whole branch: sweep from, to, step (m/s); `None` skips it.
+    pub sweep_m_s: Option<[f64; 3]>,
+    /// Durations of the long-run check at the study's speeds (s).
+    pub long_run_s: Vec<f64>,
+    /// Evaluate the standard robustness perturbations ([`Perturbation::standard_set`]).
+    pub robustness: bool,
+    /// Speed of the robustness table's response (m/s).
+    pub robustness_speed_m_s: f64,
+}
+
+impl Default for EvaluationSettings {
+    fn default() -> Self {
+        EvaluationSettings {
+            speeds_m_s: vec![57.0, 65.0],
+            duration_s: 1200.0,
+            sweep_m_s: Some([50.0, 70.0, 1.0]),
+            long_run_s: vec![1200.0, 2400.0],
+            robustness: true,
+            robustness_speed_m_s: 65.0,
+        }
+    }
+}
+
+/// One response (a compact [`SimulationSummary`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Response {
+    pub speed_m_s: f64,
+    pub duration_s: f64,
+    /// `None` if the run diverged.
+    pub u_amplitude_m: Option<f64>,
+    pub theta_amplitude_deg: Option<f64>,
+    pub settled: bool,
+    pub traveled_distance_m: f64,
+    /// Largest stroke per cluster (m).
+    pub strokes_m: Vec<f64>,
+    /// Why the run ended early, with its time (s), if it diverged.
+    pub diverged_at_s: Option<f64>,
+}
+
+impl From<&SimulationSummary> for Response {
+    fn from(s: &SimulationSummary) -> Response {
+        Response {
+            speed_m_s: s.speed_m_s,
+            duration_s: s.duration_s,
+            u_amplitude_m: s.u_amplitude_m,
+            theta_amplitude_deg: s.theta_amplitude_deg,
+            settled: s.settled,
+            traveled_distance_m: s.traveled_distance_m,
+            strokes_m: s.clusters.iter().map(|c| c.max_stroke_m).collect(),
+            diverged_at_s: s.divergence.as_ref().map(|d| d.time_s),
+        }
+    }
+}
+
+impl Response {
+    /// Largest stroke of any cluster (m).
+    pub fn largest_stroke_m(&self) -> f64 {
+        self.strokes_m.iter().copied().fold(0.0, f64::max)
+    }
+}
+
+/// The long-run check at one speed: the response over each duration, and whether the LCO
+/// amplitude still drifts (it changes by more than 2 % between the shortest and the longest
+/// run, or the longest has not settled).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LongRun {
+    pub speed_m_s: f64,
+    pub runs: Vec<Response>,
+    pub drifts: bool,
+}
+
+/// Relative change of the amplitude between the shortest and the longest long run above which
+/// an optimum is flagged as still drifting.
+pub const DRIFT_TOLERANCE: f64 = 0.02;
+
+/// One row of the robustness table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobustnessRow {
+    pub perturbation: Perturbation,
+    pub description: String,
+    pub flutter_speed_m_s: Option<f64>,
+    pub response: Response,
+}
+
+/// Everything evaluated for one design (or the uncontrolled bridge).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DesignEvaluation {
+    pub name: String,
+    /// First speed at which the linear model is unstable (m/s), `None` if stable up to 100.
+    pub flutter_speed_m_s: Option<f64>,
+    pub responses: Vec<Response>,
+    /// (speed, u, θ) of the sweep; u and θ `None` where the run diverged.
+    pub sweep: Vec<(f64, Option<f64>, Option<f64>)>,
+    pub long_run: Vec<LongRun>,
+    pub robustness: Vec<RobustnessRow>,
+}
+
+/// Linear flutter speed on [0, 100] m/s (`None` if stable there).
+fn flutter_speed(bridge: &Bridge, array: &AbsorberArray) -> model::Result<Option<f64>> {
+    FlutterAnalysis::new(bridge, array).lowest_flutter_speed(0.0, 100.0, 1.0)
+}
+
+/// A simulation job: which bridge/array, speed, duration.
+struct Job<'a> {
+    bridge: &'a Bridge,
+    array: &'a AbsorberArray,
+    speed_m_s: f64,
+    duration_s: f64,
+}
+
+fn run_jobs(jobs: &[Job], settings: &SimulationSettings) -> model::Result<Vec<Response>> {
+    jobs.par_iter()
+        .map(|j| {
+            let mut s = settings.clone();
+            s.duration_s = j.duration_s;
+            let r = Simulator::new(j.bridge, j.array, &s)?.run(j.speed_m_s, false, None)?;
+            Ok(Response::from(&r.summary))
+        })
+        .collect()
+}
+
+/// Evaluates `design` (`None`: the uncontrolled bridge) on the bridge of `config`;
+/// `study_speeds` are the optimization's speeds (for the long-run check).
+pub fn evaluate_design(
+    name: &str,
+    config: &BridgeConfig,
+    design: Option<&DesignConfig>,
+    study_speeds: &[f64],
+    e: &EvaluationSettings,
+) -> model::Result<DesignEvaluation> {
+    let bridge = Bridge::new(config)?;
+    let empty = DesignConfig {
+        name: "uncontrolled".into(),
+        clusters: vec![],
+    };
+    let design = design.unwrap_or(&empty);
+    let array = design.build(&bridge)?;
+    let flutter = flutter_speed(&bridge, &array)?;
+    let sweep_speeds = e
+        .sweep_m_s
+        .map(|[a, b, h]| speed_grid(a, b, h))
+        .unwrap_or_default();
+    let mut jobs: Vec<Job> = Vec::new();
+    let job = |speed_m_s, duration_s| Job {
+        bridge: &bridge,
+        array: &array,
+        speed_m_s,
+        duration_s,
+    };
+    jobs.extend(e.speeds_m_s.iter().map(|&u| job(u, e.duration_s)));
+    jobs.extend(sweep_speeds.iter().map(|&u| job(u, e.duration_s)));
+    for &u in study_speeds {
+        jobs.extend(e.long_run_s.iter().map(|&d| job(u, d)));
+    }
+    // Robustness: perturbed bridges and arrays.
+    let perturbations = if e.robustness && !design.clusters.is_empty() {
+        Perturbation::standard_set(design.clusters.len())
+    } else {
+        vec![]
+    };
+    let perturbed: Vec<(Bridge, AbsorberArray)> = perturbations
+        .iter()
+        .map(|p| {
+            let b = Bridge::new(&p.bridge(config))?;
+            let a = p.design(design).build(&b)?;
+            Ok((b, a))
+        })
+        .collect::<model::Result<_>>()?;
+    jobs.extend(perturbed.iter().map(|(b, a)| Job {
+        bridge: b,
+        array: a,
+        speed_m_s: e.robustness_speed_m_s,
+        duration_s: e.duration_s,
+    }));
+    let mut out = run_jobs(&jobs, &config.simulation)?.into_iter();
+    let responses: Vec<Response> = out.by_ref().take(e.speeds_m_s.len()).collect();
+    let sweep = out
+        .by_ref()
+        .take(sweep_speeds.len())
+        .map(|r| (r.speed_m_s, r.u_amplitude_m, r.theta_amplitude_deg))
+        .collect();
+    let long_run = study_speeds
+        .iter()
+        .map(|&u| {
+            let runs: Vec<Response> = out.by_ref().take(e.long_run_s.len()).collect();
+            let drifts = match (runs.first(), runs.last()) {
+                (Some(a), Some(b)) => match (a.u_amplitude_m, b.u_amplitude_m) {
+                    (Some(x), Some(y)) => {
+                        (x - y).abs() > DRIFT_TOLERANCE * x.max(y).max(1e-12) || !b.settled
+                    }
+                    _ => true,
+                },
+                _ => false,
+            };
+            LongRun {
+                speed_m_s: u,
+                runs,
+                drifts,
+            }
+        })
+        .collect();
+    let flutters: Vec<Option<f64>> = perturbed
+        .par_iter()
+        .map(|(b, a)| flutter_speed(b, a))
+        .collect::<model::Result<_>>()?;
+    let robustness = perturbations
+        .iter()
+        .zip(flutters)
+        .zip(out)
+        .map(|((p, f), r)| RobustnessRow {
+            perturbation: *p,
+            description: p.to_string(),
+            flutter_speed_m_s: f,
+            response: r,
+        })
+        .collect();
+    Ok(DesignEvaluation {
+        name: name.to_string(),
+        flutter_speed_m_s: flutter,
+        responses,
+        sweep,
+        long_run,
+        robustness,
+    })
+}

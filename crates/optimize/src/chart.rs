@@ -1,0 +1,380 @@
+//! The VE-vs-H design chart (`optimize chart CHART.json`, issue 8): optimized visco-elastic and
+//! hysteretic arrays on a grid of mass budgets × stroke limits, each cell a resumable study
+//! folder `OUT/<law>-<mass>-<stroke>/`; then every optimum evaluated
+//! ([`crate::cell_evaluation`]: flutter speed, responses, whole branch, long run, robustness)
+//! into `OUT/<cell>/evaluation.json`, and the chart drawn: `chart.svg` (u(l/4) at 65 m/s and
+//! the flutter speed against the mass), `fig5_<mass>.svg` (the branches of every optimum of a
+//! mass) and `chart.md` (the tables and the verdict per cell).
+//!
+//! The hysteretic study of a cell is seeded with the visco-elastic optimum of the same cell
+//! turned into yielding VEs ([`model::hysteretic_tuning::yielding_ve`]), so it runs second.
+//! Interrupted, the chart resumes where it stopped (finished cells are skipped, a partial one
+//! resumes from its checkpoint, evaluations are kept) and ends with the same files.
+
+use crate::cell_evaluation::{evaluate_design, DesignEvaluation, EvaluationSettings};
+use crate::objective::Target;
+use crate::study::{Seed, StrokeLimit};
+use crate::study_run::{run_study, Outcome, Overrides, PreparedStudy, StudyResult};
+use anyhow::{Context, Result};
+use model::hysteretic_tuning::YieldingVe;
+use model::io::{prepare_output_dir, write_atomic, write_json};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+/// The chart document.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChartConfig {
+    pub name: String,
+    /// Output folder, relative to the chart file (default `out/<name>` in the working folder).
+    #[serde(default)]
+    pub out: Option<PathBuf>,
+    /// Total device mass as fractions of m_d·l.
+    pub mass_budgets: Vec<f64>,
+    /// Stroke limits (m); `null` is a column without a limit.
+    pub stroke_limits_m: Vec<Option<f64>>,
+    /// Study documents (relative to the chart file) whose variables, speeds and solver are
+    /// used for the visco-elastic and for the hysteretic cells.
+    pub viscoelastic_study: PathBuf,
+    pub hysteretic_study: PathBuf,
+    /// Seeds of the hysteretic swarm: the cell's visco-elastic optimum turned into yielding VEs
+    /// with these settings (one particle each).
+    #[serde(default)]
+    pub hysteretic_seeds: Vec<YieldingVe>,
+    /// Solver overrides for every cell.
+    #[serde(default)]
+    pub particles: Option<usize>,
+    #[serde(default)]
+    pub iterations: Option<u64>,
+    #[serde(default)]
+    pub seed: Option<u64>,
+    /// What each optimum is evaluated for.
+    #[serde(default)]
+    pub evaluation: EvaluationSettings,
+}
+
+/// The two laws of a cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Law {
+    Viscoelastic,
+    Hysteretic,
+}
+
+impl Law {
+    fn short(self) -> &'static str {
+        match self {
+            Law::Viscoelastic => "ve",
+            Law::Hysteretic => "h",
+        }
+    }
+    /// "VE" or "H".
+    pub fn label(self) -> &'static str {
+        match self {
+            Law::Viscoelastic => "VE",
+            Law::Hysteretic => "H",
+        }
+    }
+}
+
+/// One cell of the chart.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Cell {
+    pub law: Law,
+    pub mass_budget_fraction: f64,
+    pub stroke_limit_m: Option<f64>,
+}
+
+impl Cell {
+    /// Folder name, e.g. `h-0.3pct-2m`, `ve-1pct-none`.
+    pub fn name(&self) -> String {
+        format!(
+            "{}-{}-{}",
+            self.law.short(),
+            mass_label(self.mass_budget_fraction),
+            stroke_label(self.stroke_limit_m)
+        )
+    }
+}
+
+/// `0.3pct` for 0.003.
+pub fn mass_label(f: f64) -> String {
+    format!("{}pct", trim(100.0 * f))
+}
+
+/// `2m` or `none`.
+pub fn stroke_label(s: Option<f64>) -> String {
+    s.map(|x| format!("{}m", trim(x)))
+        .unwrap_or_else(|| "none".into())
+}
+
+fn trim(x: f64) -> String {
+    let s = format!("{x:.4}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// A loaded chart.
+pub struct Chart {
+    pub path: PathBuf,
+    pub config: ChartConfig,
+    pub root: PathBuf,
+}
+
+/// A finished cell: its study result and its evaluation.
+pub struct CellOutcome {
+    pub cell: Cell,
+    pub result: StudyResult,
+    pub evaluation: DesignEvaluation,
+}
+
+/// `evaluation.json`: the evaluation of a study's optimum, valid for one study configuration and
+/// one set of evaluation settings.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct EvaluationFile {
+    key: String,
+    evaluation: DesignEvaluation,
+}
+
+fn key_of(value: &impl Serialize) -> Result<String> {
+    let digest = Sha256::digest(serde_json::to_vec(value)?);
+    Ok(digest.iter().take(12).map(|b| format!("{b:02x}")).collect())
+}
+
+impl Chart {
+    /// Reads and checks a chart document.
+    pub fn load(path: &Path) -> Result<Chart> {
+        let config: ChartConfig = model::json::load_json(path, &[])?;
+        let bad = |field: &str, value: String, valid: &str| -> anyhow::Error {
+            model::error::invalid(format!("{}: {field}", path.display()), value, "-", valid).into()
+        };
+        if config.mass_budgets.is_empty() {
+            return Err(bad("mass_budgets", "[]".into(), "at least one mass budget"));
+        }
+        for (i, &m) in config.mass_budgets.iter().enumerate() {
+            crate::study::spec::MASS_BUDGET
+                .check_at(&format!("{}: mass_budgets[{i}]", path.display()), m)?;
+        }
+        if config.stroke_limits_m.is_empty() {
+            return Err(bad(
+                "stroke_limits_m",
+                "[]".into(),
+                "at least one stroke limit (null for none)",
+            ));
+        }
+        for (i, s) in config.stroke_limits_m.iter().enumerate() {
+            if let Some(s) = s {
+                crate::study::spec::STROKE_LIMIT
+                    .check_at(&format!("{}: stroke_limits_m[{i}]", path.display()), *s)?;
+            }
+        }
+        let root = match &config.out {
+            Some(o) => path.parent().unwrap_or(Path::new(".")).join(o),
+            None => PathBuf::from("out").join(&config.name),
+        };
+        Ok(Chart {
+            path: path.to_path_buf(),
+            config,
+            root,
+        })
+    }
+
+    /// The cells in run order: per mass and stroke limit, the visco-elastic one first.
+    pub fn cells(&self) -> Vec<Cell> {
+        let mut v = Vec::new();
+        for &m in &self.config.mass_budgets {
+            for &s in &self.config.stroke_limits_m {
+                for law in [Law::Viscoelastic, Law::Hysteretic] {
+                    v.push(Cell {
+                        law,
+                        mass_budget_fraction: m,
+                        stroke_limit_m: s,
+                    });
+                }
+            }
+        }
+        v
+    }
+
+    fn relative(&self, p: &Path) -> PathBuf {
+        if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            self.path.parent().unwrap_or(Path::new(".")).join(p)
+        }
+    }
+
+    /// The study of a cell, with its overrides.
+    fn prepare(&self, cell: &Cell) -> Result<PreparedStudy> {
+        let c = &self.config;
+        let (template, seeds) = match cell.law {
+            Law::Viscoelastic => (&c.viscoelastic_study, Vec::new()),
+            Law::Hysteretic => {
+                let ve = Cell {
+                    law: Law::Viscoelastic,
+                    ..cell.clone()
+                };
+                // Absolute: seeds are otherwise resolved relative to the study document.
+                let dir = self.root.join(ve.name());
+                let result = std::path::absolute(&dir).unwrap_or(dir).join("result.json");
+                let seeds = c
+                    .hysteretic_seeds
+                    .iter()
+                    .map(|how| Seed {
+                        design: result.clone(),
+                        as_yielding_ve: Some(*how),
+                    })
+                    .collect();
+                (&c.hysteretic_study, seeds)
+            }
+        };
+        let o = Overrides {
+            name: Some(cell.name()),
+            mass_budget_fraction: Some(cell.mass_budget_fraction),
+            stroke_limit_m: Some(cell.stroke_limit_m.map(StrokeLimit::All)),
+            seeds: Some(seeds),
+            particles: c.particles,
+            iterations: c.iterations,
+            seed: c.seed,
+            ..Overrides::default()
+        };
+        PreparedStudy::load(&self.relative(template), Target::PostFlutter, &o)
+            .with_context(|| format!("chart cell {}", cell.name()))
+    }
+
+    /// Runs (or resumes) every cell and evaluates its optimum; `None` if interrupted.
+    pub fn run(&self, quiet: bool, stop: &'static AtomicBool) -> Result<Option<Vec<CellOutcome>>> {
+        prepare_output_dir(&self.root)?;
+        let mut done = Vec::new();
+        for cell in self.cells() {
+            let p = self.prepare(&cell)?;
+            let dir = self.root.join(cell.name());
+            let result = match run_study(&p, &dir, false, quiet, stop)? {
+                Outcome::Finished { result, seconds } => {
+                    if !quiet {
+                        crate::report::print_result(&result, &dir, Some(seconds));
+                    }
+                    *result
+                }
+                Outcome::AlreadyFinished(result) => *result,
+                Outcome::Interrupted { kept_evaluations } => {
+                    crate::report::print_interrupted(&cell.name(), &dir, kept_evaluations);
+                    return Ok(None);
+                }
+            };
+            let evaluation = self.evaluate(&cell, &result, &dir, quiet)?;
+            done.push(CellOutcome {
+                cell,
+                result,
+                evaluation,
+            });
+        }
+        Ok(Some(done))
+    }
+
+    /// The evaluation of a cell's optimum, from `evaluation.json` if it matches.
+    fn evaluate(
+        &self,
+        cell: &Cell,
+        result: &StudyResult,
+        dir: &Path,
+        quiet: bool,
+    ) -> Result<DesignEvaluation> {
+        let key = key_of(&(&result.config_hash, &self.config.evaluation))?;
+        let path = dir.join("evaluation.json");
+        if let Ok(text) = std::fs::read_to_string(&path) {
+            if let Ok(f) = serde_json::from_str::<EvaluationFile>(&text) {
+                if f.key == key {
+                    return Ok(f.evaluation);
+                }
+            }
+        }
+        if !quiet {
+            eprintln!("{}: evaluating the optimum (flutter, branch, long run, robustness)", cell.name());
+        }
+        let evaluation = evaluate_design(
+            &cell.name(),
+            &result.bridge_config,
+            Some(&result.best_design),
+            &result.effective_study.post_flutter.speeds_m_s,
+            &self.config.evaluation,
+        )?;
+        write_json(&path, &EvaluationFile { key, evaluation: evaluation.clone() })?;
+        Ok(evaluation)
+    }
+
+    /// The uncontrolled bridge's evaluation (from `uncontrolled.json` if it matches).
+    fn uncontrolled(&self, any: &StudyResult) -> Result<DesignEvaluation> {
+        let key = key_of(&(&any.bridge_config, &self.config.evaluation))?;
+        let path = self.root.join("uncontrolled.json");
+        if let Ok(text) = std::fs::read_to_string(&path) {
+            if let Ok(f) = serde_json::from_str::<EvaluationFile>(&text) {
+                if f.key == key {
+                    return Ok(f.evaluation);
+                }
+            }
+        }
+        let mut e = self.config.evaluation.clone();
+        e.robustness = false;
+        let evaluation = evaluate_design("uncontrolled", &any.bridge_config, None, &any.effective_study.post_flutter.speeds_m_s, &e)?;
+        write_json(&path, &EvaluationFile { key, evaluation: evaluation.clone() })?;
+        Ok(evaluation)
+    }
+
+    /// Writes `chart.md`, `chart.svg` and the per-mass branch figures.
+    pub fn write(&self, cells: &[CellOutcome]) -> Result<()> {
+        let Some(first) = cells.first() else {
+            return Ok(());
+        };
+        let uncontrolled = self.uncontrolled(&first.result)?;
+        crate::chart_figure::chart_svg(&self.root.join("chart.svg"), self, cells, &uncontrolled)
+            .map_err(anyhow::Error::msg)?;
+        for &m in &self.config.mass_budgets {
+            let mut curves: Vec<(String, Vec<Option<(f64, f64)>>)> = vec![(
+                "uncontrolled".into(),
+                uncontrolled.sweep.iter().map(|(_, u, t)| u.zip(*t)).collect(),
+            )];
+            for c in cells.iter().filter(|c| c.cell.mass_budget_fraction == m) {
+                curves.push((
+                    format!(
+                        "{}, stroke limit {}",
+                        c.cell.law.label(),
+                        stroke_label(c.cell.stroke_limit_m)
+                    ),
+                    c.evaluation.sweep.iter().map(|(_, u, t)| u.zip(*t)).collect(),
+                ));
+            }
+            let speeds: Vec<f64> = uncontrolled.sweep.iter().map(|s| s.0).collect();
+            if !speeds.is_empty() {
+                let named: Vec<model::paper_figures::BifurcationCurve> =
+                    curves.iter().map(|(n, p)| (n.as_str(), p.clone())).collect();
+                model::paper_figures::fig5_bifurcation(
+                    &self.root.join(format!("fig5_{}.svg", mass_label(m))),
+                    &speeds,
+                    &named,
+                )
+                .map_err(anyhow::Error::msg)?;
+            }
+        }
+        let md = crate::chart_report::markdown(self, cells, &uncontrolled);
+        write_atomic(&self.root.join("chart.md"), md.as_bytes())?;
+        Ok(())
+    }
+}
+
+/// `optimize chart CHART`: runs, evaluates and draws; returns the exit code.
+pub fn chart_command(path: &Path, quiet: bool, stop: &'static AtomicBool) -> Result<u8> {
+    let chart = Chart::load(path)?;
+    match chart.run(quiet, stop)? {
+        None => Ok(130),
+        Some(cells) => {
+            chart.write(&cells)?;
+            let mut s = String::new();
+            let _ = write!(s, "wrote {}/{{chart.md, chart.svg, fig5_*.svg}}", chart.root.display());
+            println!("{s}");
+            Ok(0)
+        }
+    }
+}
