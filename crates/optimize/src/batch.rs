@@ -113,7 +113,11 @@ pub fn run_batch(
                         e.name, r.best_objective
                     );
                 } else {
-                    crate::report::print_result(&r, &out, secs);
+                    crate::summary::print_result(
+                        &r,
+                        &out,
+                        crate::summary::Completion::Now { seconds: secs },
+                    );
                 }
             }
             Outcome::Interrupted => {

@@ -12,7 +12,7 @@
 //! [`objective`] implements argmin's `CostFunction`, [`solver`] drives argmin's particle swarm
 //! and Nelder–Mead with [`checkpoint`]ing; [`tuning`] solves the linear-TMD allocation LP with
 //! clarabel and tunes by Den Hartog; [`study_run`] runs one study into a folder, [`batch`] a list,
-//! and [`report`] compares the results.
+//! [`report`] compares the results, and [`summary`] words a result in physical units.
 
 pub mod batch;
 pub mod checkpoint;
@@ -22,4 +22,5 @@ pub mod solver;
 pub mod space;
 pub mod study;
 pub mod study_run;
+pub mod summary;
 pub mod tuning;

@@ -3,10 +3,12 @@
 //! regenerated for the designs, and per-configuration JSON).
 
 use crate::study_run::StudyResult;
+use crate::summary;
 use crate::tuning::tune;
 use anyhow::{Context, Result};
 use model::absorber::AbsorberArray;
 use model::design::{DesignConfig, LawConfig};
+use model::fields::Bound;
 use model::flutter::{speed_grid, FlutterAnalysis, FlutterReport};
 use model::io::{prepare_output_dir, write_atomic, write_json};
 use model::simulate::{History, SimulationSummary, Simulator};
@@ -15,29 +17,6 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-
-/// Prints a study's result.
-pub fn print_result(r: &StudyResult, out: &Path, seconds: f64) {
-    println!(
-        "{}: best objective {:.6e} (uncontrolled {:.6e}) after {} iterations, {} evaluations ({} diverged, {} infeasible, {} failed){}",
-        r.study,
-        r.best_objective,
-        r.uncontrolled_objective,
-        r.iterations,
-        r.evaluations,
-        r.diverged_evaluations,
-        r.infeasible_evaluations,
-        r.failed_evaluations,
-        if seconds > 0.0 { format!(", {seconds:.1} s") } else { String::new() }
-    );
-    for (k, v) in &r.best_parameters {
-        println!("  {k:<36} {v:.6}");
-    }
-    println!(
-        "wrote {}/{{result.json, best_design.json, checkpoint.json}}",
-        out.display()
-    );
-}
 
 /// `optimize tune`: LP allocation + Den Hartog tuning, compared with the paper's layout.
 pub fn tune_command(
@@ -48,15 +27,10 @@ pub fn tune_command(
     out: &Path,
 ) -> Result<u8> {
     crate::study::spec::MASS_BUDGET.check_at("--mass-fraction", mass_fraction)?;
-    model::design::spec::SPACING.check_at("--spacing", spacing_m)?;
-    if spacing_m <= 0.0 || min_pairs == 0 {
-        return Err(model::error::invalid(
-            "--spacing / --min-pairs",
-            format!("{spacing_m} m / {min_pairs}"),
-            "m / -",
-            "spacing > 0 and at least one pair",
-        )
-        .into());
+    let spacing = model::fields::FieldSpec::new("--spacing", "m", Bound::LeftOpen(0.0, 1e4));
+    spacing.check(spacing_m)?;
+    if min_pairs == 0 {
+        return Err(model::error::invalid("--min-pairs", 0, "-", "integer ≥ 1").into());
     }
     let cfg = BridgeConfig::load(config)?;
     let bridge = Bridge::new(&cfg)?;
@@ -69,27 +43,44 @@ pub fn tune_command(
     let u1 = FlutterAnalysis::new(&bridge, &arr).lowest_flutter_speed(0.0, 100.0, 2.0)?;
     write_json(&out.join("tuned-ve.json"), &t.design)?;
     write_json(&out.join("tuning.json"), &t)?;
+    let describe = |c: &model::flutter::FlutterCondition| {
+        format!(
+            "{:.2} m/s, {:.4} Hz, {}",
+            c.speed_m_s,
+            c.frequency_hz,
+            c.symmetry.name()
+        )
+    };
     println!(
-        "critical modes: {}",
+        "critical flutter modes of the uncontrolled bridge: {}",
         t.conditions
             .iter()
-            .map(|c| format!(
-                "{:.2} m/s {:.4} Hz {}",
-                c.speed_m_s,
-                c.frequency_hz,
-                c.symmetry.name()
-            ))
+            .enumerate()
+            .map(|(i, c)| format!("mode {}: {}", i + 1, describe(c)))
             .collect::<Vec<_>>()
             .join("; ")
     );
+    let ratios: Vec<String> = t
+        .allocation
+        .effective_ratios
+        .iter()
+        .enumerate()
+        .map(|(i, r)| format!("mode {} {:.3e}", i + 1, r))
+        .collect();
     println!(
-        "LP: min effective mass ratio {:.4e} (modes {:?}), status {}",
-        t.allocation.min_effective_ratio, t.allocation.effective_ratios, t.allocation.status
+        "LP allocation (clarabel, {}): the smaller modal effective mass ratio is maximized to {:.3e} ({})",
+        match t.allocation.status.as_str() {
+            "Solved" => "optimal",
+            "AlmostSolved" => "optimal to a reduced accuracy",
+            other => other,
+        },
+        t.allocation.min_effective_ratio,
+        ratios.join(", ")
     );
     let l = bridge.scales.length_m;
     for c in &t.clusters {
         println!(
-            "  cluster at {:.1} m ({:.3} l): {} pairs, {:.0} kg, mode {} μ_eff {:.3e} → f_t {:.4} Hz, ζ_t {:.4}",
+            "  cluster at {:.1} m ({:.3} l): {} pairs, {:.0} kg, tuned to mode {} (μ_eff {:.3e}): f_t {:.4} Hz, ζ_t {:.4}",
             c.centre_m,
             c.centre_m / l,
             c.pairs,
@@ -100,11 +91,19 @@ pub fn tune_command(
             c.damping_ratio
         );
     }
-    println!("paper layout: clusters at 0.25 l, 0.50 l, 0.75 l, five pairs each");
+    println!("  (the paper's layout: clusters at 0.25 l, 0.50 l and 0.75 l, five pairs each)");
+    let speed = |u: Option<f64>| match u {
+        Some(u) => format!("{u:.2} m/s"),
+        None => "no flutter up to 100 m/s".into(),
+    };
+    let change = match (u0, u1) {
+        (Some(a), Some(b)) => format!(" ({:+.1} %)", (b / a - 1.0) * 100.0),
+        _ => String::new(),
+    };
     println!(
-        "flutter speed: uncontrolled {:?} m/s → tuned {:?} m/s",
-        u0.map(|u| (u * 100.0).round() / 100.0),
-        u1.map(|u| (u * 100.0).round() / 100.0)
+        "flutter speed: uncontrolled {} → tuned {}{change}",
+        speed(u0),
+        speed(u1)
     );
     println!("wrote {}/{{tuned-ve.json, tuning.json}}", out.display());
     Ok(0)
@@ -125,6 +124,7 @@ pub const REPORT_SPEEDS: [f64; 2] = [57.0, 65.0];
 
 /// `optimize report DIR...`.
 pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool) -> Result<u8> {
+    model::config::spec::DURATION.check_at("--duration", duration_s)?;
     if dirs.is_empty() {
         return Err(model::error::invalid(
             "DIR",
@@ -150,7 +150,6 @@ pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool
         .collect::<std::result::Result<_, model::ModelError>>()?;
     prepare_output_dir(out)?;
     let mut cfg = results[0].bridge_config.clone();
-    model::config::spec::DURATION.check_at("--duration", duration_s)?;
     cfg.simulation.duration_s = duration_s;
     let bridge = Bridge::new(&cfg)?;
     let mut configs: Vec<(String, Option<DesignConfig>)> = vec![("uncontrolled".into(), None)];
@@ -375,16 +374,17 @@ fn markdown(
         let _ = writeln!(s);
     }
     let _ = writeln!(s, "## Optimizations\n");
-    let _ = writeln!(s, "| study | target | objective (uncontrolled) | best | iterations | evaluations | diverged | infeasible | failed |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "| study | target | objective | uncontrolled | best | iterations | evaluations | diverged | infeasible | failed |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
     for r in results {
         let _ = writeln!(
             s,
-            "| {} | {:?} | {:.4e} | {:.4e} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.study,
-            r.target,
-            r.uncontrolled_objective,
-            r.best_objective,
+            summary::target_name(r.target),
+            summary::objective_description(r),
+            summary::objective_value(r, r.uncontrolled_objective),
+            summary::objective_value(r, r.best_objective),
             r.iterations,
             r.evaluations,
             r.diverged_evaluations,

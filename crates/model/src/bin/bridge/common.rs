@@ -7,11 +7,11 @@ use model::{Bridge, BridgeConfig, DesignConfig, ModelError};
 use std::path::Path;
 
 /// Loads and validates the bridge configuration, applying `--modes N` if given.
-pub fn load_bridge(path: &Path, modes: Option<usize>) -> Result<(BridgeConfig, Bridge)> {
+pub fn load_bridge(path: &Path, modes: Option<i64>) -> Result<(BridgeConfig, Bridge)> {
     let mut cfg = BridgeConfig::load(path)?;
     if let Some(n) = modes {
-        MODES.check_count_at("--modes", n)?;
-        cfg.analysis.modes_per_field = n;
+        MODES.check_at("--modes", n as f64)?;
+        cfg.analysis.modes_per_field = n as usize;
     }
     let bridge = Bridge::new(&cfg)?;
     Ok((cfg, bridge))

@@ -19,17 +19,17 @@ pub struct Args {
     #[arg(long)]
     design: Option<PathBuf>,
     /// Lowest wind speed [m/s].
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     from: f64,
     /// Highest wind speed [m/s].
-    #[arg(long, default_value_t = 80.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 80.0)]
     to: f64,
     /// Wind-speed step of the loci [m/s]; flutter speeds are then refined to 0.01 m/s.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.5)]
     step: f64,
     /// Galerkin modes per field (overrides analysis.modes_per_field).
-    #[arg(long)]
-    modes: Option<usize>,
+    #[arg(long, allow_negative_numbers = true)]
+    modes: Option<i64>,
     /// Output folder for loci.csv, flutter.json and loci.svg.
     #[arg(long, default_value = "out/flutter")]
     out: PathBuf,

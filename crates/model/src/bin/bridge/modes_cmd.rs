@@ -11,11 +11,11 @@ pub struct Args {
     /// Bridge configuration (JSON).
     config: PathBuf,
     /// Galerkin modes per field (overrides analysis.modes_per_field).
-    #[arg(long)]
-    modes: Option<usize>,
-    /// How many of the lowest modes to list (default: all 2N).
-    #[arg(long)]
-    count: Option<usize>,
+    #[arg(long, allow_negative_numbers = true)]
+    modes: Option<i64>,
+    /// How many of the lowest modes to list, 1 to 2N (default: all 2N).
+    #[arg(long, allow_negative_numbers = true)]
+    count: Option<i64>,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -24,7 +24,18 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let (_, bridge) = load_bridge(&a.config, a.modes)?;
     let modes = natural_modes(&bridge);
-    let count = a.count.unwrap_or(modes.len()).min(modes.len());
+    let count = match a.count {
+        None => modes.len(),
+        Some(k) if k >= 1 && k as usize <= modes.len() => k as usize,
+        Some(k) => {
+            let valid = format!(
+                "integer 1 ≤ n ≤ {} (the 2N modes for N = {}; raise --modes for more)",
+                modes.len(),
+                bridge.modes_per_field()
+            );
+            return Err(model::error::invalid("--count", k, "-", valid).into());
+        }
+    };
     let xs: Vec<f64> = (0..=20).map(|i| i as f64 / 20.0).collect();
     if a.json {
         let list: Vec<_> = modes[..count]

@@ -19,17 +19,17 @@ pub struct Args {
     #[arg(long)]
     design: Vec<PathBuf>,
     /// Wind speed U_w [m/s].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     speed: f64,
     /// Simulated time [s] (overrides simulation.duration_s).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     duration: Option<f64>,
     /// Relative tolerance (overrides simulation.relative_tolerance).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     rtol: Option<f64>,
     /// Galerkin modes per field (overrides analysis.modes_per_field).
-    #[arg(long)]
-    modes: Option<usize>,
+    #[arg(long, allow_negative_numbers = true)]
+    modes: Option<i64>,
     /// Skip the uncontrolled bridge.
     #[arg(long)]
     no_uncontrolled: bool,

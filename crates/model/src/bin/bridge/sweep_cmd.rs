@@ -26,23 +26,23 @@ pub struct Args {
     #[arg(long)]
     design: Vec<PathBuf>,
     /// Lowest wind speed [m/s].
-    #[arg(long, default_value_t = 45.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 45.0)]
     from: f64,
     /// Highest wind speed [m/s].
-    #[arg(long, default_value_t = 70.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 70.0)]
     to: f64,
     /// Wind-speed step [m/s].
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
     step: f64,
     /// Simulated time per point [s] (overrides simulation.duration_s).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     duration: Option<f64>,
     /// Relative tolerance (overrides simulation.relative_tolerance).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     rtol: Option<f64>,
     /// Galerkin modes per field (overrides analysis.modes_per_field).
-    #[arg(long)]
-    modes: Option<usize>,
+    #[arg(long, allow_negative_numbers = true)]
+    modes: Option<i64>,
     /// Output folder for bifurcation.csv, bifurcation.json and bifurcation.svg.
     #[arg(long, default_value = "out/sweep")]
     out: PathBuf,

@@ -16,6 +16,7 @@ use clap::{Args, Parser, Subcommand};
 use optimize::objective::Target;
 use optimize::study::Method;
 use optimize::study_run::{run_study, Outcome, Overrides, PreparedStudy};
+use optimize::summary::Completion;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -59,22 +60,22 @@ struct RunArgs {
     #[arg(long)]
     solver: Option<Method>,
     /// Swarm seed (overrides solver.seed).
-    #[arg(long)]
-    seed: Option<u64>,
+    #[arg(long, allow_negative_numbers = true)]
+    seed: Option<i64>,
     /// Swarm size (overrides solver.particles).
-    #[arg(long)]
-    particles: Option<usize>,
+    #[arg(long, allow_negative_numbers = true)]
+    particles: Option<i64>,
     /// Swarm iterations (overrides solver.iterations).
-    #[arg(long)]
-    iterations: Option<u64>,
+    #[arg(long, allow_negative_numbers = true)]
+    iterations: Option<i64>,
     /// Nelder–Mead iterations (overrides solver.nm_iterations).
-    #[arg(long)]
-    nm_iterations: Option<u64>,
+    #[arg(long, allow_negative_numbers = true)]
+    nm_iterations: Option<i64>,
     /// Evaluation budget (overrides solver.max_evaluations).
-    #[arg(long)]
-    max_evaluations: Option<u64>,
+    #[arg(long, allow_negative_numbers = true)]
+    max_evaluations: Option<i64>,
     /// Total device mass as a fraction of m_d·l (overrides mass_budget_fraction).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     mass_fraction: Option<f64>,
     /// Discard an existing checkpoint and result in the output folder.
     #[arg(long)]
@@ -89,14 +90,14 @@ struct TuneArgs {
     /// Bridge configuration (JSON).
     config: PathBuf,
     /// Total device mass as a fraction of m_d·l.
-    #[arg(long, default_value_t = 0.001)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.001)]
     mass_fraction: f64,
     /// Distance between candidate pair positions [m].
-    #[arg(long, default_value_t = 14.9)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 14.9)]
     spacing: f64,
     /// At least this many pairs share the mass (per-pair limit = budget / min-pairs).
-    #[arg(long, default_value_t = 15)]
-    min_pairs: usize,
+    #[arg(long, allow_negative_numbers = true, default_value_t = 15)]
+    min_pairs: i64,
     /// Output folder for tuned-ve.json and tuning.json.
     #[arg(long, default_value = "out/tune")]
     out: PathBuf,
@@ -110,12 +111,16 @@ struct ReportArgs {
     #[arg(long, default_value = "out/report")]
     out: PathBuf,
     /// Simulated time of the report's runs [s].
-    #[arg(long, default_value_t = 1200.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1200.0)]
     duration: f64,
     /// Skip the bifurcation sweep (Fig. 5), the slowest part.
     #[arg(long)]
     no_sweep: bool,
 }
+
+/// Range of `tune --min-pairs`.
+const MIN_PAIRS: model::fields::FieldSpec =
+    model::fields::FieldSpec::new("--min-pairs", "-", model::fields::Bound::Count(1, 10_000));
 
 static STOP: AtomicBool = AtomicBool::new(false);
 
@@ -135,13 +140,11 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     install_ctrlc();
     let result = match cli.command {
-        Some(Command::Tune(a)) => optimize::report::tune_command(
-            &a.config,
-            a.mass_fraction,
-            a.spacing,
-            a.min_pairs,
-            &a.out,
-        ),
+        Some(Command::Tune(a)) => whole("--min-pairs", Some(a.min_pairs), Some(MIN_PAIRS))
+            .and_then(|pairs| {
+                let pairs = pairs.unwrap_or(1) as usize;
+                optimize::report::tune_command(&a.config, a.mass_fraction, a.spacing, pairs, &a.out)
+            }),
         Some(Command::Report(a)) => {
             optimize::report::report_command(&a.dirs, &a.out, a.duration, !a.no_sweep)
         }
@@ -157,16 +160,20 @@ fn main() -> ExitCode {
 }
 
 fn run_command(a: RunArgs) -> Result<u8> {
+    use optimize::study::spec::{ITERATIONS, NM_ITERATIONS, PARTICLES};
     let o = Overrides {
         name: None,
         method: a.solver,
-        seed: a.seed,
-        particles: a.particles,
-        iterations: a.iterations,
-        nm_iterations: a.nm_iterations,
-        max_evaluations: a.max_evaluations,
+        seed: whole("--seed", a.seed, None)?,
+        particles: whole("--particles", a.particles, Some(PARTICLES))?.map(|n| n as usize),
+        iterations: whole("--iterations", a.iterations, Some(ITERATIONS))?,
+        nm_iterations: whole("--nm-iterations", a.nm_iterations, Some(NM_ITERATIONS))?,
+        max_evaluations: whole("--max-evaluations", a.max_evaluations, None)?,
         mass_budget_fraction: a.mass_fraction,
     };
+    if let Some(f) = a.mass_fraction {
+        optimize::study::spec::MASS_BUDGET.check_at("--mass-fraction", f)?;
+    }
     if let Some(batch) = &a.batch {
         let interrupted = optimize::batch::run_batch(batch, a.target, &o, a.fresh, a.quiet, &STOP)?;
         return Ok(if interrupted { 130 } else { 0 });
@@ -187,7 +194,8 @@ fn run_command(a: RunArgs) -> Result<u8> {
         .unwrap_or_else(|| PathBuf::from("out/optimize").join(&p.study.name));
     match run_study(&p, &out, a.fresh, a.quiet, &STOP)? {
         Outcome::Finished(r, seconds) => {
-            optimize::report::print_result(&r, &out, seconds);
+            let completion = Completion::from_run_seconds(seconds);
+            optimize::summary::print_result(&r, &out, completion);
             Ok(0)
         }
         Outcome::Interrupted => {
@@ -198,6 +206,22 @@ fn run_command(a: RunArgs) -> Result<u8> {
             Ok(130)
         }
     }
+}
+
+/// A whole-number option, checked against its range (`spec`, else ≥ 0) so that a negative
+/// value gets the same one-line message as a bad value in a document.
+fn whole(
+    flag: &str,
+    v: Option<i64>,
+    spec: Option<model::fields::FieldSpec>,
+) -> Result<Option<u64>> {
+    let Some(v) = v else { return Ok(None) };
+    match spec {
+        Some(s) => s.check_at(flag, v as f64).map(|_| ())?,
+        None if v < 0 => return Err(model::error::invalid(flag, v, "-", "integer ≥ 0").into()),
+        None => {}
+    }
+    Ok(Some(v as u64))
 }
 
 fn exit_code(e: &anyhow::Error) -> u8 {
