@@ -54,6 +54,10 @@ pub enum ModelError {
         speed_m_s: f64,
         reason: String,
     },
+    /// A command line that cannot be acted on (a required argument missing, ...); the message
+    /// says what to give instead.
+    #[error("{0}")]
+    Usage(String),
     /// The run was interrupted by the user (Ctrl-C).
     #[error("interrupted")]
     Interrupted,
@@ -95,4 +99,26 @@ pub fn invalid(
         unit: unit.to_string(),
         valid: valid.into(),
     })
+}
+
+/// The reason of a failed file operation in plain words, without the "(os error N)" suffix.
+pub fn io_reason(e: &std::io::Error) -> String {
+    use std::io::ErrorKind::*;
+    match e.kind() {
+        NotFound => "no such file or folder".into(),
+        PermissionDenied => "permission denied".into(),
+        IsADirectory => "it is a folder, not a file".into(),
+        NotADirectory => "a part of the path is a file, not a folder".into(),
+        AlreadyExists => "it already exists".into(),
+        ReadOnlyFilesystem => "the file system is read-only".into(),
+        StorageFull => "the disk is full".into(),
+        InvalidData => "it is not UTF-8 text".into(),
+        _ => {
+            let s = e.to_string();
+            match s.rsplit_once(" (os error ") {
+                Some((reason, _)) => reason.to_lowercase(),
+                None => s,
+            }
+        }
+    }
 }

@@ -13,9 +13,30 @@ pub fn prepare_output_dir(dir: &Path) -> Result<()> {
         path: dir.display().to_string(),
         message: m,
     };
-    fs::create_dir_all(dir).map_err(|e| err(format!("cannot create output folder: {e}")))?;
+    // A file where the folder (or one of its parents) should be: say which, in plain words.
+    if let Some(file) = dir.ancestors().find(|a| a.is_file()) {
+        return Err(err(if file == dir {
+            "this is a file, not a folder: choose another output folder (--out)".into()
+        } else {
+            format!(
+                "{} is a file, not a folder: choose another output folder (--out)",
+                file.display()
+            )
+        }));
+    }
+    fs::create_dir_all(dir).map_err(|e| {
+        err(format!(
+            "cannot create the output folder: {}",
+            crate::error::io_reason(&e)
+        ))
+    })?;
     let probe = dir.join(format!(".write-probe-{}", std::process::id()));
-    fs::write(&probe, b"probe").map_err(|e| err(format!("output folder is not writable: {e}")))?;
+    fs::write(&probe, b"probe").map_err(|e| {
+        err(format!(
+            "the output folder is not writable: {}",
+            crate::error::io_reason(&e)
+        ))
+    })?;
     let _ = fs::remove_file(&probe);
     Ok(())
 }

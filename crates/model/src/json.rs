@@ -1,7 +1,10 @@
-//! Reading JSON documents with errors that name the field: a missing field, an unknown field,
-//! a string or `NaN` where a number belongs all report the dotted path of the field and, when
-//! the field is numeric, its unit and valid range (from the [`FieldSpec`] table).
+//! Reading JSON documents with errors that say in plain words what is wrong and where: a
+//! missing field, an unknown field (with "did you mean …" for a typo), a string or `NaN` where a
+//! number belongs (with the field's unit and valid range from the [`FieldSpec`] table), an
+//! unknown option value, a truncated or malformed document, or a document of another kind
+//! ([`DocumentKind`]) given in the wrong place.
 
+use crate::document_kind::{mismatch, DocumentKind};
 use crate::error::{ModelError, Result};
 use crate::fields::{generic_path, FieldSpec};
 use serde::de::DeserializeOwned;
@@ -29,7 +32,7 @@ pub fn parse_json<T: DeserializeOwned>(
 pub fn load_json<T: DeserializeOwned>(path: &Path, specs: &[FieldSpec]) -> Result<T> {
     let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
         path: path.display().to_string(),
-        message: format!("cannot read: {e}"),
+        message: format!("cannot read: {}", crate::error::io_reason(&e)),
     })?;
     parse_json(&text, &path.display().to_string(), specs)
 }
@@ -41,69 +44,271 @@ fn describe(
 ) -> String {
     use serde_json::error::Category;
     let inner = err.inner();
-    let mut path = err.path().to_string();
-    if path == "." {
-        path.clear();
-    }
+    // serde_path_to_error writes "?" for the segments it could not name (inside a document
+    // that ends early, for instance): keep only the named part.
+    let path: String = err
+        .path()
+        .to_string()
+        .split('.')
+        .take_while(|seg| *seg != "?" && *seg != "")
+        .collect::<Vec<_>>()
+        .join(".");
     // serde_json appends " at line L column C"; keep the core and re-attach the position.
     let full = inner.to_string();
     let core = full
         .rsplit_once(" at line ")
         .map(|(c, _)| c.to_string())
         .unwrap_or(full.clone());
-    let mut field = path.clone();
-    let (value, reason) = if let Some(name) = between(&core, "missing field `", "`") {
-        field = join(&path, name);
-        ("(missing)".to_string(), "the field is required".to_string())
-    } else if let Some(name) = between(&core, "unknown field `", "`") {
-        if !path.ends_with(name) {
-            field = join(&path, name);
+    let position = if inner.line() > 0 {
+        format!(" (line {}, column {})", inner.line(), inner.column())
+    } else {
+        String::new()
+    };
+    let spec = |field: &str| specs.iter().find(|s| s.path == generic_path(field));
+    let range = |field: &str| {
+        spec(field)
+            .map(|s| format!("; valid range {}", s.bound))
+            .unwrap_or_default()
+    };
+    let unit = |field: &str| {
+        spec(field)
+            .map(|s| format!(" [{}]", s.unit))
+            .unwrap_or_default()
+    };
+    let inside = |path: &str| {
+        if path.is_empty() {
+            "at the top level".to_string()
+        } else {
+            format!("inside `{path}`")
         }
-        let expected = core.split_once(", expected ").map(|x| x.1).unwrap_or("");
-        (
-            name.to_string(),
-            format!("unknown field (expected {expected})"),
+    };
+    // A document of another kind (a bridge configuration given as a study, ...) is named for
+    // what it is instead of a complaint about its first field.
+    let wrong_kind = |expected: Option<DocumentKind>| -> Option<String> {
+        let expected = expected?;
+        let found = DocumentKind::of_value(&serde_json::from_str::<serde_json::Value>(text).ok()?)?;
+        (found != expected).then(|| mismatch(found, expected))
+    };
+    if text.trim().is_empty() {
+        return "the file is empty: expected a JSON object {…}".into();
+    }
+    if let Ok(v) = serde_json::from_str::<serde_json::Value>(text) {
+        if !v.is_object() {
+            let what = match v {
+                serde_json::Value::Array(_) => "a list […]",
+                serde_json::Value::String(_) => "a string",
+                serde_json::Value::Number(_) => "a number",
+                _ => "not an object",
+            };
+            return format!("the document is {what}: expected a JSON object {{…}}");
+        }
+    }
+    let message = if let Some(name) = between(&core, "missing field `", "`") {
+        let field = join(&path, name);
+        if path.is_empty() {
+            if let Some(m) = wrong_kind(DocumentKind::of_field_names(&[name])) {
+                return m;
+            }
+        }
+        format!(
+            "{field}{} is missing: the field is required{}",
+            unit(&field),
+            range(&field)
         )
+    } else if let Some(name) = between(&core, "unknown field `", "`") {
+        let field = if path.ends_with(name) {
+            path.clone()
+        } else {
+            join(&path, name)
+        };
+        let known = backticked(core.split_once(", expected ").map(|x| x.1).unwrap_or(""));
+        let parent = field.rsplit_once('.').map(|x| x.0).unwrap_or("");
+        if parent.is_empty() {
+            if let Some(m) = wrong_kind(DocumentKind::of_field_names(&known)) {
+                return m;
+            }
+        }
+        let hint = match closest(name, &known) {
+            Some(k) => format!(": did you mean `{k}`?"),
+            None => String::new(),
+        };
+        let list = match known.len() {
+            0 => "this object takes no fields".to_string(),
+            _ => format!(
+                "known fields{}: {}",
+                if parent.is_empty() {
+                    String::new()
+                } else {
+                    format!(" of `{parent}`")
+                },
+                known
+                    .iter()
+                    .map(|k| format!("`{k}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        };
+        format!("{field} is an unknown field{hint} ({list})")
+    } else if let Some(rest) = core.strip_prefix("unknown variant `") {
+        let (got, expected) = rest.split_once("`, expected ").unwrap_or((rest, ""));
+        let options = backticked(expected);
+        let hint = match closest(got, &options) {
+            Some(k) => format!("did you mean `{k}`? "),
+            None => String::new(),
+        };
+        format!("{path} = \"{got}\" is not a known value: {hint}expected {expected}")
     } else if let Some(rest) = core
         .strip_prefix("invalid type: ")
         .or_else(|| core.strip_prefix("invalid value: "))
     {
         let (got, expected) = rest.split_once(", expected ").unwrap_or((rest, "?"));
-        (got.to_string(), format!("expected {expected}"))
+        let field = if path.is_empty() { "(document)" } else { &path };
+        let number = got.starts_with("floating point") || got.starts_with("integer");
+        match spec(field) {
+            // A number of the wrong kind (negative or fractional for a count): its range says it.
+            Some(s) if number => format!(
+                "{field} = {} [{}] is invalid: valid range {}",
+                plain_value(got),
+                s.unit,
+                s.bound
+            ),
+            _ => format!(
+                "{field} = {}{} is invalid: expected {}{}",
+                plain_value(got),
+                unit(field),
+                plain_type(expected),
+                range(field)
+            ),
+        }
+    } else if core == "recursion limit exceeded" {
+        // The lists nested inside a field: name the field, not the 128 indices.
+        let mut field = path.as_str();
+        while let Some(stripped) = field.strip_suffix(']').and_then(|f| f.rsplit_once('[')) {
+            field = stripped.0;
+        }
+        let field = if field.is_empty() {
+            "(document)"
+        } else {
+            field
+        };
+        let expected = match spec(field) {
+            Some(s) => format!("expected a number; valid range {}", s.bound),
+            None => "expected a value of the field's type".into(),
+        };
+        format!(
+            "{field}{} is invalid: it is nested more than 128 levels deep: {expected}",
+            unit(field)
+        )
+    } else if inner.classify() == Category::Eof {
+        format!(
+            "the JSON document ends too early {} (is the file truncated?): {core}",
+            inside(&path)
+        )
     } else if inner.classify() == Category::Syntax {
         let token = token_at(text, inner.line(), inner.column());
-        let hint = if token
-            .trim_start_matches(['-', '+'])
-            .starts_with(['N', 'I', 'n', 'i'])
-        {
-            "JSON has no NaN or Infinity: write a finite number"
+        let bare = token.trim_start_matches(['-', '+']);
+        if !path.is_empty() && (bare.starts_with("NaN") || bare.starts_with("Infinity")) {
+            let what = match spec(&path) {
+                Some(s) => format!("write a finite number; valid range {}", s.bound),
+                None => "expected a value of the field's type".into(),
+            };
+            format!(
+                "{path} = {token}{} is invalid: JSON has no NaN or Infinity: {what}",
+                unit(&path)
+            )
+        } else if let Some(value) = value_at_path(text, &path) {
+            // A well-formed value of the wrong shape given to an option field (an enum:
+            // `"given"`, or `{"polynomial": {…}}`), which serde_json reports as a syntax error.
+            format!(
+                "{path} = {value} is invalid: expected one of the field's options, a name in \
+                 quotes or an object {{\"name\": {{…}}}} (see the configuration reference)"
+            )
+        } else if !path.is_empty() && nested_too_deep(text, inner.line(), inner.column()) {
+            format!(
+                "{path} is invalid: it is nested more than 128 levels deep: expected one of the \
+                 field's options"
+            )
         } else {
-            "expected a quoted option name or a JSON value of the field's type"
-        };
-        (token, format!("{core} ({hint})"))
+            format!(
+                "malformed JSON {} near `{}`: {core}",
+                inside(&path),
+                line_excerpt(text, inner.line(), inner.column())
+            )
+        }
+    } else if path.is_empty() {
+        core.clone()
     } else {
-        ("?".to_string(), core.clone())
+        format!("{path} is invalid: {core}")
     };
-    let field_shown = if field.is_empty() {
-        "(document)"
-    } else {
-        &field
-    };
-    let mut message = format!("{field_shown} = {value} is invalid: {reason}");
-    if let Some(spec) = specs.iter().find(|s| s.path == generic_path(&field)) {
-        message = format!(
-            "{field_shown} = {value} [{}] is invalid: {reason}; valid range {}",
-            spec.unit, spec.bound
-        );
+    format!("{message}{position}")
+}
+
+/// serde's description of a value ("string \"wide\"", "floating point `1.5`") as written in
+/// JSON.
+fn plain_value(got: &str) -> String {
+    if let Some(s) = got.strip_prefix("string ") {
+        return s.to_string();
     }
-    if inner.line() > 0 {
-        message.push_str(&format!(
-            " (line {}, column {})",
-            inner.line(),
-            inner.column()
-        ));
+    if let Some(v) = between(got, "floating point `", "`")
+        .or_else(|| between(got, "integer `", "`"))
+        .or_else(|| between(got, "boolean `", "`"))
+    {
+        return v.to_string();
     }
-    message
+    match got {
+        "map" => "an object {…}".into(),
+        "sequence" => "a list […]".into(),
+        "unit value" | "null" => "null".into(),
+        other => other.to_string(),
+    }
+}
+
+/// serde's expected type in words.
+fn plain_type(expected: &str) -> String {
+    match expected {
+        "f64" | "f32" => "a number".into(),
+        "usize" | "u64" | "u32" | "u16" | "u8" => "a whole number ≥ 0".into(),
+        "i64" | "i32" => "a whole number".into(),
+        "a sequence" => "a list […]".into(),
+        "a boolean" => "true or false".into(),
+        e if e.starts_with("struct ") || e == "a map" => "an object {…}".into(),
+        e if e.starts_with("internally tagged enum") => "an object with a `type` field".into(),
+        e => e.to_string(),
+    }
+}
+
+/// The names between backticks in serde's "expected one of `a`, `b`" lists.
+fn backticked(s: &str) -> Vec<&str> {
+    s.split('`').skip(1).step_by(2).collect()
+}
+
+/// The known name closest to `name` by edit distance, if it is close enough to be a typo.
+fn closest<'a>(name: &str, known: &[&'a str]) -> Option<&'a str> {
+    let lower = name.to_lowercase();
+    known
+        .iter()
+        .map(|k| (edit_distance(&lower, k), *k))
+        .filter(|(d, k)| *d <= (k.chars().count() / 3).max(2))
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, k)| k)
+}
+
+/// Levenshtein distance (insertions, deletions, substitutions), on characters.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut diagonal = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let above = row[j + 1];
+            row[j + 1] = (diagonal + usize::from(ca != *cb))
+                .min(row[j] + 1)
+                .min(above + 1);
+            diagonal = above;
+        }
+    }
+    row[b.len()]
 }
 
 fn between<'a>(s: &'a str, start: &str, end: &str) -> Option<&'a str> {
@@ -133,10 +338,93 @@ fn token_at(text: &str, line: usize, column: usize) -> String {
     }
 }
 
+/// The value at a dotted path (`clusters[0].law`) of a well-formed document, compact.
+fn value_at_path(text: &str, path: &str) -> Option<String> {
+    if path.is_empty() {
+        return None;
+    }
+    let doc: serde_json::Value = serde_json::from_str(text).ok()?;
+    let pointer: String = path
+        .replace('[', ".")
+        .replace(']', "")
+        .split('.')
+        .map(|seg| format!("/{}", seg.replace('~', "~0").replace('/', "~1")))
+        .collect();
+    Some(shorten(doc.pointer(&pointer)?.to_string()))
+}
+
+/// A value's text, cut to 40 characters.
+fn shorten(shown: String) -> String {
+    if shown.chars().count() > 40 {
+        shown.chars().take(39).collect::<String>() + "…"
+    } else {
+        shown
+    }
+}
+
+/// Whether the JSON value at (line, column), both 1-based, is nested deeper than serde_json's
+/// recursion limit (lists of lists … given where an option belongs).
+fn nested_too_deep(text: &str, line: usize, column: usize) -> bool {
+    let Some(line_start) = line.checked_sub(1).map(|n| {
+        text.split_inclusive('\n')
+            .take(n)
+            .map(str::len)
+            .sum::<usize>()
+    }) else {
+        return false;
+    };
+    let Some(l) = text[line_start..].lines().next() else {
+        return false;
+    };
+    let mut col = column.saturating_sub(1).min(l.len());
+    while !l.is_char_boundary(col) {
+        col -= 1;
+    }
+    let mut values = serde_json::Deserializer::from_str(&text[line_start + col..])
+        .into_iter::<serde_json::Value>();
+    matches!(values.next(), Some(Err(e)) if e.to_string().starts_with("recursion limit exceeded"))
+}
+
+/// Up to 40 characters of line `line` (1-based) ending at `column`, trimmed.
+fn line_excerpt(text: &str, line: usize, column: usize) -> String {
+    let Some(l) = text.lines().nth(line.saturating_sub(1)) else {
+        return String::new();
+    };
+    let chars: Vec<char> = l.chars().collect();
+    let end = column.min(chars.len());
+    let start = end.saturating_sub(40);
+    chars[start..end]
+        .iter()
+        .collect::<String>()
+        .trim()
+        .to_string()
+}
+
 fn join(parent: &str, name: &str) -> String {
     if parent.is_empty() {
         name.to_string()
     } else {
         format!("{parent}.{name}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edit_distance_counts_single_character_edits() {
+        assert_eq!(edit_distance("span_m", "span_m"), 0);
+        assert_eq!(edit_distance("spann_m", "span_m"), 1);
+        assert_eq!(edit_distance("sapn_m", "span_m"), 2);
+        assert_eq!(edit_distance("", "abc"), 3);
+    }
+
+    #[test]
+    fn a_typo_gets_the_closest_known_name_and_a_stranger_none() {
+        let known = ["span_m", "width_m", "area_m2"];
+        assert_eq!(closest("spann_m", &known), Some("span_m"));
+        assert_eq!(closest("Width_m", &known), Some("width_m"));
+        assert_eq!(closest("colour", &known), None);
     }
 }

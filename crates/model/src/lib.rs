@@ -24,6 +24,7 @@ pub mod bridge;
 pub mod cable;
 pub mod config;
 pub mod design;
+pub mod document_kind;
 pub mod eigen;
 pub mod error;
 pub mod fields;

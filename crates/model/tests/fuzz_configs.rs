@@ -103,19 +103,33 @@ fn render(doc: &Value) -> String {
         .replace("\"@INF@\"", "Infinity")
 }
 
-/// A refusal: one line, naming a field ("… = value … is invalid …"); when the only mutation
+/// A refusal: one line, naming a field and what is wrong with it ("… = value … is invalid …",
+/// "… is missing", "… is an unknown field", "… is not a known value", "malformed JSON inside
+/// `field`"); when the only mutation
 /// put a number into a numeric field, the message states the field's valid range.
 fn check_refusal(msg: &str, numeric_leaf_out_of_range: bool) {
     assert!(!msg.contains('\n'), "multi-line message: {msg}");
     assert!(
-        msg.contains(" is invalid"),
-        "message does not name field and value: {msg}"
+        [
+            " is invalid",
+            " is missing",
+            " is an unknown field",
+            " is not a known value",
+            // A NaN elsewhere makes the document malformed JSON before the field is read.
+            "malformed JSON inside `",
+        ]
+        .iter()
+        .any(|k| msg.contains(k)),
+        "message does not name the field and what is wrong: {msg}"
     );
     assert!(!msg.contains("panicked"));
     // A number out of range states its range; a wrong type or shape states what is expected;
-    // a missing field says it is required.
+    // a missing field says it is required; an unknown field lists the known ones.
     assert!(
-        msg.contains("valid range") || msg.contains("expected") || msg.contains("is required"),
+        msg.contains("valid range")
+            || msg.contains("expected")
+            || msg.contains("is required")
+            || msg.contains("known fields"),
         "message does not state what is valid: {msg}"
     );
     if numeric_leaf_out_of_range {

@@ -126,11 +126,10 @@ pub const REPORT_SPEEDS: [f64; 2] = [57.0, 65.0];
 pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool) -> Result<u8> {
     model::config::spec::DURATION.check_at("--duration", duration_s)?;
     if dirs.is_empty() {
-        return Err(model::error::invalid(
-            "DIR",
-            "(none)",
-            "-",
-            "at least one study folder with result.json",
+        return Err(model::ModelError::Usage(
+            "no study folder given: `optimize report DIR...` compares the studies in DIR... \
+             (each with its result.json), e.g. `optimize report results/ve-0.1pct results/h-0.1pct`"
+                .into(),
         )
         .into());
     }
@@ -140,7 +139,10 @@ pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool
             let p = d.join("result.json");
             let text = std::fs::read_to_string(&p).map_err(|e| model::ModelError::Io {
                 path: p.display().to_string(),
-                message: format!("cannot read: {e}"),
+                message: format!(
+                    "cannot read: {} (is this the folder of a finished study?)",
+                    model::error::io_reason(&e)
+                ),
             })?;
             serde_json::from_str(&text).map_err(|e| model::ModelError::Parse {
                 source_name: p.display().to_string(),

@@ -96,7 +96,12 @@ pub fn interrupt_flag() -> &'static std::sync::atomic::AtomicBool {
 /// Exit code of an error: 2 for bad input, 1 for failed computations.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
     match e.downcast_ref::<ModelError>() {
-        Some(ModelError::Invalid(_) | ModelError::Parse { .. } | ModelError::Io { .. }) => 2,
+        Some(
+            ModelError::Invalid(_)
+            | ModelError::Parse { .. }
+            | ModelError::Io { .. }
+            | ModelError::Usage(_),
+        ) => 2,
         Some(ModelError::Interrupted) => 130,
         _ => 1,
     }

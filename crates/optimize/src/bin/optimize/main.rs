@@ -179,11 +179,11 @@ fn run_command(a: RunArgs) -> Result<u8> {
         return Ok(if interrupted { 130 } else { 0 });
     }
     let Some(study) = &a.study else {
-        return Err(model::error::invalid(
-            "STUDY",
-            "(none)",
-            "-",
-            "a study document, or --batch FILE",
+        return Err(model::ModelError::Usage(
+            "no study given: run `optimize STUDY.json` (e.g. configs/optimize/h-quick.json), \
+             `optimize --batch BATCH.json`, `optimize tune CONFIG` or `optimize report DIR...`; \
+             see `optimize --help`"
+                .into(),
         )
         .into());
     };
@@ -228,7 +228,10 @@ fn exit_code(e: &anyhow::Error) -> u8 {
     use model::ModelError;
     if let Some(m) = e.downcast_ref::<ModelError>() {
         return match m {
-            ModelError::Invalid(_) | ModelError::Parse { .. } | ModelError::Io { .. } => 2,
+            ModelError::Invalid(_)
+            | ModelError::Parse { .. }
+            | ModelError::Io { .. }
+            | ModelError::Usage(_) => 2,
             ModelError::Interrupted => 130,
             _ => 1,
         };
