@@ -50,7 +50,7 @@ fn describe(
         .path()
         .to_string()
         .split('.')
-        .take_while(|seg| *seg != "?" && *seg != "")
+        .take_while(|seg| *seg != "?" && !seg.is_empty())
         .collect::<Vec<_>>()
         .join(".");
     // serde_json appends " at line L column C"; keep the core and re-attach the position.
