@@ -58,6 +58,7 @@ def rust_case(a, design: str | None, config: str, tag: str) -> dict:
     best = None
     for _ in range(max(1, a.rust_repeat)):
         doc, el = run_json(cmd)
+        doc = doc["cases"][0]  # one configuration per run
         if best is None or doc["wall_time_s"] < best[0]["wall_time_s"]:
             best = (doc, el)
     doc, el = best

@@ -61,7 +61,7 @@ fn h_quick_study_end_to_end() {
                 "--json",
             ],
         ));
-        total += v["traveled_distance_m"].as_f64().unwrap();
+        total += v["cases"][0]["traveled_distance_m"].as_f64().unwrap();
     }
     let best = r["best_objective"].as_f64().unwrap();
     assert!(

@@ -27,7 +27,7 @@ fn h_design(f: impl FnOnce(&mut Value)) -> String {
 #[test]
 fn simulate_writes_history_and_summary() {
     let out = temp_dir("simulate");
-    let v = stdout_json(&run(
+    let doc = stdout_json(&run(
         "bridge",
         &[
             "simulate",
@@ -41,6 +41,14 @@ fn simulate_writes_history_and_summary() {
             "--json",
         ],
     ));
+    let cases = doc["cases"].as_array().expect("cases");
+    assert_eq!(cases.len(), 1, "the uncontrolled bridge only");
+    assert!(
+        doc.get("u_amplitude_m").is_none(),
+        "no top-level copy of a case"
+    );
+    let v = &cases[0];
+    assert_eq!(v["configuration"], json!("uncontrolled"));
     for k in [
         "u_amplitude_m",
         "theta_amplitude_deg",
@@ -81,7 +89,8 @@ fn simulate_reports_divergence() {
     );
     let text = String::from_utf8_lossy(&o.stdout).to_string();
     assert!(!text.contains("NaN"));
-    let v = stdout_json(&o);
+    let doc = stdout_json(&o);
+    let v = &doc["cases"][0];
     assert_eq!(v["diverged"], json!(true));
     assert_eq!(v["divergence"]["speed_m_s"], json!(120.0));
     assert!(v["divergence"]["time_s"].as_f64().unwrap() > 0.0);

@@ -14,9 +14,10 @@ use std::sync::atomic::AtomicBool;
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BatchConfig {
-    /// Output root, relative to the batch file (default `../results`).
-    #[serde(default = "default_out")]
-    pub out: PathBuf,
+    /// Output root, relative to the batch file; default `out/<batch file name>` in the current
+    /// folder. `optimize --batch FILE --out DIR` overrides both.
+    #[serde(default)]
+    pub out: Option<PathBuf>,
     pub studies: Vec<BatchEntry>,
     /// Write `OUT/report/report.md` at the end.
     #[serde(default = "yes")]
@@ -26,9 +27,6 @@ pub struct BatchConfig {
     pub report_sweep: bool,
 }
 
-fn default_out() -> PathBuf {
-    PathBuf::from("../results")
-}
 fn yes() -> bool {
     true
 }
@@ -65,9 +63,11 @@ fn relative(base: &Path, p: &Path) -> PathBuf {
     }
 }
 
-/// Runs the batch; returns whether it was interrupted.
+/// Runs the batch into `out` (else the batch's `out`, else `out/<batch file name>`); returns
+/// whether it was interrupted.
 pub fn run_batch(
     path: &Path,
+    out: Option<&Path>,
     default_target: Target,
     cli: &Overrides,
     fresh: bool,
@@ -89,7 +89,11 @@ pub fn run_batch(
             .into());
         }
     }
-    let root = relative(path, &batch.out);
+    let root = match (out, &batch.out) {
+        (Some(o), _) => o.to_path_buf(),
+        (None, Some(o)) => relative(path, o),
+        (None, None) => Path::new("out").join(path.file_stem().unwrap_or("batch".as_ref())),
+    };
     let mut dirs = Vec::new();
     for e in &batch.studies {
         let o = Overrides {

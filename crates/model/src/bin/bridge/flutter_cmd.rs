@@ -151,6 +151,21 @@ fn write_loci_csv(path: &std::path::Path, cases: &[Case]) -> model::Result<()> {
     csv.write(path)
 }
 
+/// What the columns of the flutter table mean (printed under it and in `bridge flutter --help`).
+pub const COLUMNS: &str = "\
+Columns of the flutter table (one row per flutter condition, MODEL.md §6):
+  U_f, f      wind speed and frequency at which a branch's damping crosses zero
+  symmetry    of the flutter mode shape: symmetric (odd sine terms dominate) or skew (even ones)
+  field       the deck field (vertical u or torsional θ) with more modal kinetic energy at U_f
+  deck share  the deck's share of the modal kinetic energy at U_f (the rest is in the dampers)
+  branch      the tracked mode, named by what it is at the lowest speed where it appears:
+              <field>-<symmetry>-<k> is the k-th lowest deck mode of that field and symmetry;
+              absorber-<k> the k-th lowest mode with more than half of its kinetic energy in
+              the dampers; a suffix @U m/s marks a branch that first appears at U m/s
+  f0          the branch's frequency where it appears (U_w = --from unless suffixed)
+A branch can change character with the wind speed (a torsional mode becomes vertical-dominated,
+an absorber mode takes over the deck's motion): the field and deck share are those at U_f.";
+
 fn print_table(bridge: &Bridge, cases: &[Case], a: &Args) {
     println!(
         "{} — linear flutter analysis, N = {} per field, U_w = {}..{} m/s step {}",
@@ -170,18 +185,27 @@ fn print_table(bridge: &Bridge, cases: &[Case], a: &Args) {
             continue;
         }
         println!(
-            "  {:>10} {:>10} {:<10} {:<10} {:>6} {:<24}",
-            "U_f [m/s]", "f [Hz]", "symmetry", "field", "deck", "mode"
+            "  {:>9} {:>8}  {:<10} {:<10} {:>10}  {:<28} {:>8}",
+            "U_f [m/s]", "f [Hz]", "symmetry", "field", "deck share", "branch", "f0 [Hz]"
         );
         for f in &c.report.conditions {
+            let f0 = c
+                .report
+                .tracks
+                .iter()
+                .find(|t| t.label == f.mode)
+                .and_then(|t| t.points.first())
+                .map(|p| format!("{:.4}", p.frequency_hz))
+                .unwrap_or_else(|| "–".into());
             println!(
-                "  {:>10.2} {:>10.4} {:<10} {:<10} {:>6.3} {:<24}",
+                "  {:>9.2} {:>8.4}  {:<10} {:<10} {:>10.3}  {:<28} {:>8}",
                 f.speed_m_s,
                 f.frequency_hz,
                 f.symmetry.name(),
                 format!("{:?}", f.dominant_field).to_lowercase(),
                 f.deck_share,
-                f.mode
+                f.mode,
+                f0
             );
         }
     }
@@ -196,6 +220,7 @@ fn print_table(bridge: &Bridge, cases: &[Case], a: &Args) {
             (c / u - 1.0) * 100.0
         );
     }
+    println!("\n{COLUMNS}");
     println!(
         "\nwrote {}/{{flutter.json, loci.csv, loci.svg}}",
         a.out.display()

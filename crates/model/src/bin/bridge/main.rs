@@ -30,6 +30,7 @@ enum Command {
     Modes(modes_cmd::Args),
     /// Linear flutter analysis: loci over a wind-speed range and every flutter condition
     /// (MODEL.md §6, paper Fig. 4).
+    #[command(after_long_help = flutter_cmd::COLUMNS)]
     Flutter(flutter_cmd::Args),
     /// Nonlinear time histories at l/4 at one wind speed (MODEL.md §8, paper Fig. 6).
     Simulate(simulate_cmd::Args),

@@ -59,15 +59,9 @@ pub fn run(a: Args) -> Result<()> {
         .map(|(_, arr)| Simulator::new(&bridge, arr, &settings)?.run(a.speed, true, None))
         .collect::<model::Result<_>>()?;
     let names: Vec<&str> = cases.iter().map(|c| c.0.as_str()).collect();
-    // The main case: the first design if any, else the uncontrolled bridge.
-    let main = if designs.is_empty() {
-        0
-    } else {
-        cases.len() - designs.len()
-    };
-    let mut doc = serde_json::to_value(&results[main].summary)?;
-    doc["configuration"] = json!(names[main]);
+    let mut doc = json!({});
     doc["bridge"] = json!(bridge.name);
+    doc["speed_m_s"] = json!(a.speed);
     doc["modes_per_field"] = json!(bridge.modes_per_field());
     doc["relative_tolerance"] = json!(settings.relative_tolerance);
     doc["cases"] = json!(names
@@ -131,7 +125,7 @@ fn print_table(names: &[&str], results: &[SimulationResult], a: &Args) {
     println!("time-domain simulation at U_w = {} m/s", a.speed);
     println!(
         "  {:<34} {:>9} {:>11} {:>8} {:>12} {:>9} {:>10} {:>8}",
-        "configuration", "u [m]", "θ [deg]", "settled", "D [m]", "steps", "rhs evals", "time [s]"
+        "configuration", "u [m]", "θ [deg]", "settled", "D [m]", "steps", "rhs evals", "wall [s]"
     );
     for (n, r) in names.iter().zip(results) {
         let s = &r.summary;
@@ -160,6 +154,10 @@ fn print_table(names: &[&str], results: &[SimulationResult], a: &Args) {
             );
         }
     }
+    println!(
+        "  (u, θ: LCO amplitudes max|u|, max|θ| at l/4 over the last 25 % of the run; D: traveled \
+         distance ∫|u̇| dt; wall: computing time)"
+    );
     println!(
         "\nwrote {}/{{simulation.json, history.csv, history.svg}}",
         a.out.display()

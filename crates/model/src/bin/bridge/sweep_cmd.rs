@@ -218,11 +218,15 @@ fn write_outputs(
 }
 
 fn print_table(cases: &[(String, AbsorberArray)], speeds: &[f64], points: &[Point]) {
+    println!(
+        "u, θ: LCO amplitudes max|u|, max|θ| at l/4 over the last 25 % of each run; \
+         wall: computing time of the run"
+    );
     for (ci, (name, _)) in cases.iter().enumerate() {
         println!("\n[{name}]");
         println!(
             "  {:>8} {:>10} {:>10} {:>8} {:>10}",
-            "U [m/s]", "u [m]", "θ [deg]", "settled", "time [s]"
+            "U [m/s]", "u [m]", "θ [deg]", "settled", "wall [s]"
         );
         for (si, &u) in speeds.iter().enumerate() {
             match &points[ci * speeds.len() + si] {

@@ -12,6 +12,7 @@
 //! unwritable output folder); 1 a failed computation; 130 interrupted after a checkpoint.
 
 use anyhow::Result;
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand};
 use optimize::objective::Target;
 use optimize::study::Method;
@@ -47,17 +48,26 @@ enum Command {
 struct RunArgs {
     /// Study document (JSON); or use --batch.
     study: Option<PathBuf>,
-    /// Objective: post-flutter (traveled distance at l/4) or flutter (linear flutter speed).
-    #[arg(long, default_value = "post-flutter")]
+    /// Objective of the study (a batch entry may set its own `target`).
+    #[arg(long, default_value = "post-flutter", value_parser = choices::<Target>(&[
+        ("post-flutter", "minimize the traveled distance at l/4 (or the LCO amplitude) past flutter"),
+        ("flutter", "maximize the linear flutter speed"),
+    ]))]
     target: Target,
     /// Batch document: a list of studies run into their own folders.
     #[arg(long, conflicts_with = "study")]
     batch: Option<PathBuf>,
     /// Output folder (default out/optimize/<study name>). Rerunning with the same folder resumes.
+    /// With --batch: the root of the batch's folders (default the batch's `out`, else
+    /// out/<batch file name>); `--out results` regenerates the committed results/.
     #[arg(long)]
     out: Option<PathBuf>,
     /// Solver (overrides solver.method).
-    #[arg(long)]
+    #[arg(long, value_parser = choices::<Method>(&[
+        ("pso", "particle swarm (argmin), seeded, particles evaluated in parallel"),
+        ("nelder-mead", "Nelder–Mead simplex (argmin) from the base design"),
+        ("pso-then-nm", "particle swarm, then Nelder–Mead from its best point"),
+    ]))]
     solver: Option<Method>,
     /// Swarm seed (overrides solver.seed).
     #[arg(long, allow_negative_numbers = true)]
@@ -118,6 +128,19 @@ struct ReportArgs {
     no_sweep: bool,
 }
 
+/// A value parser that lists the accepted names (with a line of help each) in `--help` and in
+/// the error for a wrong one, and parses them with the type's `FromStr`.
+fn choices<T>(names: &[(&'static str, &'static str)]) -> impl TypedValueParser<Value = T>
+where
+    T: std::str::FromStr<Err = String> + Clone + Send + Sync + 'static,
+{
+    let values: Vec<PossibleValue> = names
+        .iter()
+        .map(|(n, h)| PossibleValue::new(*n).help(*h))
+        .collect();
+    PossibleValuesParser::new(values).try_map(|s| s.parse::<T>())
+}
+
 /// Range of `tune --min-pairs`.
 const MIN_PAIRS: model::fields::FieldSpec =
     model::fields::FieldSpec::new("--min-pairs", "-", model::fields::Bound::Count(1, 10_000));
@@ -175,7 +198,9 @@ fn run_command(a: RunArgs) -> Result<u8> {
         optimize::study::spec::MASS_BUDGET.check_at("--mass-fraction", f)?;
     }
     if let Some(batch) = &a.batch {
-        let interrupted = optimize::batch::run_batch(batch, a.target, &o, a.fresh, a.quiet, &STOP)?;
+        let out = a.out.as_deref();
+        let interrupted =
+            optimize::batch::run_batch(batch, out, a.target, &o, a.fresh, a.quiet, &STOP)?;
         return Ok(if interrupted { 130 } else { 0 });
     }
     let Some(study) = &a.study else {
