@@ -135,7 +135,8 @@ pub fn run_batch(
         dirs.push(out);
     }
     if batch.report {
-        crate::report::report_command(&dirs, &root.join("report"), 1200.0, batch.report_sweep)?;
+        let report_dir = root.join("report");
+        crate::report::report_command(&dirs, &report_dir, 1200.0, batch.report_sweep, quiet)?;
     }
     Ok(false)
 }

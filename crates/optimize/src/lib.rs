@@ -16,6 +16,7 @@
 
 pub mod batch;
 pub mod checkpoint;
+pub mod job_progress;
 pub mod objective;
 pub mod report;
 pub mod solver;

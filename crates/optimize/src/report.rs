@@ -2,6 +2,7 @@
 //! optimized designs with the uncontrolled bridge (`report.md` plus the paper's Figs. 4–6
 //! regenerated for the designs, and per-configuration JSON).
 
+use crate::job_progress::JobProgress;
 use crate::study_run::StudyResult;
 use crate::summary;
 use crate::tuning::tune;
@@ -123,7 +124,14 @@ pub struct ConfigurationReport {
 pub const REPORT_SPEEDS: [f64; 2] = [57.0, 65.0];
 
 /// `optimize report DIR...`.
-pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool) -> Result<u8> {
+/// Progress: a bar on a terminal, one plain line per finished job otherwise, none if `quiet`.
+pub fn report_command(
+    dirs: &[PathBuf],
+    out: &Path,
+    duration_s: f64,
+    sweep: bool,
+    quiet: bool,
+) -> Result<u8> {
     model::config::spec::DURATION.check_at("--duration", duration_s)?;
     if dirs.is_empty() {
         return Err(model::ModelError::Usage(
@@ -167,10 +175,19 @@ pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool
         })
         .collect::<model::Result<_>>()?;
     // Linear analysis (Fig. 4) and time histories at 57 and 65 m/s (Fig. 6), in parallel.
+    let sweep_speeds = speed_grid(45.0, 70.0, 1.0);
+    let n = configs.len();
+    let total = n * (1 + REPORT_SPEEDS.len() + if sweep { sweep_speeds.len() } else { 0 });
+    let progress = JobProgress::new("report", total as u64, quiet);
     let grid = speed_grid(0.0, 90.0, 0.5);
     let loci: Vec<FlutterReport> = arrays
         .iter()
-        .map(|a| FlutterAnalysis::new(&bridge, a).analyse(&grid))
+        .zip(&configs)
+        .map(|(a, (name, _))| {
+            let r = FlutterAnalysis::new(&bridge, a).analyse(&grid);
+            progress.finished(&format!("flutter loci of {name}"));
+            r
+        })
         .collect::<model::Result<_>>()?;
     let jobs: Vec<(usize, f64)> = (0..configs.len())
         .flat_map(|c| REPORT_SPEEDS.iter().map(move |&u| (c, u)))
@@ -179,6 +196,10 @@ pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool
         .par_iter()
         .map(|&(c, u)| {
             let r = Simulator::new(&bridge, &arrays[c], &cfg.simulation)?.run(u, true, None)?;
+            progress.finished(&format!(
+                "{} s of {} at {u} m/s",
+                cfg.simulation.duration_s, configs[c].0
+            ));
             Ok((r.summary, r.history.unwrap_or_default()))
         })
         .collect::<model::Result<_>>()?;
@@ -214,17 +235,19 @@ pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool
     }
     let mut sweep_rows = Vec::new();
     if sweep {
-        let speeds = speed_grid(45.0, 70.0, 1.0);
+        let speeds = &sweep_speeds;
         let sj: Vec<(usize, f64)> = (0..configs.len())
             .flat_map(|c| speeds.iter().map(move |&u| (c, u)))
             .collect();
         let pts: Vec<Option<(f64, f64)>> = sj
             .par_iter()
             .map(|&(c, u)| {
-                Simulator::new(&bridge, &arrays[c], &cfg.simulation)
+                let p = Simulator::new(&bridge, &arrays[c], &cfg.simulation)
                     .and_then(|s| s.run(u, false, None))
                     .ok()
-                    .and_then(|r| r.summary.u_amplitude_m.zip(r.summary.theta_amplitude_deg))
+                    .and_then(|r| r.summary.u_amplitude_m.zip(r.summary.theta_amplitude_deg));
+                progress.finished(&format!("sweep point {} at {u} m/s", configs[c].0));
+                p
             })
             .collect();
         let cases: Vec<model::paper_figures::BifurcationCurve> = (0..configs.len())
@@ -235,7 +258,7 @@ pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool
                 )
             })
             .collect();
-        model::paper_figures::fig5_bifurcation(&out.join("fig5_bifurcation.svg"), &speeds, &cases)
+        model::paper_figures::fig5_bifurcation(&out.join("fig5_bifurcation.svg"), speeds, &cases)
             .map_err(anyhow::Error::msg)?;
         let mut csv = model::io::Csv::new(&[
             "configuration",
@@ -257,6 +280,7 @@ pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool
     for r in &reports {
         write_json(&out.join(format!("{}.json", slug(&r.name))), r)?;
     }
+    progress.finish();
     let md = markdown(&bridge, &reports, &results, sweep && !sweep_rows.is_empty());
     write_atomic(&out.join("report.md"), md.as_bytes()).context("writing report.md")?;
     println!("{md}");

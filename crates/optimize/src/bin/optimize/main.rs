@@ -126,6 +126,9 @@ struct ReportArgs {
     /// Skip the bifurcation sweep (Fig. 5), the slowest part.
     #[arg(long)]
     no_sweep: bool,
+    /// No progress (a bar on a terminal, else one line per finished job on stderr).
+    #[arg(long)]
+    quiet: bool,
 }
 
 /// A value parser that lists the accepted names (with a line of help each) in `--help` and in
@@ -169,7 +172,7 @@ fn main() -> ExitCode {
                 optimize::report::tune_command(&a.config, a.mass_fraction, a.spacing, pairs, &a.out)
             }),
         Some(Command::Report(a)) => {
-            optimize::report::report_command(&a.dirs, &a.out, a.duration, !a.no_sweep)
+            optimize::report::report_command(&a.dirs, &a.out, a.duration, !a.no_sweep, a.quiet)
         }
         None => run_command(cli.run),
     };

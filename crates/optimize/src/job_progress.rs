@@ -1,0 +1,78 @@
+//! Progress of a phase made of independent jobs (the report's flutter analyses, time
+//! histories and sweep points): an indicatif bar when stderr is a terminal, otherwise one plain
+//! line per finished job (for log files and cluster jobs), nothing when quiet. Thread-safe, so
+//! rayon workers report as they finish.
+
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+/// How progress is shown.
+enum Display {
+    Bar(ProgressBar),
+    Lines,
+    Hidden,
+}
+
+/// Progress of `total` jobs.
+pub struct JobProgress {
+    display: Display,
+    label: String,
+    total: u64,
+    done: AtomicU64,
+    started: Instant,
+}
+
+impl JobProgress {
+    /// A bar on a terminal, plain lines otherwise, nothing if `quiet`.
+    pub fn new(label: &str, total: u64, quiet: bool) -> JobProgress {
+        let display = if quiet {
+            Display::Hidden
+        } else if std::io::stderr().is_terminal() {
+            let bar = ProgressBar::new(total);
+            bar.set_style(
+                ProgressStyle::with_template(
+                    "{prefix} {bar:30} {pos}/{len} jobs {elapsed_precise} (ETA {eta}) {wide_msg}",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            bar.set_prefix(label.to_string());
+            Display::Bar(bar)
+        } else {
+            Display::Lines
+        };
+        JobProgress {
+            display,
+            label: label.to_string(),
+            total,
+            done: AtomicU64::new(0),
+            started: Instant::now(),
+        }
+    }
+
+    /// Records one finished job, described by `what` (e.g. "h-0.1pct at 65 m/s").
+    pub fn finished(&self, what: &str) {
+        let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
+        match &self.display {
+            Display::Bar(b) => {
+                b.set_message(what.to_string());
+                b.inc(1);
+            }
+            Display::Lines => eprintln!(
+                "{}: {done}/{} done, {what} ({:.0} s elapsed)",
+                self.label,
+                self.total,
+                self.started.elapsed().as_secs_f64()
+            ),
+            Display::Hidden => {}
+        }
+    }
+
+    /// Removes the bar (the plain lines stay).
+    pub fn finish(&self) {
+        if let Display::Bar(b) = &self.display {
+            b.finish_and_clear();
+        }
+    }
+}
