@@ -12,6 +12,7 @@ use model::design::{DesignConfig, LawConfig};
 use model::fields::Bound;
 use model::flutter::{speed_grid, FlutterAnalysis, FlutterReport};
 use model::io::{prepare_output_dir, write_atomic, write_json};
+use model::paper_figures::{BifurcationPoint, Case, DampingAxis};
 use model::simulate::{History, SimulationSummary, Simulator};
 use model::{Bridge, BridgeConfig};
 use rayon::prelude::*;
@@ -220,68 +221,96 @@ pub fn report_command(
         });
     }
     let names: Vec<&str> = configs.iter().map(|c| c.0.as_str()).collect();
-    let fig4: Vec<(&str, &FlutterReport)> = names.iter().copied().zip(&loci).collect();
-    model::paper_figures::fig4_loci(&out.join("fig4_loci.svg"), &fig4)
+    let case = |c: usize| (names[c], configs[c].1.as_ref());
+    let fig4: Vec<Case<&FlutterReport>> = loci
+        .iter()
+        .enumerate()
+        .map(|(c, data)| Case {
+            name: case(c).0,
+            design: case(c).1,
+            data,
+        })
+        .collect();
+    model::paper_figures::fig4_loci(&out.join("fig4_loci.svg"), &fig4, DampingAxis::DecayRate)
         .map_err(anyhow::Error::msg)?;
     for &u in &REPORT_SPEEDS {
-        let cases: Vec<(&str, &History)> = jobs
+        let cases: Vec<Case<&History>> = jobs
             .iter()
             .zip(&runs)
             .filter(|((_, s), _)| *s == u)
-            .map(|((c, _), r)| (names[*c], &r.1))
+            .map(|((c, _), r)| Case {
+                name: case(*c).0,
+                design: case(*c).1,
+                data: &r.1,
+            })
             .collect();
         model::paper_figures::fig6_histories(&out.join(format!("fig6_{u:.0}.svg")), u, &cases)
             .map_err(anyhow::Error::msg)?;
     }
-    let mut sweep_rows = Vec::new();
     if sweep {
         let speeds = &sweep_speeds;
         let sj: Vec<(usize, f64)> = (0..configs.len())
             .flat_map(|c| speeds.iter().map(move |&u| (c, u)))
             .collect();
-        let pts: Vec<Option<(f64, f64)>> = sj
+        let pts: Vec<BifurcationPoint> = sj
             .par_iter()
             .map(|&(c, u)| {
-                let p = Simulator::new(&bridge, &arrays[c], &cfg.simulation)
-                    .and_then(|s| s.run(u, false, None))
-                    .ok()
-                    .and_then(|r| r.summary.u_amplitude_m.zip(r.summary.theta_amplitude_deg));
+                let run = Simulator::new(&bridge, &arrays[c], &cfg.simulation)
+                    .and_then(|s| s.run(u, false, None));
                 progress.finished(&format!("sweep point {} at {u} m/s", configs[c].0));
-                p
+                match run {
+                    Ok(r) => match (r.summary.u_amplitude_m, r.summary.theta_amplitude_deg) {
+                        (Some(u_m), Some(theta_deg)) => BifurcationPoint::Lco { u_m, theta_deg },
+                        _ => BifurcationPoint::Diverged,
+                    },
+                    Err(_) => BifurcationPoint::Missing,
+                }
             })
             .collect();
-        let cases: Vec<model::paper_figures::BifurcationCurve> = (0..configs.len())
-            .map(|c| {
-                (
-                    names[c],
-                    pts[c * speeds.len()..(c + 1) * speeds.len()].to_vec(),
-                )
+        let cases: Vec<Case<&[BifurcationPoint]>> = (0..configs.len())
+            .map(|c| Case {
+                name: case(c).0,
+                design: case(c).1,
+                data: &pts[c * speeds.len()..(c + 1) * speeds.len()],
             })
             .collect();
-        model::paper_figures::fig5_bifurcation(&out.join("fig5_bifurcation.svg"), speeds, &cases)
-            .map_err(anyhow::Error::msg)?;
+        model::paper_figures::fig5_bifurcation(
+            &out.join("fig5_bifurcation.svg"),
+            speeds,
+            &cases,
+            None,
+        )
+        .map_err(anyhow::Error::msg)?;
         let mut csv = model::io::Csv::new(&[
             "configuration",
             "wind_speed_m_s",
             "u_amplitude_m",
             "theta_amplitude_deg",
+            "status",
         ]);
         for (c, p) in sj.iter().zip(&pts) {
+            let (u, t, status) = match p {
+                BifurcationPoint::Lco { u_m, theta_deg } => {
+                    (format!("{u_m:.6e}"), format!("{theta_deg:.6e}"), "ok")
+                }
+                BifurcationPoint::Diverged => (String::new(), String::new(), "diverged"),
+                BifurcationPoint::Missing => (String::new(), String::new(), "failed"),
+            };
             csv.row(&[
                 names[c.0].replace(',', ";"),
                 format!("{:.2}", c.1),
-                p.map(|p| format!("{:.6e}", p.0)).unwrap_or_default(),
-                p.map(|p| format!("{:.6e}", p.1)).unwrap_or_default(),
+                u,
+                t,
+                status.into(),
             ]);
         }
         csv.write(&out.join("bifurcation.csv"))?;
-        sweep_rows = pts;
     }
     for r in &reports {
         write_json(&out.join(format!("{}.json", slug(&r.name))), r)?;
     }
     progress.finish();
-    let md = markdown(&bridge, &reports, &results, sweep && !sweep_rows.is_empty());
+    let md = markdown(&bridge, &reports, &results, sweep);
     write_atomic(&out.join("report.md"), md.as_bytes()).context("writing report.md")?;
     println!("{md}");
     println!("wrote {}/report.md and figures", out.display());

@@ -6,6 +6,7 @@ use anyhow::Result;
 use model::absorber::AbsorberArray;
 use model::flutter::{speed_grid, FlutterAnalysis, FlutterReport};
 use model::io::{prepare_output_dir, write_json, Csv};
+use model::paper_figures::DampingAxis;
 use model::{Bridge, DesignConfig};
 use serde_json::json;
 use std::path::PathBuf;
@@ -36,6 +37,26 @@ pub struct Args {
     /// Print the result as JSON on stdout instead of a table.
     #[arg(long)]
     json: bool,
+    /// What the damping panels of loci.svg show.
+    #[arg(long, default_value = "rate", value_parser = damping_axis())]
+    damping: DampingAxis,
+}
+
+/// `--damping rate|ratio`.
+fn damping_axis() -> impl clap::builder::TypedValueParser<Value = DampingAxis> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    PossibleValuesParser::new([
+        PossibleValue::new("rate").help("−Re λ in rad/s, the decay rate"),
+        PossibleValue::new("ratio")
+            .help("ζ = −Re λ/|λ|, the damping ratio (as the paper's Fig. 4)"),
+    ])
+    .map(|s| {
+        if s == "ratio" {
+            DampingAxis::Ratio
+        } else {
+            DampingAxis::DecayRate
+        }
+    })
 }
 
 struct Case {
@@ -65,9 +86,16 @@ pub fn run(a: Args) -> Result<()> {
     let doc = document(&bridge, &cases, design.as_ref(), &a);
     write_json(&a.out.join("flutter.json"), &doc)?;
     write_loci_csv(&a.out.join("loci.csv"), &cases)?;
-    let figure: Vec<(&str, &FlutterReport)> =
-        cases.iter().map(|c| (c.name.as_str(), &c.report)).collect();
-    model::paper_figures::fig4_loci(&a.out.join("loci.svg"), &figure)
+    let figure: Vec<model::paper_figures::Case<&FlutterReport>> = cases
+        .iter()
+        .enumerate()
+        .map(|(i, c)| model::paper_figures::Case {
+            name: c.name.as_str(),
+            design: if i == 0 { None } else { design.as_ref() },
+            data: &c.report,
+        })
+        .collect();
+    model::paper_figures::fig4_loci(&a.out.join("loci.svg"), &figure, a.damping)
         .map_err(|e| anyhow::anyhow!("cannot draw loci.svg: {e}"))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&doc)?);

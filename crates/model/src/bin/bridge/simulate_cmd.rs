@@ -5,6 +5,7 @@ use crate::common::{check_speed, load_bridge, load_designs, num, settings_with_o
 use anyhow::Result;
 use model::absorber::AbsorberArray;
 use model::io::{prepare_output_dir, write_json, Csv};
+use model::paper_figures::Case;
 use model::simulate::{SimulationResult, Simulator};
 use rayon::prelude::*;
 use serde_json::json;
@@ -47,16 +48,16 @@ pub fn run(a: Args) -> Result<()> {
     let settings = settings_with_overrides(&cfg, a.duration, a.rtol)?;
     let designs = load_designs(&a.design, &bridge)?;
     prepare_output_dir(&a.out)?;
-    let mut cases: Vec<(String, AbsorberArray)> = Vec::new();
+    let mut cases: Vec<(String, AbsorberArray, Option<&model::DesignConfig>)> = Vec::new();
     if !a.no_uncontrolled || designs.is_empty() {
-        cases.push(("uncontrolled".into(), AbsorberArray::empty()));
+        cases.push(("uncontrolled".into(), AbsorberArray::empty(), None));
     }
     for d in &designs {
-        cases.push((d.name.clone(), d.build(&bridge)?));
+        cases.push((d.name.clone(), d.build(&bridge)?, Some(d)));
     }
     let results: Vec<SimulationResult> = cases
         .par_iter()
-        .map(|(_, arr)| Simulator::new(&bridge, arr, &settings)?.run(a.speed, true, None))
+        .map(|(_, arr, _)| Simulator::new(&bridge, arr, &settings)?.run(a.speed, true, None))
         .collect::<model::Result<_>>()?;
     let names: Vec<&str> = cases.iter().map(|c| c.0.as_str()).collect();
     let mut doc = json!({});
@@ -75,10 +76,16 @@ pub fn run(a: Args) -> Result<()> {
         .collect::<Vec<_>>());
     write_json(&a.out.join("simulation.json"), &doc)?;
     write_history_csv(&a.out.join("history.csv"), &names, &results)?;
-    let figure: Vec<(&str, &model::simulate::History)> = names
+    let figure: Vec<Case<&model::simulate::History>> = cases
         .iter()
         .zip(&results)
-        .filter_map(|(n, r)| r.history.as_ref().map(|h| (*n, h)))
+        .filter_map(|(c, r)| {
+            r.history.as_ref().map(|h| Case {
+                name: c.0.as_str(),
+                design: c.2,
+                data: h,
+            })
+        })
         .collect();
     model::paper_figures::fig6_histories(&a.out.join("history.svg"), a.speed, &figure)
         .map_err(|e| anyhow::anyhow!("cannot draw history.svg: {e}"))?;

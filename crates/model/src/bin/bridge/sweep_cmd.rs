@@ -109,7 +109,7 @@ pub fn run(a: Args) -> Result<()> {
         .collect();
     bar.finish_and_clear();
     let interrupted = points.iter().any(|p| matches!(p, Point::Interrupted));
-    write_outputs(&a, &cases, &speeds, &points, interrupted)?;
+    write_outputs(&a, &cases, &designs, &speeds, &points, interrupted)?;
     let done = points
         .iter()
         .filter(|p| matches!(p, Point::Done(_)))
@@ -129,6 +129,7 @@ pub fn run(a: Args) -> Result<()> {
 fn write_outputs(
     a: &Args,
     cases: &[(String, AbsorberArray)],
+    designs: &[model::DesignConfig],
     speeds: &[f64],
     points: &[Point],
     interrupted: bool,
@@ -199,21 +200,43 @@ fn write_outputs(
         &a.out.join("bifurcation.json"),
         &json!({"speeds_m_s": speeds, "interrupted": interrupted, "cases": json_cases}),
     )?;
-    let figure: Vec<model::paper_figures::BifurcationCurve> = cases
-        .iter()
-        .enumerate()
-        .map(|(ci, (name, _))| {
-            let pts = (0..speeds.len())
+    use model::paper_figures::{BifurcationPoint, Case};
+    let curves: Vec<Vec<BifurcationPoint>> = (0..cases.len())
+        .map(|ci| {
+            (0..speeds.len())
                 .map(|si| match &points[ci * speeds.len() + si] {
-                    Point::Done(s) => s.u_amplitude_m.zip(s.theta_amplitude_deg),
-                    _ => None,
+                    Point::Done(s) => match (s.u_amplitude_m, s.theta_amplitude_deg) {
+                        (Some(u_m), Some(theta_deg)) => BifurcationPoint::Lco { u_m, theta_deg },
+                        _ => BifurcationPoint::Diverged,
+                    },
+                    _ => BifurcationPoint::Missing,
                 })
-                .collect();
-            (name.as_str(), pts)
+                .collect()
         })
         .collect();
-    model::paper_figures::fig5_bifurcation(&a.out.join("bifurcation.svg"), speeds, &figure)
-        .map_err(|e| anyhow::anyhow!("cannot draw bifurcation.svg: {e}"))?;
+    let figure: Vec<Case<&[BifurcationPoint]>> = cases
+        .iter()
+        .zip(&curves)
+        .enumerate()
+        .map(|(ci, ((name, _), pts))| Case {
+            name: name.as_str(),
+            design: ci.checked_sub(1).map(|k| &designs[k]),
+            data: pts.as_slice(),
+        })
+        .collect();
+    let done = points
+        .iter()
+        .filter(|p| !matches!(p, Point::Interrupted))
+        .count();
+    let partial =
+        interrupted.then(|| format!("interrupted: {done} of {} runs computed", points.len()));
+    model::paper_figures::fig5_bifurcation(
+        &a.out.join("bifurcation.svg"),
+        speeds,
+        &figure,
+        partial.as_deref(),
+    )
+    .map_err(|e| anyhow::anyhow!("cannot draw bifurcation.svg: {e}"))?;
     Ok(())
 }
 
