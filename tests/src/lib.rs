@@ -88,3 +88,33 @@ pub fn stdout_json(out: &Output) -> serde_json::Value {
     );
     serde_json::from_slice(&out.stdout).expect("stdout is JSON")
 }
+
+/// Runs a workspace binary from `dir` (for defaults relative to the current folder).
+pub fn run_in(dir: &Path, name: &str, args: &[&str]) -> Output {
+    Command::new(bin(name))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("spawn binary")
+}
+
+/// The text elements of an SVG file written by the figures (plotters puts each text on its
+/// own line between `<text …>` and `</text>`), trimmed, with the XML entities decoded.
+pub fn svg_texts(path: &Path) -> Vec<String> {
+    let svg = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let body = t.split_once('>')?.1;
+            let text = body.split("</text>").next()?.trim();
+            Some(
+                text.replace("&lt;", "<")
+                    .replace("&gt;", ">")
+                    .replace("&quot;", "\"")
+                    .replace("&apos;", "'")
+                    .replace("&amp;", "&"),
+            )
+        })
+        .collect()
+}

@@ -367,6 +367,9 @@ pub fn fig5_bifurcation(
             })
             .fold(0.0_f64, f64::max)
             .max(1e-3);
+        let diverged_here = cases
+            .iter()
+            .any(|c| c.data.contains(&BifurcationPoint::Diverged));
         let mut series = Vec::new();
         // Crosses of diverged runs sit above the data, one row per configuration.
         let cross_row = |ci: usize| top * (1.05 + 0.04 * ci as f64);
@@ -412,7 +415,14 @@ pub fn fig5_bifurcation(
                 speeds.first().copied().unwrap_or(0.0),
                 speeds.last().copied().unwrap_or(1.0),
             )),
-            y_range: Some((0.0, cross_row(cases.len()))),
+            y_range: Some((
+                0.0,
+                if diverged_here {
+                    cross_row(cases.len())
+                } else {
+                    1.08 * top
+                },
+            )),
         });
     }
     let mut notes = Vec::new();
@@ -549,6 +559,47 @@ mod tests {
                 law,
             }],
         }
+    }
+
+    /// Every flutter condition's branch is drawn in the panels of its symmetry (MODEL.md §6):
+    /// the figure never hides an instability that the table lists. Checked on the bundled
+    /// bridge with the VE and H designs of MODEL.md §7 (N = 6, 0–90 m/s).
+    #[test]
+    fn every_branch_that_goes_unstable_is_drawn() {
+        use crate::flutter::{speed_grid, FlutterAnalysis};
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let mut cfg = crate::BridgeConfig::load(&root.join("configs/runyang.json")).unwrap();
+        cfg.analysis.modes_per_field = 6;
+        let bridge = crate::Bridge::new(&cfg).unwrap();
+        let mut drawn_beyond_the_lowest = 0;
+        for d in ["ve-paper.json", "h-paper.json"] {
+            let design = DesignConfig::load(&root.join("configs/designs").join(d)).unwrap();
+            let array = design.build(&bridge).unwrap();
+            let report = FlutterAnalysis::new(&bridge, &array)
+                .analyse(&speed_grid(0.0, 90.0, 1.0))
+                .unwrap();
+            assert!(
+                !report.conditions.is_empty(),
+                "{d}: no flutter up to 90 m/s"
+            );
+            for c in &report.conditions {
+                let (main, extra) = branches(&report, c.symmetry);
+                let drawn = main.iter().chain(&extra).any(|t| t.label == c.mode);
+                assert!(
+                    drawn,
+                    "{d}: {} at {:.2} m/s is not drawn",
+                    c.mode, c.speed_m_s
+                );
+            }
+            drawn_beyond_the_lowest += [Symmetry::Skew, Symmetry::Symmetric]
+                .iter()
+                .map(|&s| branches(&report, s).1.len())
+                .sum::<usize>();
+        }
+        assert!(
+            drawn_beyond_the_lowest > 0,
+            "only the paper's two branches were drawn"
+        );
     }
 
     /// The report's five configurations get five different colours, dash patterns that differ

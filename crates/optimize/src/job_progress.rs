@@ -5,7 +5,7 @@
 
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 
 /// How progress is shown.
@@ -20,7 +20,8 @@ pub struct JobProgress {
     display: Display,
     label: String,
     total: u64,
-    done: AtomicU64,
+    /// Jobs finished; the lock also keeps the plain lines in order.
+    done: Mutex<u64>,
     started: Instant,
 }
 
@@ -46,14 +47,16 @@ impl JobProgress {
             display,
             label: label.to_string(),
             total,
-            done: AtomicU64::new(0),
+            done: Mutex::new(0),
             started: Instant::now(),
         }
     }
 
     /// Records one finished job, described by `what` (e.g. "h-0.1pct at 65 m/s").
     pub fn finished(&self, what: &str) {
-        let done = self.done.fetch_add(1, Ordering::SeqCst) + 1;
+        let mut count = self.done.lock().unwrap_or_else(|e| e.into_inner());
+        *count += 1;
+        let done = *count;
         match &self.display {
             Display::Bar(b) => {
                 b.set_message(what.to_string());
