@@ -154,15 +154,15 @@ fn unwritable_output_folder_is_refused_before_any_work() {
     let blocker = d.join("a-file");
     std::fs::write(&blocker, b"x").unwrap();
     let target = blocker.join("out");
-    // "cannot create output folder" comes only from the check that opens a run (a failure
-    // after the work would name the result or checkpoint file instead), and no work was kept.
+    // "is a file, not a folder" comes only from the check that opens a run (a failure after
+    // the work would name the result or checkpoint file instead), and no work was kept.
     let out = run(
         "optimize",
         &[STUDY, "--quiet", "--out", target.to_str().unwrap()],
     );
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("cannot create output folder"), "{err}");
+    assert!(err.contains("a-file is a file, not a folder"), "{err}");
     assert!(
         !err.contains("checkpoint") && !err.contains("result.json"),
         "{err}"
@@ -179,7 +179,7 @@ fn unwritable_output_folder_is_refused_before_any_work() {
     );
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("cannot create output folder"), "{err}");
+    assert!(err.contains("a-file is a file, not a folder"), "{err}");
 }
 
 fn sweep_table(threads: &str, out: &Path) -> Vec<Vec<String>> {
@@ -300,11 +300,12 @@ fn optimizer_keeps_going_past_divergence() {
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let md = std::fs::read_to_string(rep.join("report.md")).unwrap();
-    // The optimizations table: | study | target | ... | evaluations | diverged | infeasible | failed |
+    // The optimizations table: | study | target | objective | uncontrolled | best | iterations |
+    // evaluations | diverged | infeasible | failed |
     let row = md
         .lines()
-        .find(|l| l.starts_with("| diverging |") && l.contains("PostFlutter"))
+        .find(|l| l.starts_with("| diverging |") && l.contains("| post-flutter |"))
         .unwrap_or_else(|| panic!("no optimization row in {md}"));
     let cells: Vec<&str> = row.split('|').map(str::trim).collect();
-    assert_eq!(cells[7], r["diverged_evaluations"].to_string(), "{row}");
+    assert_eq!(cells[8], r["diverged_evaluations"].to_string(), "{row}");
 }

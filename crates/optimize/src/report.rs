@@ -437,7 +437,7 @@ fn markdown(
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.study,
             summary::target_name(r.target),
-            summary::objective_description(r),
+            summary::objective_short(r),
             summary::objective_value(r, r.uncontrolled_objective),
             summary::objective_value(r, r.best_objective),
             r.iterations,

@@ -74,6 +74,23 @@ pub fn objective_description(r: &StudyResult) -> String {
     }
 }
 
+/// What the study optimizes in a few words without `|` (for table cells), e.g. "traveled
+/// distance at l/4, summed over 57 and 65 m/s (1200 s)".
+pub fn objective_short(r: &StudyResult) -> String {
+    match r.target {
+        Target::Flutter => "maximum linear flutter speed".into(),
+        Target::PostFlutter => {
+            let pf = &r.effective_study.post_flutter;
+            let (what, _) = quantity(r);
+            format!(
+                "minimum {what} at l/4 over {} ({} s)",
+                speed_list(&pf.speeds_m_s),
+                r.bridge_config.simulation.duration_s
+            )
+        }
+    }
+}
+
 /// The objective's quantity and symbol: ("flutter speed", "U_f") or ("traveled distance", "D").
 fn quantity(r: &StudyResult) -> (&'static str, &'static str) {
     match (r.target, r.effective_study.post_flutter.metric) {
