@@ -112,10 +112,8 @@ pub fn run_batch(
         match run_study(&p, &out, fresh, quiet, stop)? {
             Outcome::Finished(r, secs) => {
                 if secs == 0.0 {
-                    println!(
-                        "{}: already finished (objective {:.6e})",
-                        e.name, r.best_objective
-                    );
+                    let best = crate::summary::best_versus_uncontrolled(&r);
+                    println!("{}: already finished: {best}", e.name);
                 } else {
                     crate::summary::print_result(
                         &r,
