@@ -25,6 +25,7 @@ pub mod cable;
 pub mod config;
 pub mod dense_root;
 pub mod design;
+pub mod document_kind;
 pub mod eigen;
 pub mod error;
 pub mod fields;

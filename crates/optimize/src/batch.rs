@@ -7,6 +7,7 @@
 use crate::objective::Target;
 use crate::study::Method;
 use crate::study_run::{run_study, Outcome, Overrides, PreparedStudy, StudyResult};
+use crate::summary::Completion;
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -16,9 +17,10 @@ use std::sync::atomic::AtomicBool;
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BatchConfig {
-    /// Output root, relative to the batch file (default `../results`).
-    #[serde(default = "default_out")]
-    pub out: PathBuf,
+    /// Output root, relative to the batch file; default `out/<batch file name>` in the current
+    /// folder. `optimize --batch FILE --out DIR` overrides both.
+    #[serde(default)]
+    pub out: Option<PathBuf>,
     pub studies: Vec<BatchEntry>,
     /// Write `OUT/report/report.md` at the end.
     #[serde(default = "yes")]
@@ -28,9 +30,6 @@ pub struct BatchConfig {
     pub report_sweep: bool,
 }
 
-fn default_out() -> PathBuf {
-    PathBuf::from("../results")
-}
 fn yes() -> bool {
     true
 }
@@ -76,13 +75,14 @@ pub struct Batch {
     /// The batch file.
     pub path: PathBuf,
     pub config: BatchConfig,
-    /// The output root `OUT` (the document's `out`, relative to the batch file).
+    /// The output root `OUT` (`--out`, else the document's `out` relative to the batch file,
+    /// else `out/<batch file name>`).
     pub root: PathBuf,
 }
 
 impl Batch {
     /// Reads the batch file and checks the study names (unique folder names, not reserved).
-    pub fn load(path: &Path) -> Result<Batch> {
+    pub fn load(path: &Path, out: Option<&Path>) -> Result<Batch> {
         let config: BatchConfig = model::json::load_json(path, &[])?;
         if config.studies.is_empty() {
             return Err(model::error::invalid(
@@ -109,7 +109,11 @@ impl Batch {
                 .into());
             }
         }
-        let root = relative(path, &config.out);
+        let root = match (out, &config.out) {
+            (Some(o), _) => o.to_path_buf(),
+            (None, Some(o)) => relative(path, o),
+            (None, None) => Path::new("out").join(path.file_stem().unwrap_or("batch".as_ref())),
+        };
         Ok(Batch {
             path: path.to_path_buf(),
             config,
@@ -220,13 +224,13 @@ impl Batch {
             }
             match run_study(&p, &out, fresh, quiet, stop)? {
                 Outcome::Finished { result, seconds } => {
-                    crate::report::print_result(&result, &out, Some(seconds));
+                    crate::summary::print_result(&result, &out, Completion::Now { seconds });
                 }
                 Outcome::AlreadyFinished(result) => {
-                    crate::report::print_result(&result, &out, None);
+                    crate::summary::print_result(&result, &out, Completion::Earlier);
                 }
                 Outcome::Interrupted { kept_evaluations } => {
-                    crate::report::print_interrupted(name, &out, kept_evaluations);
+                    crate::summary::print_interrupted(name, &out, kept_evaluations);
                     return Ok(true);
                 }
             }
@@ -236,7 +240,7 @@ impl Batch {
 
     /// Writes `OUT/report/` from the studies' results; every study must be finished (a
     /// `result.json` of its current configuration).
-    pub fn write_report(&self, default_target: Target, cli: &Overrides) -> Result<()> {
+    pub fn write_report(&self, default_target: Target, cli: &Overrides, quiet: bool) -> Result<()> {
         let mut missing = Vec::new();
         for i in 0..self.len() {
             let p = self.prepare(i, default_target, cli)?;
@@ -260,6 +264,7 @@ impl Batch {
             &self.root.join("report"),
             1200.0,
             self.config.report_sweep,
+            quiet,
         )?;
         Ok(())
     }
@@ -293,7 +298,7 @@ mod tests {
         Batch {
             path: PathBuf::from("b.json"),
             config: BatchConfig {
-                out: default_out(),
+                out: None,
                 studies,
                 report: true,
                 report_sweep: false,

@@ -18,6 +18,7 @@ use crate::study_run::{run_study, Outcome, Overrides, PreparedStudy, StudyResult
 use anyhow::{Context, Result};
 use model::hysteretic_tuning::YieldingVe;
 use model::io::{prepare_output_dir, write_atomic, write_json};
+use model::paper_figures::{BifurcationPoint, Case};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::fmt::Write as _;
@@ -254,13 +255,17 @@ impl Chart {
             let result = match run_study(&p, &dir, false, quiet, stop)? {
                 Outcome::Finished { result, seconds } => {
                     if !quiet {
-                        crate::report::print_result(&result, &dir, Some(seconds));
+                        crate::summary::print_result(
+                            &result,
+                            &dir,
+                            crate::summary::Completion::Now { seconds },
+                        );
                     }
                     *result
                 }
                 Outcome::AlreadyFinished(result) => *result,
                 Outcome::Interrupted { kept_evaluations } => {
-                    crate::report::print_interrupted(&cell.name(), &dir, kept_evaluations);
+                    crate::summary::print_interrupted(&cell.name(), &dir, kept_evaluations);
                     return Ok(None);
                 }
             };
@@ -292,7 +297,10 @@ impl Chart {
             }
         }
         if !quiet {
-            eprintln!("{}: evaluating the optimum (flutter, branch, long run, robustness)", cell.name());
+            eprintln!(
+                "{}: evaluating the optimum (flutter, branch, long run, robustness)",
+                cell.name()
+            );
         }
         let evaluation = evaluate_design(
             &cell.name(),
@@ -301,7 +309,13 @@ impl Chart {
             &result.effective_study.post_flutter.speeds_m_s,
             &self.config.evaluation,
         )?;
-        write_json(&path, &EvaluationFile { key, evaluation: evaluation.clone() })?;
+        write_json(
+            &path,
+            &EvaluationFile {
+                key,
+                evaluation: evaluation.clone(),
+            },
+        )?;
         Ok(evaluation)
     }
 
@@ -318,8 +332,20 @@ impl Chart {
         }
         let mut e = self.config.evaluation.clone();
         e.robustness = false;
-        let evaluation = evaluate_design("uncontrolled", &any.bridge_config, None, &any.effective_study.post_flutter.speeds_m_s, &e)?;
-        write_json(&path, &EvaluationFile { key, evaluation: evaluation.clone() })?;
+        let evaluation = evaluate_design(
+            "uncontrolled",
+            &any.bridge_config,
+            None,
+            &any.effective_study.post_flutter.speeds_m_s,
+            &e,
+        )?;
+        write_json(
+            &path,
+            &EvaluationFile {
+                key,
+                evaluation: evaluation.clone(),
+            },
+        )?;
         Ok(evaluation)
     }
 
@@ -331,32 +357,49 @@ impl Chart {
         let uncontrolled = self.uncontrolled(&first.result)?;
         crate::chart_figure::chart_svg(&self.root.join("chart.svg"), self, cells, &uncontrolled)
             .map_err(anyhow::Error::msg)?;
+        let points = |e: &DesignEvaluation| -> Vec<BifurcationPoint> {
+            e.sweep
+                .iter()
+                .map(|(_, u, t)| match u.zip(*t) {
+                    Some((u_m, theta_deg)) => BifurcationPoint::Lco { u_m, theta_deg },
+                    None => BifurcationPoint::Diverged,
+                })
+                .collect()
+        };
+        let speeds: Vec<f64> = uncontrolled.sweep.iter().map(|s| s.0).collect();
         for &m in &self.config.mass_budgets {
-            let mut curves: Vec<(String, Vec<Option<(f64, f64)>>)> = vec![(
-                "uncontrolled".into(),
-                uncontrolled.sweep.iter().map(|(_, u, t)| u.zip(*t)).collect(),
-            )];
+            if speeds.is_empty() {
+                break;
+            }
+            let mut names = vec!["uncontrolled".to_string()];
+            let mut data = vec![points(&uncontrolled)];
+            let mut designs = vec![None];
             for c in cells.iter().filter(|c| c.cell.mass_budget_fraction == m) {
-                curves.push((
-                    format!(
-                        "{}, stroke limit {}",
-                        c.cell.law.label(),
-                        stroke_label(c.cell.stroke_limit_m)
-                    ),
-                    c.evaluation.sweep.iter().map(|(_, u, t)| u.zip(*t)).collect(),
+                names.push(format!(
+                    "{}, stroke limit {}",
+                    c.cell.law.label(),
+                    stroke_label(c.cell.stroke_limit_m)
                 ));
+                data.push(points(&c.evaluation));
+                designs.push(Some(&c.result.best_design));
             }
-            let speeds: Vec<f64> = uncontrolled.sweep.iter().map(|s| s.0).collect();
-            if !speeds.is_empty() {
-                let named: Vec<model::paper_figures::BifurcationCurve> =
-                    curves.iter().map(|(n, p)| (n.as_str(), p.clone())).collect();
-                model::paper_figures::fig5_bifurcation(
-                    &self.root.join(format!("fig5_{}.svg", mass_label(m))),
-                    &speeds,
-                    &named,
-                )
-                .map_err(anyhow::Error::msg)?;
-            }
+            let cases: Vec<Case<&[BifurcationPoint]>> = names
+                .iter()
+                .zip(&data)
+                .zip(&designs)
+                .map(|((name, data), design)| Case {
+                    name,
+                    design: *design,
+                    data: data.as_slice(),
+                })
+                .collect();
+            model::paper_figures::fig5_bifurcation(
+                &self.root.join(format!("fig5_{}.svg", mass_label(m))),
+                &speeds,
+                &cases,
+                None,
+            )
+            .map_err(anyhow::Error::msg)?;
         }
         let md = crate::chart_report::markdown(self, cells, &uncontrolled);
         write_atomic(&self.root.join("chart.md"), md.as_bytes())?;
@@ -372,7 +415,11 @@ pub fn chart_command(path: &Path, quiet: bool, stop: &'static AtomicBool) -> Res
         Some(cells) => {
             chart.write(&cells)?;
             let mut s = String::new();
-            let _ = write!(s, "wrote {}/{{chart.md, chart.svg, fig5_*.svg}}", chart.root.display());
+            let _ = write!(
+                s,
+                "wrote {}/{{chart.md, chart.svg, fig5_*.svg}}",
+                chart.root.display()
+            );
             println!("{s}");
             Ok(0)
         }

@@ -53,7 +53,9 @@ pub fn chart_svg(
         for (k, &lim) in c.stroke_limits_m.iter().enumerate() {
             let of = |m: f64| {
                 cells.iter().find(|x| {
-                    x.cell.law == law && x.cell.mass_budget_fraction == m && x.cell.stroke_limit_m == lim
+                    x.cell.law == law
+                        && x.cell.mass_budget_fraction == m
+                        && x.cell.stroke_limit_m == lim
                 })
             };
             let label = format!("{}, stroke limit {}", law.label(), stroke_label(lim));
@@ -64,7 +66,11 @@ pub fn chart_svg(
                 points: c
                     .mass_budgets
                     .iter()
-                    .filter_map(|&m| of(m).and_then(|x| u_at(&x.evaluation, speed)).map(|u| (100.0 * m, u)))
+                    .filter_map(|&m| {
+                        of(m)
+                            .and_then(|x| u_at(&x.evaluation, speed))
+                            .map(|u| (100.0 * m, u))
+                    })
                     .collect(),
             });
             flutter_lines.push(Line {
@@ -101,7 +107,8 @@ pub fn chart_svg(
             points: vec![(m0, f), (m1, f)],
         });
     }
-    draw(path, speed, (m0, m1), &amplitude_lines, &flutter_lines).map_err(|e| format!("{}: {e}", path.display()))
+    draw(path, speed, (m0, m1), &amplitude_lines, &flutter_lines)
+        .map_err(|e| format!("{}: {e}", path.display()))
 }
 
 fn draw(
@@ -118,13 +125,20 @@ fn draw(
     let pad = 0.05 * (m1 - m0).max(1e-3);
     let x = (m0 - pad)..(m1 + pad);
     // Left: amplitude, log scale.
-    let ys: Vec<f64> = amplitude.iter().flat_map(|l| l.points.iter().map(|p| p.1)).filter(|y| *y > 0.0).collect();
+    let ys: Vec<f64> = amplitude
+        .iter()
+        .flat_map(|l| l.points.iter().map(|p| p.1))
+        .filter(|y| *y > 0.0)
+        .collect();
     let (y0, y1) = (
         ys.iter().copied().fold(f64::INFINITY, f64::min).min(1.0) / 1.5,
         ys.iter().copied().fold(0.0, f64::max).max(1e-3) * 1.5,
     );
     let mut left = ChartBuilder::on(&panels[0])
-        .caption(format!("LCO amplitude u(l/4) at {speed:.0} m/s"), ("sans-serif", 18))
+        .caption(
+            format!("LCO amplitude u(l/4) at {speed:.0} m/s"),
+            ("sans-serif", 18),
+        )
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(60)
@@ -139,7 +153,10 @@ fn draw(
         draw_line(&mut left, l)?;
     }
     // Right: flutter speed.
-    let fs: Vec<f64> = flutter.iter().flat_map(|l| l.points.iter().map(|p| p.1)).collect();
+    let fs: Vec<f64> = flutter
+        .iter()
+        .flat_map(|l| l.points.iter().map(|p| p.1))
+        .collect();
     let (f0, f1) = (
         fs.iter().copied().fold(f64::INFINITY, f64::min) - 2.0,
         fs.iter().copied().fold(0.0, f64::max) + 2.0,
@@ -173,19 +190,27 @@ fn draw(
                 let (dash, gap) = if p == 1 { (8, 5) } else { (2, 4) };
                 let mut x0 = cx;
                 while x0 < cx + 40 {
-                    legend.draw(&PathElement::new(vec![(x0, cy), ((x0 + dash).min(cx + 40), cy)], style))?;
+                    legend.draw(&PathElement::new(
+                        vec![(x0, cy), ((x0 + dash).min(cx + 40), cy)],
+                        style,
+                    ))?;
                     x0 += dash + gap;
                 }
             }
         }
         draw_marker(&legend, (cx + 20, cy), l.law)?;
-        legend.draw(&Text::new(l.label.clone(), (cx + 50, cy - 8), ("sans-serif", 15)))?;
+        legend.draw(&Text::new(
+            l.label.clone(),
+            (cx + 50, cy - 8),
+            ("sans-serif", 15),
+        ))?;
     }
     root.present()?;
     Ok(())
 }
 
-type Chart2d<'a, Y> = ChartContext<'a, SVGBackend<'a>, Cartesian2d<plotters::coord::types::RangedCoordf64, Y>>;
+type Chart2d<'a, Y> =
+    ChartContext<'a, SVGBackend<'a>, Cartesian2d<plotters::coord::types::RangedCoordf64, Y>>;
 
 fn draw_line<Y>(chart: &mut Chart2d<'_, Y>, l: &Line) -> Result<(), Box<dyn std::error::Error>>
 where
@@ -229,7 +254,9 @@ fn draw_marker(
     law: Option<Law>,
 ) -> Result<(), Box<dyn std::error::Error>> {
     match law {
-        Some(Law::Hysteretic) => area.draw(&TriangleMarker::new(p, 6, ShapeStyle::from(H).filled()))?,
+        Some(Law::Hysteretic) => {
+            area.draw(&TriangleMarker::new(p, 6, ShapeStyle::from(H).filled()))?
+        }
         Some(Law::Viscoelastic) => area.draw(&Circle::new(p, 4, ShapeStyle::from(VE).filled()))?,
         None => {}
     }

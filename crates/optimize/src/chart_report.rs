@@ -24,7 +24,8 @@ fn amplitude(r: Option<&Response>) -> String {
 }
 
 fn speed(f: Option<f64>) -> String {
-    f.map(|u| format!("{u:.2}")).unwrap_or_else(|| "> 100".into())
+    f.map(|u| format!("{u:.2}"))
+        .unwrap_or_else(|| "> 100".into())
 }
 
 /// The response at `speed_m_s` of an evaluation.
@@ -81,7 +82,11 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
     let mut header = "| mass |".to_string();
     let mut rule = "|---|".to_string();
     for lim in &c.stroke_limits_m {
-        let _ = write!(header, " VE, {0} | H, {0} | winner, {0} |", stroke_label(*lim));
+        let _ = write!(
+            header,
+            " VE, {0} | H, {0} | winner, {0} |",
+            stroke_label(*lim)
+        );
         rule.push_str("---|---|---|");
     }
     let _ = writeln!(s, "{header}\n{rule}");
@@ -110,7 +115,8 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
         }
         let _ = writeln!(s, "{row}");
     }
-    let _ = writeln!(
+    let _ =
+        writeln!(
         s,
         "\nFactor = the loser's amplitude over the winner's. Reduction columns below are against \
          the uncontrolled bridge ({}).\n",
@@ -162,7 +168,10 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
             .iter()
             .filter_map(|r| r.response.u_amplitude_m)
             .fold(f64::NAN, f64::max);
-        let any_diverged = ev.robustness.iter().any(|r| r.response.u_amplitude_m.is_none());
+        let any_diverged = ev
+            .robustness
+            .iter()
+            .any(|r| r.response.u_amplitude_m.is_none());
         let worst_f = ev
             .robustness
             .iter()
@@ -191,10 +200,17 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
         );
     }
     // Robustness, per cell.
-    let _ = writeln!(s, "\n## Robustness (u and stroke at {:.0} m/s)\n", e.robustness_speed_m_s);
+    let _ = writeln!(
+        s,
+        "\n## Robustness (u and stroke at {:.0} m/s)\n",
+        e.robustness_speed_m_s
+    );
     for x in cells.iter().filter(|x| !x.evaluation.robustness.is_empty()) {
         let _ = writeln!(s, "**{}**\n", x.cell.name());
-        let _ = writeln!(s, "| perturbation | flutter speed [m/s] | u / θ [m / deg] | largest stroke [m] |");
+        let _ = writeln!(
+            s,
+            "| perturbation | flutter speed [m/s] | u / θ [m / deg] | largest stroke [m] |"
+        );
         let _ = writeln!(s, "|---|---|---|---|");
         let nominal = at(&x.evaluation, e.robustness_speed_m_s);
         let _ = writeln!(

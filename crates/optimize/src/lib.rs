@@ -12,7 +12,8 @@
 //! [`objective`] implements argmin's `CostFunction`, [`solver`] drives argmin's particle swarm
 //! and Nelder–Mead with [`checkpoint`]ing; [`tuning`] solves the linear-TMD allocation LP with
 //! clarabel and tunes by Den Hartog; [`study_run`] runs one study into a folder (locked by
-//! [`folder_lock`]), [`batch`] a list, and [`report`] compares the results; [`slurm`] writes a
+//! [`folder_lock`]), [`batch`] a list, [`chart`] a grid of them (VE vs H), and [`report`]
+//! compares the results; [`summary`] words a result in physical units; [`slurm`] writes a
 //! batch's job-array scripts and [`status`] reads the state of its study folders.
 
 pub mod batch;
@@ -23,6 +24,7 @@ pub mod chart_report;
 pub mod checkpoint;
 pub mod evaluator;
 pub mod folder_lock;
+pub mod job_progress;
 pub mod objective;
 pub mod progress;
 pub mod report;
@@ -34,5 +36,6 @@ pub mod space;
 pub mod status;
 pub mod study;
 pub mod study_run;
+pub mod summary;
 pub mod swarm;
 pub mod tuning;

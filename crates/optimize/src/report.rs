@@ -2,81 +2,23 @@
 //! optimized designs with the uncontrolled bridge (`report.md` plus the paper's Figs. 4–6
 //! regenerated for the designs, and per-configuration JSON).
 
+use crate::job_progress::JobProgress;
 use crate::study_run::StudyResult;
+use crate::summary;
 use crate::tuning::tune;
 use anyhow::{Context, Result};
 use model::absorber::AbsorberArray;
 use model::design::{DesignConfig, LawConfig};
+use model::fields::Bound;
 use model::flutter::{speed_grid, FlutterAnalysis, FlutterReport};
 use model::io::{prepare_output_dir, write_atomic, write_json};
+use model::paper_figures::{BifurcationPoint, Case, DampingAxis};
 use model::simulate::{History, SimulationSummary, Simulator};
 use model::{Bridge, BridgeConfig};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-
-/// Prints a study's result; `seconds` is the wall time of a run that finished now (all its
-/// sessions), `None` for a study found already finished (nothing was run or written).
-pub fn print_result(r: &StudyResult, out: &Path, seconds: Option<f64>) {
-    let best = crate::study_run::describe_cost(r.target, r.best_objective);
-    let reference = crate::study_run::describe_cost(r.target, r.uncontrolled_objective);
-    let status = match seconds {
-        Some(s) => format!(", {}", crate::progress::clock(s)),
-        None => " — already finished, nothing was run".to_string(),
-    };
-    println!(
-        "{}: best {best} (uncontrolled {reference}) after {} iterations, {} evaluations ({} diverged, {} infeasible, {} over the stroke limit, {} failed, {} abandoned early){status}",
-        r.study,
-        r.iterations,
-        r.evaluations,
-        r.diverged_evaluations,
-        r.infeasible_evaluations,
-        r.stroke_limited_evaluations,
-        r.failed_evaluations,
-        r.abandoned_evaluations,
-    );
-    for (k, v) in &r.best_parameters {
-        println!("  {k:<36} {v:.6}");
-    }
-    for (c, s) in r.best_strokes_m.iter().enumerate() {
-        let limit = r
-            .stroke_limits_m
-            .as_ref()
-            .map(|l| format!(" (limit {:.3} m)", l[c]))
-            .unwrap_or_default();
-        println!("  largest stroke, cluster {c:<20} {s:.3} m{limit}");
-    }
-    if seconds.is_some() {
-        println!(
-            "wrote {}/{{result.json, best_design.json, best_so_far.json, checkpoint.json}}",
-            out.display()
-        );
-    } else {
-        println!(
-            "results in {}/result.json (use --fresh to run again)",
-            out.display()
-        );
-    }
-}
-
-/// Prints what an interrupted run kept.
-pub fn print_interrupted(study: &str, out: &Path, kept_evaluations: usize) {
-    let ckpt = out.join("checkpoint.json");
-    if ckpt.exists() {
-        let partial = if kept_evaluations > 0 {
-            format!(" with {kept_evaluations} finished evaluations of the unfinished iteration")
-        } else {
-            String::new()
-        };
-        eprintln!(
-            "{study}: interrupted; checkpoint {}{partial}; rerun the same command to resume",
-            ckpt.display()
-        );
-    } else {
-        eprintln!("{study}: interrupted before any evaluation finished; nothing was kept");
-    }
-}
 
 /// `optimize tune`: LP allocation + Den Hartog tuning, compared with the paper's layout.
 pub fn tune_command(
@@ -87,15 +29,10 @@ pub fn tune_command(
     out: &Path,
 ) -> Result<u8> {
     crate::study::spec::MASS_BUDGET.check_at("--mass-fraction", mass_fraction)?;
-    model::design::spec::SPACING.check_at("--spacing", spacing_m)?;
-    if spacing_m <= 0.0 || min_pairs == 0 {
-        return Err(model::error::invalid(
-            "--spacing / --min-pairs",
-            format!("{spacing_m} m / {min_pairs}"),
-            "m / -",
-            "spacing > 0 and at least one pair",
-        )
-        .into());
+    let spacing = model::fields::FieldSpec::new("--spacing", "m", Bound::LeftOpen(0.0, 1e4));
+    spacing.check(spacing_m)?;
+    if min_pairs == 0 {
+        return Err(model::error::invalid("--min-pairs", 0, "-", "integer ≥ 1").into());
     }
     let cfg = BridgeConfig::load(config)?;
     let bridge = Bridge::new(&cfg)?;
@@ -108,27 +45,44 @@ pub fn tune_command(
     let u1 = FlutterAnalysis::new(&bridge, &arr).lowest_flutter_speed(0.0, 100.0, 2.0)?;
     write_json(&out.join("tuned-ve.json"), &t.design)?;
     write_json(&out.join("tuning.json"), &t)?;
+    let describe = |c: &model::flutter::FlutterCondition| {
+        format!(
+            "{:.2} m/s, {:.4} Hz, {}",
+            c.speed_m_s,
+            c.frequency_hz,
+            c.symmetry.name()
+        )
+    };
     println!(
-        "critical modes: {}",
+        "critical flutter modes of the uncontrolled bridge: {}",
         t.conditions
             .iter()
-            .map(|c| format!(
-                "{:.2} m/s {:.4} Hz {}",
-                c.speed_m_s,
-                c.frequency_hz,
-                c.symmetry.name()
-            ))
+            .enumerate()
+            .map(|(i, c)| format!("mode {}: {}", i + 1, describe(c)))
             .collect::<Vec<_>>()
             .join("; ")
     );
+    let ratios: Vec<String> = t
+        .allocation
+        .effective_ratios
+        .iter()
+        .enumerate()
+        .map(|(i, r)| format!("mode {} {:.3e}", i + 1, r))
+        .collect();
     println!(
-        "LP: min effective mass ratio {:.4e} (modes {:?}), status {}",
-        t.allocation.min_effective_ratio, t.allocation.effective_ratios, t.allocation.status
+        "LP allocation (clarabel, {}): the smaller modal effective mass ratio is maximized to {:.3e} ({})",
+        match t.allocation.status.as_str() {
+            "Solved" => "optimal",
+            "AlmostSolved" => "optimal to a reduced accuracy",
+            other => other,
+        },
+        t.allocation.min_effective_ratio,
+        ratios.join(", ")
     );
     let l = bridge.scales.length_m;
     for c in &t.clusters {
         println!(
-            "  cluster at {:.1} m ({:.3} l): {} pairs, {:.0} kg, mode {} μ_eff {:.3e} → f_t {:.4} Hz, ζ_t {:.4}",
+            "  cluster at {:.1} m ({:.3} l): {} pairs, {:.0} kg, tuned to mode {} (μ_eff {:.3e}): f_t {:.4} Hz, ζ_t {:.4}",
             c.centre_m,
             c.centre_m / l,
             c.pairs,
@@ -139,11 +93,19 @@ pub fn tune_command(
             c.damping_ratio
         );
     }
-    println!("paper layout: clusters at 0.25 l, 0.50 l, 0.75 l, five pairs each");
+    println!("  (the paper's layout: clusters at 0.25 l, 0.50 l and 0.75 l, five pairs each)");
+    let speed = |u: Option<f64>| match u {
+        Some(u) => format!("{u:.2} m/s"),
+        None => "no flutter up to 100 m/s".into(),
+    };
+    let change = match (u0, u1) {
+        (Some(a), Some(b)) => format!(" ({:+.1} %)", (b / a - 1.0) * 100.0),
+        _ => String::new(),
+    };
     println!(
-        "flutter speed: uncontrolled {:?} m/s → tuned {:?} m/s",
-        u0.map(|u| (u * 100.0).round() / 100.0),
-        u1.map(|u| (u * 100.0).round() / 100.0)
+        "flutter speed: uncontrolled {} → tuned {}{change}",
+        speed(u0),
+        speed(u1)
     );
     println!("wrote {}/{{tuned-ve.json, tuning.json}}", out.display());
     Ok(0)
@@ -163,13 +125,20 @@ pub struct ConfigurationReport {
 pub const REPORT_SPEEDS: [f64; 2] = [57.0, 65.0];
 
 /// `optimize report DIR...`.
-pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool) -> Result<u8> {
+/// Progress: a bar on a terminal, one plain line per finished job otherwise, none if `quiet`.
+pub fn report_command(
+    dirs: &[PathBuf],
+    out: &Path,
+    duration_s: f64,
+    sweep: bool,
+    quiet: bool,
+) -> Result<u8> {
+    model::config::spec::DURATION.check_at("--duration", duration_s)?;
     if dirs.is_empty() {
-        return Err(model::error::invalid(
-            "DIR",
-            "(none)",
-            "-",
-            "at least one study folder with result.json",
+        return Err(model::ModelError::Usage(
+            "no study folder given: `optimize report DIR...` compares the studies in DIR... \
+             (each with its result.json), e.g. `optimize report results/ve-0.1pct results/h-0.1pct`"
+                .into(),
         )
         .into());
     }
@@ -179,7 +148,10 @@ pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool
             let p = d.join("result.json");
             let text = std::fs::read_to_string(&p).map_err(|e| model::ModelError::Io {
                 path: p.display().to_string(),
-                message: format!("cannot read: {e}"),
+                message: format!(
+                    "cannot read: {} (is this the folder of a finished study?)",
+                    model::error::io_reason(&e)
+                ),
             })?;
             serde_json::from_str(&text).map_err(|e| model::ModelError::Parse {
                 source_name: p.display().to_string(),
@@ -189,7 +161,6 @@ pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool
         .collect::<std::result::Result<_, model::ModelError>>()?;
     prepare_output_dir(out)?;
     let mut cfg = results[0].bridge_config.clone();
-    model::config::spec::DURATION.check_at("--duration", duration_s)?;
     cfg.simulation.duration_s = duration_s;
     let bridge = Bridge::new(&cfg)?;
     let mut configs: Vec<(String, Option<DesignConfig>)> = vec![("uncontrolled".into(), None)];
@@ -205,10 +176,19 @@ pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool
         })
         .collect::<model::Result<_>>()?;
     // Linear analysis (Fig. 4) and time histories at 57 and 65 m/s (Fig. 6), in parallel.
+    let sweep_speeds = speed_grid(45.0, 70.0, 1.0);
+    let n = configs.len();
+    let total = n * (1 + REPORT_SPEEDS.len() + if sweep { sweep_speeds.len() } else { 0 });
+    let progress = JobProgress::new("report", total as u64, quiet);
     let grid = speed_grid(0.0, 90.0, 0.5);
     let loci: Vec<FlutterReport> = arrays
         .iter()
-        .map(|a| FlutterAnalysis::new(&bridge, a).analyse(&grid))
+        .zip(&configs)
+        .map(|(a, (name, _))| {
+            let r = FlutterAnalysis::new(&bridge, a).analyse(&grid);
+            progress.finished(&format!("flutter loci of {name}"));
+            r
+        })
         .collect::<model::Result<_>>()?;
     let jobs: Vec<(usize, f64)> = (0..configs.len())
         .flat_map(|c| REPORT_SPEEDS.iter().map(move |&u| (c, u)))
@@ -217,6 +197,10 @@ pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool
         .par_iter()
         .map(|&(c, u)| {
             let r = Simulator::new(&bridge, &arrays[c], &cfg.simulation)?.run(u, true, None)?;
+            progress.finished(&format!(
+                "{} s of {} at {u} m/s",
+                cfg.simulation.duration_s, configs[c].0
+            ));
             Ok((r.summary, r.history.unwrap_or_default()))
         })
         .collect::<model::Result<_>>()?;
@@ -237,65 +221,96 @@ pub fn report_command(dirs: &[PathBuf], out: &Path, duration_s: f64, sweep: bool
         });
     }
     let names: Vec<&str> = configs.iter().map(|c| c.0.as_str()).collect();
-    let fig4: Vec<(&str, &FlutterReport)> = names.iter().copied().zip(&loci).collect();
-    model::paper_figures::fig4_loci(&out.join("fig4_loci.svg"), &fig4)
+    let case = |c: usize| (names[c], configs[c].1.as_ref());
+    let fig4: Vec<Case<&FlutterReport>> = loci
+        .iter()
+        .enumerate()
+        .map(|(c, data)| Case {
+            name: case(c).0,
+            design: case(c).1,
+            data,
+        })
+        .collect();
+    model::paper_figures::fig4_loci(&out.join("fig4_loci.svg"), &fig4, DampingAxis::DecayRate)
         .map_err(anyhow::Error::msg)?;
     for &u in &REPORT_SPEEDS {
-        let cases: Vec<(&str, &History)> = jobs
+        let cases: Vec<Case<&History>> = jobs
             .iter()
             .zip(&runs)
             .filter(|((_, s), _)| *s == u)
-            .map(|((c, _), r)| (names[*c], &r.1))
+            .map(|((c, _), r)| Case {
+                name: case(*c).0,
+                design: case(*c).1,
+                data: &r.1,
+            })
             .collect();
         model::paper_figures::fig6_histories(&out.join(format!("fig6_{u:.0}.svg")), u, &cases)
             .map_err(anyhow::Error::msg)?;
     }
-    let mut sweep_rows = Vec::new();
     if sweep {
-        let speeds = speed_grid(45.0, 70.0, 1.0);
+        let speeds = &sweep_speeds;
         let sj: Vec<(usize, f64)> = (0..configs.len())
             .flat_map(|c| speeds.iter().map(move |&u| (c, u)))
             .collect();
-        let pts: Vec<Option<(f64, f64)>> = sj
+        let pts: Vec<BifurcationPoint> = sj
             .par_iter()
             .map(|&(c, u)| {
-                Simulator::new(&bridge, &arrays[c], &cfg.simulation)
-                    .and_then(|s| s.run(u, false, None))
-                    .ok()
-                    .and_then(|r| r.summary.u_amplitude_m.zip(r.summary.theta_amplitude_deg))
+                let run = Simulator::new(&bridge, &arrays[c], &cfg.simulation)
+                    .and_then(|s| s.run(u, false, None));
+                progress.finished(&format!("sweep point {} at {u} m/s", configs[c].0));
+                match run {
+                    Ok(r) => match (r.summary.u_amplitude_m, r.summary.theta_amplitude_deg) {
+                        (Some(u_m), Some(theta_deg)) => BifurcationPoint::Lco { u_m, theta_deg },
+                        _ => BifurcationPoint::Diverged,
+                    },
+                    Err(_) => BifurcationPoint::Missing,
+                }
             })
             .collect();
-        let cases: Vec<model::paper_figures::BifurcationCurve> = (0..configs.len())
-            .map(|c| {
-                (
-                    names[c],
-                    pts[c * speeds.len()..(c + 1) * speeds.len()].to_vec(),
-                )
+        let cases: Vec<Case<&[BifurcationPoint]>> = (0..configs.len())
+            .map(|c| Case {
+                name: case(c).0,
+                design: case(c).1,
+                data: &pts[c * speeds.len()..(c + 1) * speeds.len()],
             })
             .collect();
-        model::paper_figures::fig5_bifurcation(&out.join("fig5_bifurcation.svg"), &speeds, &cases)
-            .map_err(anyhow::Error::msg)?;
+        model::paper_figures::fig5_bifurcation(
+            &out.join("fig5_bifurcation.svg"),
+            speeds,
+            &cases,
+            None,
+        )
+        .map_err(anyhow::Error::msg)?;
         let mut csv = model::io::Csv::new(&[
             "configuration",
             "wind_speed_m_s",
             "u_amplitude_m",
             "theta_amplitude_deg",
+            "status",
         ]);
         for (c, p) in sj.iter().zip(&pts) {
+            let (u, t, status) = match p {
+                BifurcationPoint::Lco { u_m, theta_deg } => {
+                    (format!("{u_m:.6e}"), format!("{theta_deg:.6e}"), "ok")
+                }
+                BifurcationPoint::Diverged => (String::new(), String::new(), "diverged"),
+                BifurcationPoint::Missing => (String::new(), String::new(), "failed"),
+            };
             csv.row(&[
                 names[c.0].replace(',', ";"),
                 format!("{:.2}", c.1),
-                p.map(|p| format!("{:.6e}", p.0)).unwrap_or_default(),
-                p.map(|p| format!("{:.6e}", p.1)).unwrap_or_default(),
+                u,
+                t,
+                status.into(),
             ]);
         }
         csv.write(&out.join("bifurcation.csv"))?;
-        sweep_rows = pts;
     }
     for r in &reports {
         write_json(&out.join(format!("{}.json", slug(&r.name))), r)?;
     }
-    let md = markdown(&bridge, &reports, &results, sweep && !sweep_rows.is_empty());
+    progress.finish();
+    let md = markdown(&bridge, &reports, &results, sweep);
     write_atomic(&out.join("report.md"), md.as_bytes()).context("writing report.md")?;
     println!("{md}");
     println!("wrote {}/report.md and figures", out.display());
@@ -414,16 +429,17 @@ fn markdown(
         let _ = writeln!(s);
     }
     let _ = writeln!(s, "## Optimizations\n");
-    let _ = writeln!(s, "| study | target | objective (uncontrolled) | best | iterations | evaluations | diverged | infeasible | failed |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "| study | target | objective | uncontrolled | best | iterations | evaluations | diverged | infeasible | failed |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
     for r in results {
         let _ = writeln!(
             s,
-            "| {} | {:?} | {:.4e} | {:.4e} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.study,
-            r.target,
-            r.uncontrolled_objective,
-            r.best_objective,
+            summary::target_name(r.target),
+            summary::objective_short(r),
+            summary::objective_value(r, r.uncontrolled_objective),
+            summary::objective_value(r, r.best_objective),
             r.iterations,
             r.evaluations,
             r.diverged_evaluations,

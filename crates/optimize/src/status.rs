@@ -158,7 +158,7 @@ pub fn collect(path: &Path) -> Result<(PathBuf, Vec<StudyStatus>)> {
         dir,
     };
     if path.is_file() {
-        let batch = Batch::load(path)?;
+        let batch = Batch::load(path, None)?;
         let rows = (0..batch.len())
             .map(|i| row(batch.config.studies[i].name.clone(), batch.study_dir(i)))
             .collect();

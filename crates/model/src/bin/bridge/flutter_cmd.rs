@@ -6,6 +6,7 @@ use anyhow::Result;
 use model::absorber::AbsorberArray;
 use model::flutter::{speed_grid, FlutterAnalysis, FlutterReport};
 use model::io::{prepare_output_dir, write_json, Csv};
+use model::paper_figures::DampingAxis;
 use model::{Bridge, DesignConfig};
 use serde_json::json;
 use std::path::PathBuf;
@@ -19,23 +20,43 @@ pub struct Args {
     #[arg(long)]
     design: Option<PathBuf>,
     /// Lowest wind speed [m/s].
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.0)]
     from: f64,
     /// Highest wind speed [m/s].
-    #[arg(long, default_value_t = 80.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 80.0)]
     to: f64,
     /// Wind-speed step of the loci [m/s]; flutter speeds are then refined to 0.01 m/s.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.5)]
     step: f64,
     /// Galerkin modes per field (overrides analysis.modes_per_field).
-    #[arg(long)]
-    modes: Option<usize>,
+    #[arg(long, allow_negative_numbers = true)]
+    modes: Option<i64>,
     /// Output folder for loci.csv, flutter.json and loci.svg.
     #[arg(long, default_value = "out/flutter")]
     out: PathBuf,
     /// Print the result as JSON on stdout instead of a table.
     #[arg(long)]
     json: bool,
+    /// What the damping panels of loci.svg show.
+    #[arg(long, default_value = "rate", value_parser = damping_axis())]
+    damping: DampingAxis,
+}
+
+/// `--damping rate|ratio`.
+fn damping_axis() -> impl clap::builder::TypedValueParser<Value = DampingAxis> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    PossibleValuesParser::new([
+        PossibleValue::new("rate").help("−Re λ in rad/s, the decay rate"),
+        PossibleValue::new("ratio")
+            .help("ζ = −Re λ/|λ|, the damping ratio (as the paper's Fig. 4)"),
+    ])
+    .map(|s| {
+        if s == "ratio" {
+            DampingAxis::Ratio
+        } else {
+            DampingAxis::DecayRate
+        }
+    })
 }
 
 struct Case {
@@ -65,9 +86,16 @@ pub fn run(a: Args) -> Result<()> {
     let doc = document(&bridge, &cases, design.as_ref(), &a);
     write_json(&a.out.join("flutter.json"), &doc)?;
     write_loci_csv(&a.out.join("loci.csv"), &cases)?;
-    let figure: Vec<(&str, &FlutterReport)> =
-        cases.iter().map(|c| (c.name.as_str(), &c.report)).collect();
-    model::paper_figures::fig4_loci(&a.out.join("loci.svg"), &figure)
+    let figure: Vec<model::paper_figures::Case<&FlutterReport>> = cases
+        .iter()
+        .enumerate()
+        .map(|(i, c)| model::paper_figures::Case {
+            name: c.name.as_str(),
+            design: if i == 0 { None } else { design.as_ref() },
+            data: &c.report,
+        })
+        .collect();
+    model::paper_figures::fig4_loci(&a.out.join("loci.svg"), &figure, a.damping)
         .map_err(|e| anyhow::anyhow!("cannot draw loci.svg: {e}"))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&doc)?);
@@ -151,6 +179,21 @@ fn write_loci_csv(path: &std::path::Path, cases: &[Case]) -> model::Result<()> {
     csv.write(path)
 }
 
+/// What the columns of the flutter table mean (printed under it and in `bridge flutter --help`).
+pub const COLUMNS: &str = "\
+Columns of the flutter table (one row per flutter condition, MODEL.md §6):
+  U_f, f      wind speed and frequency at which a branch's damping crosses zero
+  symmetry    of the flutter mode shape: symmetric (odd sine terms dominate) or skew (even ones)
+  field       the deck field (vertical u or torsional θ) with more modal kinetic energy at U_f
+  deck share  the deck's share of the modal kinetic energy at U_f (the rest is in the dampers)
+  branch      the tracked mode, named by what it is at the lowest speed where it appears:
+              <field>-<symmetry>-<k> is the k-th lowest deck mode of that field and symmetry;
+              absorber-<k> the k-th lowest mode with more than half of its kinetic energy in
+              the dampers; a suffix @U m/s marks a branch that first appears at U m/s
+  f0          the branch's frequency where it appears (U_w = --from unless suffixed)
+A branch can change character with the wind speed (a torsional mode becomes vertical-dominated,
+an absorber mode takes over the deck's motion): the field and deck share are those at U_f.";
+
 fn print_table(bridge: &Bridge, cases: &[Case], a: &Args) {
     println!(
         "{} — linear flutter analysis, N = {} per field, U_w = {}..{} m/s step {}",
@@ -170,18 +213,27 @@ fn print_table(bridge: &Bridge, cases: &[Case], a: &Args) {
             continue;
         }
         println!(
-            "  {:>10} {:>10} {:<10} {:<10} {:>6} {:<24}",
-            "U_f [m/s]", "f [Hz]", "symmetry", "field", "deck", "mode"
+            "  {:>9} {:>8}  {:<10} {:<10} {:>10}  {:<28} {:>8}",
+            "U_f [m/s]", "f [Hz]", "symmetry", "field", "deck share", "branch", "f0 [Hz]"
         );
         for f in &c.report.conditions {
+            let f0 = c
+                .report
+                .tracks
+                .iter()
+                .find(|t| t.label == f.mode)
+                .and_then(|t| t.points.first())
+                .map(|p| format!("{:.4}", p.frequency_hz))
+                .unwrap_or_else(|| "–".into());
             println!(
-                "  {:>10.2} {:>10.4} {:<10} {:<10} {:>6.3} {:<24}",
+                "  {:>9.2} {:>8.4}  {:<10} {:<10} {:>10.3}  {:<28} {:>8}",
                 f.speed_m_s,
                 f.frequency_hz,
                 f.symmetry.name(),
                 format!("{:?}", f.dominant_field).to_lowercase(),
                 f.deck_share,
-                f.mode
+                f.mode,
+                f0
             );
         }
     }
@@ -196,6 +248,7 @@ fn print_table(bridge: &Bridge, cases: &[Case], a: &Args) {
             (c / u - 1.0) * 100.0
         );
     }
+    println!("\n{COLUMNS}");
     println!(
         "\nwrote {}/{{flutter.json, loci.csv, loci.svg}}",
         a.out.display()

@@ -5,6 +5,7 @@ use crate::common::{check_speed, load_bridge, load_designs, num, settings_with_o
 use anyhow::Result;
 use model::absorber::AbsorberArray;
 use model::io::{prepare_output_dir, write_json, Csv};
+use model::paper_figures::Case;
 use model::simulate::{SimulationResult, Simulator};
 use rayon::prelude::*;
 use serde_json::json;
@@ -19,17 +20,17 @@ pub struct Args {
     #[arg(long)]
     design: Vec<PathBuf>,
     /// Wind speed U_w [m/s].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     speed: f64,
     /// Simulated time [s] (overrides simulation.duration_s).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     duration: Option<f64>,
     /// Relative tolerance (overrides simulation.relative_tolerance).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     rtol: Option<f64>,
     /// Galerkin modes per field (overrides analysis.modes_per_field).
-    #[arg(long)]
-    modes: Option<usize>,
+    #[arg(long, allow_negative_numbers = true)]
+    modes: Option<i64>,
     /// Skip the uncontrolled bridge.
     #[arg(long)]
     no_uncontrolled: bool,
@@ -47,27 +48,21 @@ pub fn run(a: Args) -> Result<()> {
     let settings = settings_with_overrides(&cfg, a.duration, a.rtol)?;
     let designs = load_designs(&a.design, &bridge)?;
     prepare_output_dir(&a.out)?;
-    let mut cases: Vec<(String, AbsorberArray)> = Vec::new();
+    let mut cases: Vec<(String, AbsorberArray, Option<&model::DesignConfig>)> = Vec::new();
     if !a.no_uncontrolled || designs.is_empty() {
-        cases.push(("uncontrolled".into(), AbsorberArray::empty()));
+        cases.push(("uncontrolled".into(), AbsorberArray::empty(), None));
     }
     for d in &designs {
-        cases.push((d.name.clone(), d.build(&bridge)?));
+        cases.push((d.name.clone(), d.build(&bridge)?, Some(d)));
     }
     let results: Vec<SimulationResult> = cases
         .par_iter()
-        .map(|(_, arr)| Simulator::new(&bridge, arr, &settings)?.run(a.speed, true, None))
+        .map(|(_, arr, _)| Simulator::new(&bridge, arr, &settings)?.run(a.speed, true, None))
         .collect::<model::Result<_>>()?;
     let names: Vec<&str> = cases.iter().map(|c| c.0.as_str()).collect();
-    // The main case: the first design if any, else the uncontrolled bridge.
-    let main = if designs.is_empty() {
-        0
-    } else {
-        cases.len() - designs.len()
-    };
-    let mut doc = serde_json::to_value(&results[main].summary)?;
-    doc["configuration"] = json!(names[main]);
+    let mut doc = json!({});
     doc["bridge"] = json!(bridge.name);
+    doc["speed_m_s"] = json!(a.speed);
     doc["modes_per_field"] = json!(bridge.modes_per_field());
     doc["relative_tolerance"] = json!(settings.relative_tolerance);
     doc["cases"] = json!(names
@@ -81,10 +76,16 @@ pub fn run(a: Args) -> Result<()> {
         .collect::<Vec<_>>());
     write_json(&a.out.join("simulation.json"), &doc)?;
     write_history_csv(&a.out.join("history.csv"), &names, &results)?;
-    let figure: Vec<(&str, &model::simulate::History)> = names
+    let figure: Vec<Case<&model::simulate::History>> = cases
         .iter()
         .zip(&results)
-        .filter_map(|(n, r)| r.history.as_ref().map(|h| (*n, h)))
+        .filter_map(|(c, r)| {
+            r.history.as_ref().map(|h| Case {
+                name: c.0.as_str(),
+                design: c.2,
+                data: h,
+            })
+        })
         .collect();
     model::paper_figures::fig6_histories(&a.out.join("history.svg"), a.speed, &figure)
         .map_err(|e| anyhow::anyhow!("cannot draw history.svg: {e}"))?;
@@ -131,7 +132,7 @@ fn print_table(names: &[&str], results: &[SimulationResult], a: &Args) {
     println!("time-domain simulation at U_w = {} m/s", a.speed);
     println!(
         "  {:<34} {:>9} {:>11} {:>8} {:>12} {:>9} {:>10} {:>8}",
-        "configuration", "u [m]", "θ [deg]", "settled", "D [m]", "steps", "rhs evals", "time [s]"
+        "configuration", "u [m]", "θ [deg]", "settled", "D [m]", "steps", "rhs evals", "wall [s]"
     );
     for (n, r) in names.iter().zip(results) {
         let s = &r.summary;
@@ -160,6 +161,10 @@ fn print_table(names: &[&str], results: &[SimulationResult], a: &Args) {
             );
         }
     }
+    println!(
+        "  (u, θ: LCO amplitudes max|u|, max|θ| at l/4 over the last 25 % of the run; D: traveled \
+         distance ∫|u̇| dt; wall: computing time)"
+    );
     println!(
         "\nwrote {}/{{simulation.json, history.csv, history.svg}}",
         a.out.display()

@@ -37,7 +37,7 @@ pub struct StatusArgs {
 }
 
 pub fn slurm_command(a: SlurmArgs) -> Result<u8> {
-    let batch = optimize::batch::Batch::load(&a.batch)?;
+    let batch = optimize::batch::Batch::load(&a.batch, None)?;
     let o = optimize::slurm::SlurmOptions {
         partition: a.partition,
         time: a.time,

@@ -17,10 +17,12 @@
 //! (preemption, time limit) after a checkpoint — rerun the same command to resume.
 
 use anyhow::Result;
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand};
 use optimize::objective::Target;
 use optimize::study::Method;
 use optimize::study_run::{run_study, Outcome, Overrides, PreparedStudy};
+use optimize::summary::Completion;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -70,35 +72,44 @@ struct ChartArgs {
 struct RunArgs {
     /// Study document (JSON); or use --batch.
     study: Option<PathBuf>,
-    /// Objective: post-flutter (traveled distance at l/4) or flutter (linear flutter speed).
-    #[arg(long, default_value = "post-flutter")]
+    /// Objective of the study (a batch entry may set its own `target`).
+    #[arg(long, default_value = "post-flutter", value_parser = choices::<Target>(&[
+        ("post-flutter", "minimize the traveled distance at l/4 (or the LCO amplitude) past flutter"),
+        ("flutter", "maximize the linear flutter speed"),
+    ]))]
     target: Target,
     /// Batch document: a list of studies run into their own folders.
     #[arg(long, conflicts_with = "study")]
     batch: Option<PathBuf>,
     /// Output folder (default out/optimize/<study name>). Rerunning with the same folder resumes.
+    /// With --batch: the root of the batch's folders (default the batch's `out`, else
+    /// out/<batch file name>); `--out results` regenerates the committed results/.
     #[arg(long)]
     out: Option<PathBuf>,
     /// Solver (overrides solver.method).
-    #[arg(long)]
+    #[arg(long, value_parser = choices::<Method>(&[
+        ("pso", "particle swarm (argmin), seeded, particles evaluated in parallel"),
+        ("nelder-mead", "Nelder–Mead simplex (argmin) from the base design"),
+        ("pso-then-nm", "particle swarm, then Nelder–Mead from its best point"),
+    ]))]
     solver: Option<Method>,
     /// Swarm seed (overrides solver.seed).
-    #[arg(long)]
-    seed: Option<u64>,
+    #[arg(long, allow_negative_numbers = true)]
+    seed: Option<i64>,
     /// Swarm size (overrides solver.particles).
-    #[arg(long)]
-    particles: Option<usize>,
+    #[arg(long, allow_negative_numbers = true)]
+    particles: Option<i64>,
     /// Swarm iterations (overrides solver.iterations).
-    #[arg(long)]
-    iterations: Option<u64>,
+    #[arg(long, allow_negative_numbers = true)]
+    iterations: Option<i64>,
     /// Nelder–Mead iterations (overrides solver.nm_iterations).
-    #[arg(long)]
-    nm_iterations: Option<u64>,
+    #[arg(long, allow_negative_numbers = true)]
+    nm_iterations: Option<i64>,
     /// Evaluation budget (overrides solver.max_evaluations).
-    #[arg(long)]
-    max_evaluations: Option<u64>,
+    #[arg(long, allow_negative_numbers = true)]
+    max_evaluations: Option<i64>,
     /// Total device mass as a fraction of m_d·l (overrides mass_budget_fraction).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     mass_fraction: Option<f64>,
     /// Run only study I of the batch (0-based; default $SLURM_ARRAY_TASK_ID when set).
     #[arg(long, requires = "batch", conflicts_with = "study", value_name = "I")]
@@ -119,14 +130,14 @@ struct TuneArgs {
     /// Bridge configuration (JSON).
     config: PathBuf,
     /// Total device mass as a fraction of m_d·l.
-    #[arg(long, default_value_t = 0.001)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.001)]
     mass_fraction: f64,
     /// Distance between candidate pair positions [m].
-    #[arg(long, default_value_t = 14.9)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 14.9)]
     spacing: f64,
     /// At least this many pairs share the mass (per-pair limit = budget / min-pairs).
-    #[arg(long, default_value_t = 15)]
-    min_pairs: usize,
+    #[arg(long, allow_negative_numbers = true, default_value_t = 15)]
+    min_pairs: i64,
     /// Output folder for tuned-ve.json and tuning.json.
     #[arg(long, default_value = "out/tune")]
     out: PathBuf,
@@ -140,12 +151,32 @@ struct ReportArgs {
     #[arg(long, default_value = "out/report")]
     out: PathBuf,
     /// Simulated time of the report's runs [s].
-    #[arg(long, default_value_t = 1200.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1200.0)]
     duration: f64,
     /// Skip the bifurcation sweep (Fig. 5), the slowest part.
     #[arg(long)]
     no_sweep: bool,
+    /// No progress (a bar on a terminal, else one line per finished job on stderr).
+    #[arg(long)]
+    quiet: bool,
 }
+
+/// A value parser that lists the accepted names (with a line of help each) in `--help` and in
+/// the error for a wrong one, and parses them with the type's `FromStr`.
+fn choices<T>(names: &[(&'static str, &'static str)]) -> impl TypedValueParser<Value = T>
+where
+    T: std::str::FromStr<Err = String> + Clone + Send + Sync + 'static,
+{
+    let values: Vec<PossibleValue> = names
+        .iter()
+        .map(|(n, h)| PossibleValue::new(*n).help(*h))
+        .collect();
+    PossibleValuesParser::new(values).try_map(|s| s.parse::<T>())
+}
+
+/// Range of `tune --min-pairs`.
+const MIN_PAIRS: model::fields::FieldSpec =
+    model::fields::FieldSpec::new("--min-pairs", "-", model::fields::Bound::Count(1, 10_000));
 
 static STOP: AtomicBool = AtomicBool::new(false);
 
@@ -166,21 +197,24 @@ fn main() -> ExitCode {
     install_ctrlc();
     stop_signals::install();
     let result = match cli.command {
-        Some(Command::Tune(a)) => optimize::report::tune_command(
-            &a.config,
-            a.mass_fraction,
-            a.spacing,
-            a.min_pairs,
-            &a.out,
-        ),
+        Some(Command::Tune(a)) => whole("--min-pairs", Some(a.min_pairs), Some(MIN_PAIRS))
+            .and_then(|pairs| {
+                let pairs = pairs.unwrap_or(1) as usize;
+                optimize::report::tune_command(&a.config, a.mass_fraction, a.spacing, pairs, &a.out)
+            }),
         Some(Command::Report(a)) => {
-            optimize::report::report_command(&a.dirs, &a.out, a.duration, !a.no_sweep)
+            optimize::report::report_command(&a.dirs, &a.out, a.duration, !a.no_sweep, a.quiet)
         }
         Some(Command::Slurm(a)) => cluster::slurm_command(a),
         Some(Command::Status(a)) => cluster::status_command(a),
         Some(Command::Chart(a)) => stop_signals::stoppable(|| {
-            optimize::chart::chart_command(&a.chart, a.quiet, &STOP)
-                .map(|code| if code == 130 { stop_signals::stopped_code() } else { code })
+            optimize::chart::chart_command(&a.chart, a.quiet, &STOP).map(|code| {
+                if code == 130 {
+                    stop_signals::stopped_code()
+                } else {
+                    code
+                }
+            })
         }),
         None => run_command(cli.run),
     };
@@ -194,19 +228,23 @@ fn main() -> ExitCode {
 }
 
 fn run_command(a: RunArgs) -> Result<u8> {
+    use optimize::study::spec::{ITERATIONS, NM_ITERATIONS, PARTICLES};
     let o = Overrides {
         name: None,
         method: a.solver,
-        seed: a.seed,
-        particles: a.particles,
-        iterations: a.iterations,
-        nm_iterations: a.nm_iterations,
-        max_evaluations: a.max_evaluations,
+        seed: whole("--seed", a.seed, None)?,
+        particles: whole("--particles", a.particles, Some(PARTICLES))?.map(|n| n as usize),
+        iterations: whole("--iterations", a.iterations, Some(ITERATIONS))?,
+        nm_iterations: whole("--nm-iterations", a.nm_iterations, Some(NM_ITERATIONS))?,
+        max_evaluations: whole("--max-evaluations", a.max_evaluations, None)?,
         mass_budget_fraction: a.mass_fraction,
         ..Overrides::default()
     };
+    if let Some(f) = a.mass_fraction {
+        optimize::study::spec::MASS_BUDGET.check_at("--mass-fraction", f)?;
+    }
     if let Some(path) = &a.batch {
-        let batch = optimize::batch::Batch::load(path)?;
+        let batch = optimize::batch::Batch::load(path, a.out.as_deref())?;
         if !a.report_only {
             let task = batch.task(a.task, std::env::var("SLURM_ARRAY_TASK_ID").ok())?;
             let interrupted = stop_signals::stoppable(|| {
@@ -219,15 +257,15 @@ fn run_command(a: RunArgs) -> Result<u8> {
                 return Ok(0);
             }
         }
-        batch.write_report(a.target, &o)?;
+        batch.write_report(a.target, &o, a.quiet)?;
         return Ok(0);
     }
     let Some(study) = &a.study else {
-        return Err(model::error::invalid(
-            "STUDY",
-            "(none)",
-            "-",
-            "a study document, or --batch FILE",
+        return Err(model::ModelError::Usage(
+            "no study given: run `optimize STUDY.json` (e.g. configs/optimize/h-quick.json), \
+             `optimize --batch BATCH.json`, `optimize tune CONFIG` or `optimize report DIR...`; \
+             see `optimize --help`"
+                .into(),
         )
         .into());
     };
@@ -238,25 +276,44 @@ fn run_command(a: RunArgs) -> Result<u8> {
         .unwrap_or_else(|| PathBuf::from("out/optimize").join(&p.study.name));
     match stop_signals::stoppable(|| run_study(&p, &out, a.fresh, a.quiet, &STOP))? {
         Outcome::Finished { result, seconds } => {
-            optimize::report::print_result(&result, &out, Some(seconds));
+            optimize::summary::print_result(&result, &out, Completion::Now { seconds });
             Ok(0)
         }
         Outcome::AlreadyFinished(result) => {
-            optimize::report::print_result(&result, &out, None);
+            optimize::summary::print_result(&result, &out, Completion::Earlier);
             Ok(0)
         }
         Outcome::Interrupted { kept_evaluations } => {
-            optimize::report::print_interrupted(&p.study.name, &out, kept_evaluations);
+            optimize::summary::print_interrupted(&p.study.name, &out, kept_evaluations);
             Ok(stop_signals::stopped_code())
         }
     }
+}
+
+/// A whole-number option, checked against its range (`spec`, else ≥ 0) so that a negative
+/// value gets the same one-line message as a bad value in a document.
+fn whole(
+    flag: &str,
+    v: Option<i64>,
+    spec: Option<model::fields::FieldSpec>,
+) -> Result<Option<u64>> {
+    let Some(v) = v else { return Ok(None) };
+    match spec {
+        Some(s) => s.check_at(flag, v as f64).map(|_| ())?,
+        None if v < 0 => return Err(model::error::invalid(flag, v, "-", "integer ≥ 0").into()),
+        None => {}
+    }
+    Ok(Some(v as u64))
 }
 
 fn exit_code(e: &anyhow::Error) -> u8 {
     use model::ModelError;
     if let Some(m) = e.downcast_ref::<ModelError>() {
         return match m {
-            ModelError::Invalid(_) | ModelError::Parse { .. } | ModelError::Io { .. } => 2,
+            ModelError::Invalid(_)
+            | ModelError::Parse { .. }
+            | ModelError::Io { .. }
+            | ModelError::Usage(_) => 2,
             ModelError::Interrupted => 130,
             _ => 1,
         };
