@@ -16,9 +16,9 @@
 //! 4. device accelerations ÿ_i = −f_i/μ_i − Σ_k φ_k(x̂_i)(q̈_k + s_i p̈_k).
 
 use crate::absorber::{sign, AbsorberArray, Regime, RestoringLaw};
+use crate::aero_loads::AeroLoads;
 use crate::bridge::Bridge;
 use crate::galerkin::{basis, Field, Galerkin};
-use crate::quadrature::gauss_legendre;
 use std::sync::Arc;
 
 /// Index ranges of the state vector.
@@ -100,16 +100,15 @@ struct DeviceData {
 pub struct AeroelasticSystem {
     pub layout: Layout,
     galerkin: Galerkin,
-    aero: crate::aero::QuasiSteady,
     speed: f64,
-    pressure: f64,
-    /// sin(kπx_g) at the quadrature points, row-major G × N.
-    phi_quad: Vec<f64>,
-    weights: Vec<f64>,
+    /// Aerodynamic generalized forces (step 1).
+    aero_loads: AeroLoads,
     /// sin(kπx̂_i) per device, row-major D × N.
     phi_dev: Vec<f64>,
     devices: Vec<DeviceData>,
     laws: Vec<(Arc<dyn RestoringLaw>, std::ops::Range<usize>)>,
+    /// sin(kπx̂_i) mode-major, N × D (step 4).
+    phi_dev_by_mode: Vec<f64>,
     /// sin(kπ/4).
     phi_quarter: Vec<f64>,
     // Scratch (no allocation per evaluation).
@@ -118,6 +117,9 @@ pub struct AeroelasticSystem {
     kq: Vec<f64>,
     kp: Vec<f64>,
     force: Vec<f64>,
+    /// Σ_k φ_k(x̂_i) q̈_k and Σ_k φ_k(x̂_i) p̈_k per device (step 4).
+    deck_q: Vec<f64>,
+    deck_p: Vec<f64>,
     evaluations: u64,
     /// Frozen signs per hysteretic device (index j = z index − layout.z()), when
     /// `frozen_regimes`; the device of each j.
@@ -132,11 +134,6 @@ impl AeroelasticSystem {
     pub fn new(bridge: &Bridge, array: &AbsorberArray, speed: f64) -> AeroelasticSystem {
         let g = bridge.galerkin.clone();
         let n = g.n;
-        let (xq, wq) = gauss_legendre(bridge.quadrature_points);
-        let mut phi_quad = Vec::with_capacity(xq.len() * n);
-        for &x in &xq {
-            phi_quad.extend((1..=n).map(|k| basis(k, x)));
-        }
         let mut phi_dev = Vec::with_capacity(array.len() * n);
         for d in &array.devices {
             phi_dev.extend((1..=n).map(|k| basis(k, d.x)));
@@ -179,20 +176,22 @@ impl AeroelasticSystem {
             .collect();
         AeroelasticSystem {
             layout,
-            aero: bridge.aero.clone(),
             speed,
-            pressure: bridge.aero.pressure(speed),
-            phi_quad,
-            weights: wq,
+            aero_loads: AeroLoads::new(&bridge.aero, bridge.quadrature_points, n, speed),
             phi_dev,
             devices,
             laws,
+            phi_dev_by_mode: (1..=n)
+                .flat_map(|k| array.devices.iter().map(move |d| basis(k, d.x)))
+                .collect(),
             phi_quarter: (1..=n).map(|k| basis(k, 0.25)).collect(),
             gen_v: vec![0.0; n],
             gen_t: vec![0.0; n],
             kq: vec![0.0; n],
             kp: vec![0.0; n],
             force: vec![0.0; array.len()],
+            deck_q: vec![0.0; array.len()],
+            deck_p: vec![0.0; array.len()],
             evaluations: 0,
             regimes: vec![[0.0, 0.0]; hysteretic],
             hysteretic_device,
@@ -246,26 +245,8 @@ impl AeroelasticSystem {
         let (qd, rest) = rest.split_at(n);
         let (pd, _) = rest.split_at(n);
         // 1. Aerodynamic generalized forces by Gauss–Legendre quadrature.
-        self.gen_v.iter_mut().for_each(|v| *v = 0.0);
-        self.gen_t.iter_mut().for_each(|v| *v = 0.0);
-        if self.speed > 0.0 {
-            for (row, &w) in self.phi_quad.chunks_exact(n).zip(&self.weights) {
-                let (mut ud, mut th, mut thd) = (0.0, 0.0, 0.0);
-                for k in 0..n {
-                    ud += row[k] * qd[k];
-                    th += row[k] * p[k];
-                    thd += row[k] * pd[k];
-                }
-                let (f2, m) = self
-                    .aero
-                    .section_loads(self.pressure, self.speed, ud, th, thd);
-                let (wf, wm) = (w * f2, w * m);
-                for k in 0..n {
-                    self.gen_v[k] += row[k] * wf;
-                    self.gen_t[k] += row[k] * wm;
-                }
-            }
-        }
+        self.aero_loads
+            .generalized_forces(p, qd, pd, &mut self.gen_v, &mut self.gen_t);
         let mut p_aero = 0.0;
         for k in 0..n {
             p_aero += self.gen_v[k] * qd[k] + self.gen_t[k] * pd[k];
@@ -304,29 +285,51 @@ impl AeroelasticSystem {
         g.apply_stiffness(Field::Vertical, q, &mut self.kq);
         g.apply_stiffness(Field::Torsional, p, &mut self.kp);
         let (inv_mv, inv_mt) = (1.0 / g.mass_vertical, 1.0 / g.mass_torsional);
-        let mut p_struct = 0.0;
-        for k in 0..n {
-            dx[l.q() + k] = qd[k];
-            dx[l.p() + k] = pd[k];
-            dx[l.q_dot() + k] = (self.gen_v[k] - self.kq[k] - g.damping_vertical * qd[k]) * inv_mv;
-            dx[l.p_dot() + k] = (self.gen_t[k] - self.kp[k] - g.damping_torsional * pd[k]) * inv_mt;
-            p_struct += g.damping_vertical * qd[k] * qd[k] + g.damping_torsional * pd[k] * pd[k];
+        let (c_v, c_t) = (g.damping_vertical, g.damping_torsional);
+        let (deck_rates, rest) = dx.split_at_mut(4 * n);
+        let (q_rate, rest_deck) = deck_rates.split_at_mut(n);
+        let (p_rate, rest_deck) = rest_deck.split_at_mut(n);
+        let (q_acc, p_acc) = rest_deck.split_at_mut(n);
+        q_rate.copy_from_slice(qd);
+        p_rate.copy_from_slice(pd);
+        for (((a, &f), &k), &v) in q_acc.iter_mut().zip(&self.gen_v).zip(&self.kq).zip(qd) {
+            *a = (f - k - c_v * v) * inv_mv;
         }
-        // 4. Device accelerations.
-        for (i, dev) in self.devices.iter().enumerate() {
-            let row = &self.phi_dev[i * n..(i + 1) * n];
-            let mut deck = 0.0;
-            for k in 0..n {
-                deck += row[k] * (dx[l.q_dot() + k] + dev.side * dx[l.p_dot() + k]);
+        for (((a, &f), &k), &v) in p_acc.iter_mut().zip(&self.gen_t).zip(&self.kp).zip(pd) {
+            *a = (f - k - c_t * v) * inv_mt;
+        }
+        let mut p_struct = 0.0;
+        for (&v, &w) in qd.iter().zip(pd) {
+            p_struct += c_v * v * v + c_t * w * w;
+        }
+        // 4. Device accelerations ÿ_i = −f_i/μ_i − Σ_k φ_k(x̂_i)(q̈_k + s_i p̈_k): the deck
+        // accelerations at the devices as two products with the mode shapes (mode-major, so that
+        // the loops run over the devices).
+        let d = l.devices;
+        if d > 0 {
+            self.deck_q.fill(0.0);
+            self.deck_p.fill(0.0);
+            for ((phi, &a_q), &a_p) in self
+                .phi_dev_by_mode
+                .chunks_exact(d)
+                .zip(&*q_acc)
+                .zip(&*p_acc)
+            {
+                for ((s_q, s_p), &f) in self.deck_q.iter_mut().zip(self.deck_p.iter_mut()).zip(phi)
+                {
+                    *s_q += f * a_q;
+                    *s_p += f * a_p;
+                }
             }
-            dx[yi + i] = x[ydi + i];
-            dx[ydi + i] = -self.force[i] / dev.mu - deck;
+            let (y_rate, rest) = rest.split_at_mut(d);
+            let y_acc = &mut rest[..d];
+            y_rate.copy_from_slice(&x[ydi..ydi + d]);
+            for (i, (acc, dev)) in y_acc.iter_mut().zip(&self.devices).enumerate() {
+                *acc = -self.force[i] / dev.mu - (self.deck_q[i] + dev.side * self.deck_p[i]);
+            }
         }
         // Running integrals.
-        let mut ud_quarter = 0.0;
-        for k in 0..n {
-            ud_quarter += self.phi_quarter[k] * qd[k];
-        }
+        let ud_quarter: f64 = self.phi_quarter.iter().zip(qd).map(|(a, b)| a * b).sum();
         dx[l.traveled()] = ud_quarter.abs();
         dx[l.work_aero()] = p_aero;
         dx[l.work_struct()] = p_struct;

@@ -19,7 +19,9 @@
 
 pub mod absorber;
 pub mod aero;
+pub mod aero_loads;
 pub mod assembly;
+pub mod atan;
 pub mod bridge;
 pub mod cable;
 pub mod config;
@@ -40,6 +42,7 @@ pub mod modes;
 pub mod paper_figures;
 pub mod quadrature;
 pub mod response;
+pub mod simd;
 pub mod simulate;
 pub mod units;
 
