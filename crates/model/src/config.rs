@@ -181,6 +181,9 @@ pub struct SimulationSettings {
     /// Freeze the sign functions of the hysteretic laws over each step and land the steps on
     /// their sign changes (true), or evaluate them live and let the error control cope (false).
     pub switching_events: bool,
+    /// Runge–Kutta pair: `auto` (DOP853 for arrays without switching laws, DOPRI5 with
+    /// them), `dopri5` or `dop853`.
+    pub integrator: IntegratorChoice,
     /// Initial perturbation q_k(0) = (amplitude / l)/k (MODEL.md §8).
     pub initial_vertical_amplitude_m: f64,
     /// Initial perturbation p_k(0) = amplitude/k (MODEL.md §8).
@@ -199,8 +202,37 @@ impl Default for SimulationSettings {
             max_steps: 5_000_000,
             min_step_s: 1e-7,
             switching_events: true,
+            integrator: IntegratorChoice::Auto,
             initial_vertical_amplitude_m: 0.01,
             initial_torsional_amplitude_rad: 0.001,
+        }
+    }
+}
+
+/// The Runge–Kutta pair of the time integration ([`crate::integrate::Method`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorChoice {
+    /// DOP853 when no device has a switching (hysteretic) law, DOPRI5 otherwise: on smooth
+    /// problems the 8th-order pair needs about half the evaluations at the same tolerance; with
+    /// switch landings every few steps its longer steps are cut short and DOPRI5 is cheaper.
+    #[default]
+    Auto,
+    /// Dormand–Prince 5(4).
+    Dopri5,
+    /// Dormand–Prince 8(5,3).
+    Dop853,
+}
+
+impl IntegratorChoice {
+    /// The method for an array with (`switching` = true) or without switching laws.
+    pub fn method(self, switching: bool) -> crate::integrate::Method {
+        use crate::integrate::Method;
+        match self {
+            IntegratorChoice::Auto if switching => Method::Dopri5,
+            IntegratorChoice::Auto => Method::Dop853,
+            IntegratorChoice::Dopri5 => Method::Dopri5,
+            IntegratorChoice::Dop853 => Method::Dop853,
         }
     }
 }

@@ -1,53 +1,24 @@
-//! Adaptive Dormand–Prince 5(4) integrator with dense output (Hairer, Nørsett & Wanner,
-//! *Solving ODEs I*, §II.4–II.6: the DOPRI5 tableau, PI step-size control, and the
-//! 4th-order continuous extension of `contd5`).
+//! Adaptive explicit Runge–Kutta integration with dense output and switching events: the
+//! Dormand–Prince pairs DOPRI5 (order 5(4), 4th-order dense output, [`dopri5`]) and DOP853
+//! (order 8(5,3), 7th-order dense output, [`dop853`]) of Hairer, Nørsett & Wanner, *Solving
+//! ODEs I*, §II.4–II.6 and their codes `dopri5.f` / `dop853.f` (step-size control, `hinit`,
+//! `contd5` / `contd8`).
 //!
 //! Written here rather than taken from a crate because the simulation needs control that the
 //! libraries do not give together: error control on a prefix of the state (running integrals
 //! are carried but not controlled), a per-component absolute tolerance, a step-size floor and
 //! a step budget that end in a clear error, an observer on every accepted step that can stop
-//! the run (divergence, Ctrl-C), and exact dense output at arbitrary sample times.
+//! the run (divergence, Ctrl-C), exact dense output at arbitrary sample times, and steps that
+//! land on the sign changes of a switched right-hand side.
+//!
+//! Both methods share one driver (this file): the stepping loop, the step-size controller with
+//! each method's constants, the landing on switches and the observer; a method supplies the
+//! stages, the error norm and the dense output.
 
-/// Butcher tableau of DOPRI5.
-mod tableau {
-    pub const C2: f64 = 1.0 / 5.0;
-    pub const C3: f64 = 3.0 / 10.0;
-    pub const C4: f64 = 4.0 / 5.0;
-    pub const C5: f64 = 8.0 / 9.0;
-    pub const A21: f64 = 1.0 / 5.0;
-    pub const A31: f64 = 3.0 / 40.0;
-    pub const A32: f64 = 9.0 / 40.0;
-    pub const A41: f64 = 44.0 / 45.0;
-    pub const A42: f64 = -56.0 / 15.0;
-    pub const A43: f64 = 32.0 / 9.0;
-    pub const A51: f64 = 19372.0 / 6561.0;
-    pub const A52: f64 = -25360.0 / 2187.0;
-    pub const A53: f64 = 64448.0 / 6561.0;
-    pub const A54: f64 = -212.0 / 729.0;
-    pub const A61: f64 = 9017.0 / 3168.0;
-    pub const A62: f64 = -355.0 / 33.0;
-    pub const A63: f64 = 46732.0 / 5247.0;
-    pub const A64: f64 = 49.0 / 176.0;
-    pub const A65: f64 = -5103.0 / 18656.0;
-    pub const A71: f64 = 35.0 / 384.0;
-    pub const A73: f64 = 500.0 / 1113.0;
-    pub const A74: f64 = 125.0 / 192.0;
-    pub const A75: f64 = -2187.0 / 6784.0;
-    pub const A76: f64 = 11.0 / 84.0;
-    pub const E1: f64 = 71.0 / 57600.0;
-    pub const E3: f64 = -71.0 / 16695.0;
-    pub const E4: f64 = 71.0 / 1920.0;
-    pub const E5: f64 = -17253.0 / 339200.0;
-    pub const E6: f64 = 22.0 / 525.0;
-    pub const E7: f64 = -1.0 / 40.0;
-    pub const D1: f64 = -12715105075.0 / 11282082432.0;
-    pub const D3: f64 = 87487479700.0 / 32700410799.0;
-    pub const D4: f64 = -10690763975.0 / 1880347072.0;
-    pub const D5: f64 = 701980252875.0 / 199316789632.0;
-    pub const D6: f64 = -1453857185.0 / 822651844.0;
-    pub const D7: f64 = 69997945.0 / 29380423.0;
-}
-use tableau::*;
+mod dop853;
+mod dopri5;
+
+use serde::{Deserialize, Serialize};
 
 /// A first-order system dy/dt = f(t, y).
 pub trait OdeSystem {
@@ -65,6 +36,28 @@ pub trait OdeSystem {
     /// applied); returns whether the regime changed (the FSAL derivative is then recomputed).
     fn after_step(&mut self, _y: &[f64], _switched: Option<usize>) -> bool {
         false
+    }
+}
+
+/// The Runge–Kutta pair.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Dormand–Prince 5(4), 6 evaluations per step, 4th-order dense output.
+    #[default]
+    Dopri5,
+    /// Dormand–Prince 8(5,3), 12 evaluations per step and 3 more for the 7th-order dense
+    /// output of each accepted step.
+    Dop853,
+}
+
+impl Method {
+    /// The name used in configuration documents.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Dopri5 => "dopri5",
+            Method::Dop853 => "dop853",
+        }
     }
 }
 
@@ -109,6 +102,15 @@ pub enum Stop {
     NonFinite { t: f64 },
 }
 
+/// Dense-output coefficients of one step, component by component.
+#[derive(Clone, Copy)]
+enum Dense<'a> {
+    /// `contd5`: 4th order.
+    Dopri5(&'a [[f64; 5]]),
+    /// `contd8`: 7th order.
+    Dop853(&'a [[f64; 8]]),
+}
+
 /// The accepted step handed to the observer, with dense output over [t_old, t_new].
 pub struct StepView<'a> {
     pub t_old: f64,
@@ -116,7 +118,7 @@ pub struct StepView<'a> {
     /// Length of the step the dense output was built for (≥ t_new − t_old).
     h: f64,
     pub y_new: &'a [f64],
-    cont: &'a [Vec<f64>; 5],
+    dense: Dense<'a>,
 }
 
 impl StepView<'_> {
@@ -129,8 +131,25 @@ impl StepView<'_> {
             1.0
         };
         let s1 = 1.0 - s;
-        let c = self.cont;
-        c[0][i] + s * (c[1][i] + s1 * (c[2][i] + s * (c[3][i] + s1 * c[4][i])))
+        match self.dense {
+            Dense::Dopri5(c) => {
+                let c = &c[i];
+                c[0] + s * (c[1] + s1 * (c[2] + s * (c[3] + s1 * c[4])))
+            }
+            Dense::Dop853(c) => {
+                let c = &c[i];
+                let inner = c[4] + s * (c[5] + s1 * (c[6] + s * c[7]));
+                c[0] + s * (c[1] + s1 * (c[2] + s * (c[3] + s1 * inner)))
+            }
+        }
+    }
+    /// Component `i` at the step start t_old (exactly the state there).
+    #[inline]
+    pub fn start(&self, i: usize) -> f64 {
+        match self.dense {
+            Dense::Dopri5(c) => c[i][0],
+            Dense::Dop853(c) => c[i][0],
+        }
     }
     /// Dense output of all components into `out`.
     pub fn interpolate_all(&self, t: f64, out: &mut [f64]) {
@@ -146,9 +165,79 @@ pub enum Control {
     Stop(String),
 }
 
-/// Integrates from (t0, y) to t_end; `y` holds the final state. The observer sees every
-/// accepted step. Returns the counters and, if the run ended early, why.
+/// Integrates from (t0, y) to t_end with DOPRI5; `y` holds the final state. The observer sees
+/// every accepted step. Returns the counters and, if the run ended early, why.
 pub fn integrate<S: OdeSystem>(
+    system: &mut S,
+    t0: f64,
+    y: &mut [f64],
+    t_end: f64,
+    settings: &Settings,
+    observer: impl FnMut(&StepView) -> Control,
+) -> (Stats, Option<Stop>) {
+    integrate_with(Method::Dopri5, system, t0, y, t_end, settings, observer)
+}
+
+/// As [`integrate`], with the chosen method.
+pub fn integrate_with<S: OdeSystem>(
+    method: Method,
+    system: &mut S,
+    t0: f64,
+    y: &mut [f64],
+    t_end: f64,
+    settings: &Settings,
+    observer: impl FnMut(&StepView) -> Control,
+) -> (Stats, Option<Stop>) {
+    match method {
+        Method::Dopri5 => drive::<S, dopri5::Dopri5>(system, t0, y, t_end, settings, observer),
+        Method::Dop853 => drive::<S, dop853::Dop853>(system, t0, y, t_end, settings, observer),
+    }
+}
+
+/// Step-size controller constants (Hairer's `beta`, `fac1`, `fac2`, `safe`):
+/// h_new = h / clamp(err^expo / err_old^beta / safe, 1/fac2, 1/fac1).
+struct Controller {
+    expo: f64,
+    beta: f64,
+    safe: f64,
+    /// 1/fac1: the largest shrink divisor.
+    shrink: f64,
+    /// 1/fac2: the smallest divisor (largest growth).
+    grow: f64,
+}
+
+/// One Runge–Kutta pair: its stages, error norm and dense output.
+trait Scheme {
+    /// Order of the propagated solution (for the starting-step heuristic).
+    const ORDER: i32;
+    const CONTROLLER: Controller;
+    /// Right-hand-side evaluations of a trial step and, in addition, of an accepted one.
+    const TRIAL_EVALUATIONS: u64;
+    const ACCEPT_EVALUATIONS: u64;
+    fn new(n: usize) -> Self;
+    /// f at the start of the next step (FSAL storage).
+    fn start(&mut self) -> &mut [f64];
+    /// Evaluates the stages of a step of size h from (t, y), writes the solution into `y_new`
+    /// and returns the error norm (≤ 1 accepts).
+    fn attempt<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        settings: &Settings,
+        y_new: &mut [f64],
+    ) -> f64;
+    /// After acceptance: the derivative at the step end (if not yet evaluated) and the dense
+    /// output.
+    fn accept<S: OdeSystem>(&mut self, system: &mut S, t: f64, y: &[f64], h: f64, y_new: &[f64]);
+    fn dense(&self) -> Dense<'_>;
+    /// Makes the derivative at the step end the start derivative of the next step (FSAL).
+    fn advance(&mut self);
+}
+
+/// The stepping loop shared by the methods.
+fn drive<S: OdeSystem, M: Scheme>(
     system: &mut S,
     t0: f64,
     y: &mut [f64],
@@ -158,35 +247,35 @@ pub fn integrate<S: OdeSystem>(
 ) -> (Stats, Option<Stop>) {
     let n = system.dim();
     assert_eq!(y.len(), n, "state dimension");
-    let mut k: [Vec<f64>; 7] = std::array::from_fn(|_| vec![0.0; n]);
-    let mut y_stage = vec![0.0; n];
+    let mut m = M::new(n);
     let mut y_new = vec![0.0; n];
-    let mut cont: [Vec<f64>; 5] = std::array::from_fn(|_| vec![0.0; n]);
+    let mut y_switch = vec![0.0; n];
     let mut stats = Stats::default();
     let mut t = t0;
-    system.rhs(t, y, &mut k[0]);
+    system.rhs(t, y, m.start());
     stats.rhs_evaluations += 1;
     let mut h = if settings.h_initial > 0.0 {
         settings.h_initial
     } else {
-        let (k0, k1) = k.split_at_mut(1);
+        let f0 = m.start().to_vec();
         initial_step(
             system,
             t,
             y,
-            &k0[0],
+            &f0,
             settings,
-            &mut y_stage,
-            &mut k1[0],
+            M::ORDER,
+            &mut y_switch,
+            &mut y_new,
             &mut stats,
         )
     };
     h = h.min(settings.h_max).max(settings.h_min);
-    let (beta, expo1, safe, facc1, facc2) = (0.04, 0.2 - 0.04 * 0.75, 0.9, 1.0 / 0.2, 1.0 / 10.0);
+    let ctl = M::CONTROLLER;
     let mut facold: f64 = 1e-4;
     let mut last_rejected = false;
     if system.after_step(y, None) {
-        system.rhs(t, y, &mut k[0]);
+        system.rhs(t, y, m.start());
         stats.rhs_evaluations += 1;
     }
     loop {
@@ -200,91 +289,46 @@ pub fn integrate<S: OdeSystem>(
         if last {
             h = t_end - t;
         }
-        // Stages.
-        let [k1, k2, k3, k4, k5, k6, k7] = &mut k;
-        for i in 0..n {
-            y_stage[i] = y[i] + h * A21 * k1[i];
-        }
-        system.rhs(t + C2 * h, &y_stage, k2);
-        for i in 0..n {
-            y_stage[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
-        }
-        system.rhs(t + C3 * h, &y_stage, k3);
-        for i in 0..n {
-            y_stage[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
-        }
-        system.rhs(t + C4 * h, &y_stage, k4);
-        for i in 0..n {
-            y_stage[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
-        }
-        system.rhs(t + C5 * h, &y_stage, k5);
-        for i in 0..n {
-            y_stage[i] =
-                y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
-        }
-        system.rhs(t + h, &y_stage, k6);
-        for i in 0..n {
-            y_new[i] =
-                y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
-        }
-        system.rhs(t + h, &y_new, k7);
-        stats.rhs_evaluations += 6;
-        // Error estimate (RMS over the controlled components).
-        let mut err = 0.0;
-        for i in 0..settings.controlled {
-            let e =
-                h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-            let sc = settings.atol[i] + settings.rtol * y[i].abs().max(y_new[i].abs());
-            err += (e / sc) * (e / sc);
-        }
-        err = (err / settings.controlled.max(1) as f64).sqrt();
+        let err = m.attempt(system, t, y, h, settings, &mut y_new);
+        stats.rhs_evaluations += M::TRIAL_EVALUATIONS;
         if !err.is_finite() {
             return (stats, Some(Stop::NonFinite { t }));
         }
-        let fac11 = err.powf(expo1);
-        let fac = (fac11 / facold.powf(beta) / safe).clamp(facc2, facc1);
+        let fac11 = err.powf(ctl.expo);
+        let fac = (fac11 / facold.powf(ctl.beta) / ctl.safe).clamp(ctl.grow, ctl.shrink);
         let mut h_new = h / fac;
         if err <= 1.0 {
-            // Dense output coefficients (contd5).
-            for i in 0..n {
-                let ydiff = y_new[i] - y[i];
-                let bspl = h * k1[i] - ydiff;
-                cont[0][i] = y[i];
-                cont[1][i] = ydiff;
-                cont[2][i] = bspl;
-                cont[3][i] = ydiff - h * k7[i] - bspl;
-                cont[4][i] = h
-                    * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
-            }
+            m.accept(system, t, y, h, &y_new);
+            stats.rhs_evaluations += M::ACCEPT_EVALUATIONS;
             let t_trial = if last { t_end } else { t + h };
             let trial = StepView {
                 t_old: t,
                 t_new: t_trial,
                 h,
                 y_new: &y_new,
-                cont: &cont,
+                dense: m.dense(),
             };
             if let Some((ts, which)) = system.locate_switch(&trial) {
                 if ts > t && ts < t_trial {
                     // A switch inside the step: the frozen regime is right on [t, ts], so the
                     // step's dense output is accurate there. Accept the step up to ts from it,
                     // apply the switch and restart (one extra evaluation, no step thrown away).
-                    trial.interpolate_all(ts, &mut y_stage);
+                    trial.interpolate_all(ts, &mut y_switch);
                     stats.switch_landings += 1;
                     facold = err.max(1e-4);
                     stats.accepted_steps += 1;
                     let t_old = t;
                     t = ts;
-                    y.copy_from_slice(&y_stage);
+                    y.copy_from_slice(&y_switch);
                     system.after_step(y, Some(which));
-                    system.rhs(t, y, k1);
+                    system.rhs(t, y, m.start());
                     stats.rhs_evaluations += 1;
                     let view = StepView {
                         t_old,
                         t_new: t,
                         h,
                         y_new: y,
-                        cont: &cont,
+                        dense: m.dense(),
                     };
                     if let Control::Stop(reason) = observer(&view) {
                         return (stats, Some(Stop::Observer(reason)));
@@ -302,9 +346,9 @@ pub fn integrate<S: OdeSystem>(
             let t_old = t;
             t = t_trial;
             y.copy_from_slice(&y_new);
-            std::mem::swap(k1, k7); // FSAL
+            m.advance();
             if system.after_step(y, None) {
-                system.rhs(t, y, k1);
+                system.rhs(t, y, m.start());
                 stats.rhs_evaluations += 1;
             }
             let view = StepView {
@@ -312,7 +356,7 @@ pub fn integrate<S: OdeSystem>(
                 t_new: t,
                 h: t - t_old,
                 y_new: y,
-                cont: &cont,
+                dense: m.dense(),
             };
             if let Control::Stop(reason) = observer(&view) {
                 return (stats, Some(Stop::Observer(reason)));
@@ -322,18 +366,42 @@ pub fn integrate<S: OdeSystem>(
             }
             last_rejected = false;
         } else {
-            h_new = h / (fac11 / safe).min(facc1);
+            h_new = h / (fac11 / ctl.safe).min(ctl.shrink);
             stats.rejected_steps += 1;
             last_rejected = true;
         }
         h = h_new.min(settings.h_max);
-        if h < settings.h_min {
+        // (A short last step that reaches t_end proposes a short next one: not an error.)
+        if h < settings.h_min && t < t_end {
             return (stats, Some(Stop::StepTooSmall { t, h }));
         }
     }
 }
 
-/// Hairer's starting-step heuristic (`hinit`).
+/// `out = Σ a_j k_j` over `terms` (stage index j, coefficient a_j), summed in their order.
+#[inline]
+fn weighted_sum(out: &mut [f64], terms: &[(usize, f64)], k: &[Vec<f64>]) {
+    let ((j0, a0), rest) = terms.split_first().expect("a combination has terms");
+    for (o, &kj) in out.iter_mut().zip(&k[*j0]) {
+        *o = a0 * kj;
+    }
+    for &(j, a) in rest {
+        for (o, &kj) in out.iter_mut().zip(&k[j]) {
+            *o += a * kj;
+        }
+    }
+}
+
+/// `out = y + h Σ a_j k_j` (a stage's argument or the new solution).
+#[inline]
+fn stage_state(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[Vec<f64>]) {
+    weighted_sum(out, terms, k);
+    for (o, &yi) in out.iter_mut().zip(y) {
+        *o = yi + h * *o;
+    }
+}
+
+/// Hairer's starting-step heuristic (`hinit`) for a method of order `order`.
 #[allow(clippy::too_many_arguments)]
 fn initial_step<S: OdeSystem>(
     system: &mut S,
@@ -341,37 +409,37 @@ fn initial_step<S: OdeSystem>(
     y: &[f64],
     f0: &[f64],
     s: &Settings,
+    order: i32,
     y1: &mut [f64],
     f1: &mut [f64],
     stats: &mut Stats,
 ) -> f64 {
     let m = s.controlled.max(1);
-    let norm = |v: &[f64]| -> f64 {
+    let norm = |v: &mut dyn Iterator<Item = f64>| -> f64 {
         let mut acc = 0.0;
-        for i in 0..s.controlled {
+        for (i, v) in v.take(s.controlled).enumerate() {
             let sc = s.atol[i] + s.rtol * y[i].abs();
-            acc += (v[i] / sc).powi(2);
+            acc += (v / sc).powi(2);
         }
         (acc / m as f64).sqrt()
     };
-    let (d0, d1) = (norm(y), norm(f0));
+    let (d0, d1) = (norm(&mut y.iter().copied()), norm(&mut f0.iter().copied()));
     let h0 = if d0 < 1e-10 || d1 < 1e-10 {
         1e-6
     } else {
         0.01 * d0 / d1
     };
     let h0 = h0.min(s.h_max);
-    for i in 0..y.len() {
-        y1[i] = y[i] + h0 * f0[i];
+    for ((y1, &y), &f) in y1.iter_mut().zip(y).zip(f0) {
+        *y1 = y + h0 * f;
     }
     system.rhs(t + h0, y1, f1);
     stats.rhs_evaluations += 1;
-    let diff: Vec<f64> = f1.iter().zip(f0).map(|(a, b)| a - b).collect();
-    let d2 = norm(&diff) / h0;
+    let d2 = norm(&mut f1.iter().zip(f0).map(|(a, b)| a - b)) / h0;
     let h1 = if d1.max(d2) <= 1e-15 {
         (h0 * 1e-3).max(1e-6)
     } else {
-        (0.01 / d1.max(d2)).powf(0.2)
+        (0.01 / d1.max(d2)).powf(1.0 / order as f64)
     };
     (100.0 * h0).min(h1).min(s.h_max)
 }
@@ -406,38 +474,202 @@ mod tests {
         }
     }
 
-    /// Damped oscillator: final state and dense output match the closed form
-    /// x(t) = e^{−ζωt}(cos ω_d t + ζω/ω_d sin ω_d t).
+    const METHODS: [Method; 2] = [Method::Dopri5, Method::Dop853];
+
+    /// Damped oscillator, each method: final state and dense output match the closed form
+    /// x(t) = e^{−ζωt}(cos ω_d t + ζω/ω_d sin ω_d t), and the evaluation count is the method's
+    /// (DOPRI5: 6 per step with FSAL; DOP853: 11 per trial step, 1 FSAL and 3 dense-output
+    /// stages per accepted step; both: 1 initial derivative and 1 for the starting step).
     #[test]
     fn damped_oscillator_closed_form() {
         let (w, z) = (2.0f64, 0.05f64);
         let wd = w * (1.0 - z * z).sqrt();
         let exact = |t: f64| (-z * w * t).exp() * ((wd * t).cos() + z * w / wd * (wd * t).sin());
-        let mut sys = Oscillator { w, z };
-        let mut y = [1.0, 0.0];
-        let mut max_dense_err = 0.0f64;
-        let (stats, stop) = integrate(&mut sys, 0.0, &mut y, 20.0, &settings(1e-10), |v| {
-            let tm = 0.5 * (v.t_old + v.t_new);
-            max_dense_err = max_dense_err.max((v.interpolate(0, tm) - exact(tm)).abs());
-            Control::Continue
-        });
-        assert!(stop.is_none());
-        assert!((y[0] - exact(20.0)).abs() < 1e-8, "{}", y[0] - exact(20.0));
-        assert!(max_dense_err < 1e-7, "dense output error {max_dense_err}");
-        assert_eq!(
-            stats.rhs_evaluations,
-            1 + 1 + 6 * (stats.accepted_steps + stats.rejected_steps)
-        );
+        for method in METHODS {
+            let mut sys = Oscillator { w, z };
+            let mut y = [1.0, 0.0];
+            let mut max_dense_err = 0.0f64;
+            let (stats, stop) =
+                integrate_with(method, &mut sys, 0.0, &mut y, 20.0, &settings(1e-10), |v| {
+                    for s in [0.25, 0.5, 0.75] {
+                        let tm = v.t_old + s * (v.t_new - v.t_old);
+                        max_dense_err = max_dense_err.max((v.interpolate(0, tm) - exact(tm)).abs());
+                    }
+                    Control::Continue
+                });
+            assert!(stop.is_none());
+            assert!(
+                (y[0] - exact(20.0)).abs() < 1e-8,
+                "{method:?}: {}",
+                y[0] - exact(20.0)
+            );
+            assert!(
+                max_dense_err < 1e-7,
+                "{method:?}: dense output error {max_dense_err}"
+            );
+            let trials = stats.accepted_steps + stats.rejected_steps;
+            let expected = match method {
+                Method::Dopri5 => 2 + 6 * trials,
+                Method::Dop853 => 2 + 11 * trials + 4 * stats.accepted_steps,
+            };
+            assert_eq!(stats.rhs_evaluations, expected, "{method:?}");
+        }
     }
 
-    /// The step budget ends the run with a clear reason.
+    /// The step budget ends the run with a clear reason (each method).
     #[test]
     fn step_budget_is_reported() {
-        let mut sys = Oscillator { w: 2.0, z: 0.0 };
-        let mut y = [1.0, 0.0];
-        let mut s = settings(1e-12);
-        s.max_steps = 10;
-        let (_, stop) = integrate(&mut sys, 0.0, &mut y, 100.0, &s, |_| Control::Continue);
-        assert!(matches!(stop, Some(Stop::StepBudget { .. })));
+        for method in METHODS {
+            let mut sys = Oscillator { w: 2.0, z: 0.0 };
+            let mut y = [1.0, 0.0];
+            let mut s = settings(1e-12);
+            s.max_steps = 10;
+            let (_, stop) = integrate_with(method, &mut sys, 0.0, &mut y, 100.0, &s, |_| {
+                Control::Continue
+            });
+            assert!(matches!(stop, Some(Stop::StepBudget { .. })), "{method:?}");
+        }
+    }
+
+    /// Convergence orders with fixed steps (h_initial = h_min = h_max, tolerances so loose that
+    /// nothing is rejected) on the nonautonomous y' = y cos t, y(0) = 1 (y = e^{sin t}) over
+    /// [0, 4]: halving h divides the end-point error by 2^p (p = 5, 8; measured 4.85, 8.26) and
+    /// the worst dense-output error at the step quarters by 2^(q+1) (continuous extensions of
+    /// order q = 4, 7, whose local error O(h^(q+1)) dominates here; measured 5.01, 8.07), each
+    /// within 0.5.
+    #[test]
+    fn fixed_step_convergence_orders() {
+        struct Growth;
+        impl OdeSystem for Growth {
+            fn dim(&self) -> usize {
+                1
+            }
+            fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+                dy[0] = y[0] * t.cos();
+            }
+        }
+        let t_end = 4.0;
+        let exact = |t: f64| t.sin().exp();
+        for (method, p, q, steps) in [(Method::Dopri5, 5, 4, 40usize), (Method::Dop853, 8, 7, 10)] {
+            let run = |steps: usize| -> (f64, f64) {
+                // Slightly long, so that rounding in t never leaves a sliver of a last step.
+                let h = t_end / steps as f64 * (1.0 + 1e-12);
+                let mut y = [1.0];
+                let s = Settings {
+                    rtol: 1.0,
+                    atol: vec![1e6],
+                    controlled: 1,
+                    h_min: h * (1.0 - 1e-9),
+                    h_max: h,
+                    max_steps: 10 * steps as u64,
+                    h_initial: h,
+                };
+                let mut dense = 0.0f64;
+                let (stats, stop) =
+                    integrate_with(method, &mut Growth, 0.0, &mut y, t_end, &s, |v| {
+                        for f in [0.25, 0.5, 0.75] {
+                            let tm = v.t_old + f * (v.t_new - v.t_old);
+                            dense = dense.max((v.interpolate(0, tm) - exact(tm)).abs());
+                        }
+                        Control::Continue
+                    });
+                assert!(
+                    stop.is_none() && stats.rejected_steps == 0,
+                    "{stop:?} {stats:?}"
+                );
+                assert_eq!(stats.accepted_steps, steps as u64);
+                ((y[0] - exact(t_end)).abs(), dense)
+            };
+            let (e1, d1) = run(steps);
+            let (e2, d2) = run(2 * steps);
+            let order = (e1 / e2).log2();
+            let dense_order = (d1 / d2).log2();
+            assert!(
+                (order - p as f64).abs() < 0.5,
+                "{method:?}: end-point order {order} (errors {e1:e}, {e2:e})"
+            );
+            assert!(
+                (dense_order - (q + 1) as f64).abs() < 0.5,
+                "{method:?}: dense-output order {dense_order} (errors {d1:e}, {d2:e})"
+            );
+        }
+    }
+
+    /// A switched system: ÿ = −sgn(y) (a bang-bang oscillator, period 4√2 from y(0) = 1,
+    /// ẏ(0) = 0: y = 1 − t²/2 until t = √2, then mirrored). With the sign frozen per regime and
+    /// the steps landed on its zeros, each method reproduces the piecewise-parabolic closed form
+    /// to 1e-9 and lands on every switch (2 per half period).
+    #[test]
+    fn switch_landings_reproduce_bang_bang_oscillator() {
+        struct BangBang {
+            sign: f64,
+        }
+        impl OdeSystem for BangBang {
+            fn dim(&self) -> usize {
+                2
+            }
+            fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+                dy[0] = y[1];
+                dy[1] = -self.sign;
+            }
+            fn locate_switch(&self, step: &StepView) -> Option<(f64, usize)> {
+                if step.y_new[0] * self.sign >= 0.0 {
+                    return None;
+                }
+                let (mut a, mut b) = (step.t_old, step.t_new);
+                for _ in 0..200 {
+                    let m = 0.5 * (a + b);
+                    if step.interpolate(0, m) * self.sign > 0.0 {
+                        a = m;
+                    } else {
+                        b = m;
+                    }
+                }
+                Some((b, 0))
+            }
+            fn after_step(&mut self, _y: &[f64], switched: Option<usize>) -> bool {
+                if switched.is_some() {
+                    self.sign = -self.sign;
+                }
+                switched.is_some()
+            }
+        }
+        let period = 4.0 * 2f64.sqrt();
+        let exact = |t: f64| {
+            let tau = t.rem_euclid(period);
+            let quarter = 2f64.sqrt();
+            match tau {
+                x if x <= quarter => 1.0 - x * x / 2.0,
+                x if x <= 3.0 * quarter => {
+                    let d = x - 2.0 * quarter;
+                    -1.0 + d * d / 2.0
+                }
+                x => {
+                    let d = x - period;
+                    1.0 - d * d / 2.0
+                }
+            }
+        };
+        for method in METHODS {
+            let mut sys = BangBang { sign: 1.0 };
+            let mut y = [1.0, 0.0];
+            let mut worst = 0.0f64;
+            let t_end = 5.0 * period;
+            let (stats, stop) = integrate_with(
+                method,
+                &mut sys,
+                0.0,
+                &mut y,
+                t_end,
+                &settings(1e-10),
+                |v| {
+                    worst = worst.max((v.y_new[0] - exact(v.t_new)).abs());
+                    Control::Continue
+                },
+            );
+            assert!(stop.is_none());
+            assert!(worst < 1e-9, "{method:?}: {worst:e}");
+            assert_eq!(stats.switch_landings, 10, "{method:?}");
+        }
     }
 }

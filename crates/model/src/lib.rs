@@ -44,6 +44,7 @@ pub mod quadrature;
 pub mod response;
 pub mod simd;
 pub mod simulate;
+pub mod turning_points;
 pub mod units;
 
 pub use bridge::Bridge;

@@ -10,8 +10,9 @@ use crate::bridge::Bridge;
 use crate::config::SimulationSettings;
 use crate::error::{ModelError, Result};
 use crate::galerkin::basis;
-use crate::integrate::{integrate, Control, OdeSystem, Settings, StepView, Stop};
+use crate::integrate::{integrate_with, Control, Method, OdeSystem, Settings, StepView, Stop};
 use crate::response::{AmplitudeWindows, ClusterResponse, EnergyBalance};
+use crate::turning_points::{Output, TurningPoints};
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -108,6 +109,14 @@ impl<'a> Simulator<'a> {
     /// The settings in use.
     pub fn settings(&self) -> &SimulationSettings {
         &self.settings
+    }
+
+    /// The Runge–Kutta pair used (`simulation.integrator`, `auto` resolved on whether a device
+    /// has a switching law).
+    pub fn method(&self) -> Method {
+        self.settings
+            .integrator
+            .method(self.array.hysteretic_devices() > 0)
     }
 
     /// The initial state of MODEL.md §8: q_k = (a_u/l)/k, p_k = a_θ/k, everything else zero.
@@ -229,19 +238,51 @@ impl<'a> Simulator<'a> {
             }
             out
         };
-        let record_sample = |state: &[f64], t: f64, history: &mut History| {
-            let [u, th, ud, thd] = quarter(state);
+        let record_sample = |at_quarter: [f64; 4], traveled: f64, t: f64, history: &mut History| {
+            let [u, th, ud, thd] = at_quarter;
             history.t_s.push(sc.seconds(t));
             history.u_m.push(sc.metres(u));
             history.theta_deg.push(th * deg);
             history.u_dot_m_s.push(sc.velocity_m_s(ud));
             history.theta_dot_deg_s.push(sc.rate_rad_s(thd) * deg);
-            history.traveled_m.push(sc.metres(state[layout.traveled()]));
+            history.traveled_m.push(sc.metres(traveled));
         };
         if record {
-            record_sample(&x, 0.0, &mut history);
+            record_sample(quarter(&x), 0.0, 0.0, &mut history);
         }
         next_sample += 1;
+        let amplitude_start = 0.75 * t_end;
+        // u(l/4) and θ(l/4) as outputs of the state, and their rates.
+        let u_quarter = Output {
+            value: layout.q(),
+            rate: layout.q_dot(),
+            weights: &quarter_phi,
+        };
+        let theta_quarter = Output {
+            value: layout.p(),
+            rate: layout.p_dot(),
+            weights: &quarter_phi,
+        };
+        let u_dot_quarter = Output {
+            value: layout.q_dot(),
+            ..u_quarter
+        };
+        let theta_dot_quarter = Output {
+            value: layout.p_dot(),
+            ..theta_quarter
+        };
+        // u, θ, u̇, θ̇ at l/4 on a step's dense output (only the deck components interpolated).
+        let quarter_at = |v: &StepView, t: f64| -> [f64; 4] {
+            [
+                u_quarter.value_at(v, t),
+                theta_quarter.value_at(v, t),
+                u_dot_quarter.value_at(v, t),
+                theta_dot_quarter.value_at(v, t),
+            ]
+        };
+        // D = ∫|u̇(l/4)| dt̂ (nondimensional), the total variation of u(l/4) over the accepted
+        // steps, from their ends and the turning points inside them.
+        let mut traveled = 0.0;
         let mut interrupted = false;
         let mut t_last = 0.0;
         let observer = |v: &StepView| -> Control {
@@ -256,6 +297,10 @@ impl<'a> Simulator<'a> {
             if y[..layout.dynamic()].iter().any(|a| !a.is_finite()) {
                 return Control::Stop("the state became non-finite".into());
             }
+            let u_turns = TurningPoints::find(v, &u_quarter, DECK_SUBINTERVALS);
+            let u_old = u_quarter.value_at(v, v.t_old);
+            let traveled_old = traveled;
+            traveled += u_turns.variation(u_old, v.t_new, u_quarter.of(y));
             // Divergence: |u| or |θ| anywhere on the deck (Σ|q_k| bounds max|u|; check on a
             // fine grid only when the bound is reached).
             let worst = |coef: &[f64]| -> f64 {
@@ -279,31 +324,63 @@ impl<'a> Simulator<'a> {
                     self.settings.divergence_bound_deg
                 ));
             }
-            // Amplitudes at the accepted step ends.
-            let [u, th, _, _] = quarter(y);
-            windows.record(v.t_new, sc.metres(u), th * deg);
+            // Amplitudes at the accepted step ends and, in the amplitude window, at the turning
+            // points of u(l/4) and θ(l/4) inside the step.
+            windows.record(
+                v.t_new,
+                sc.metres(u_quarter.of(y)),
+                theta_quarter.of(y) * deg,
+            );
+            if v.t_new >= amplitude_start {
+                let theta_turns = TurningPoints::find(v, &theta_quarter, DECK_SUBINTERVALS);
+                for (t, _) in u_turns.iter().chain(theta_turns.iter()) {
+                    let [u, th, _, _] = quarter_at(v, t);
+                    windows.record(t, sc.metres(u), th * deg);
+                }
+            }
+            // Strokes: the step ends and the turning points of each y_i inside the step.
             for (c, cl) in self.array.clusters.iter().enumerate() {
                 for i in cl.devices.clone() {
-                    strokes[c] = strokes[c].max(y[layout.y() + i].abs());
+                    let stroke = Output {
+                        value: layout.y() + i,
+                        rate: layout.y_dot() + i,
+                        weights: &[1.0],
+                    };
+                    let mut largest = y[stroke.value].abs();
+                    if v.start(stroke.rate) * y[stroke.rate] < 0.0 {
+                        for (_, g) in TurningPoints::find(v, &stroke, 1).iter() {
+                            largest = largest.max(g.abs());
+                        }
+                    }
+                    strokes[c] = strokes[c].max(largest);
                 }
             }
             // Samples inside (t_old, t_new].
             while (next_sample as f64) * dt <= v.t_new + 1e-12 * t_end {
                 let ts = (next_sample as f64 * dt).min(t_end);
-                v.interpolate_all(ts, &mut deck);
-                let [u, th, _, _] = quarter(&deck);
-                windows.record(ts, sc.metres(u), th * deg);
-                if window_start.is_none() && ts >= 0.75 * t_end {
+                let at_quarter = quarter_at(v, ts);
+                windows.record(ts, sc.metres(at_quarter[0]), at_quarter[1] * deg);
+                if window_start.is_none() && ts >= amplitude_start {
+                    v.interpolate_all(ts, &mut deck);
                     window_start = Some((deck.clone(), ts));
                 }
                 if record {
-                    record_sample(&deck, ts, &mut history);
+                    let d = traveled_old + u_turns.variation(u_old, ts, at_quarter[0]);
+                    record_sample(at_quarter, d, ts, &mut history);
                 }
                 next_sample += 1;
             }
             Control::Continue
         };
-        let (stats, stop) = integrate(&mut system, 0.0, &mut x, t_end, &settings, observer);
+        let (stats, stop) = integrate_with(
+            self.method(),
+            &mut system,
+            0.0,
+            &mut x,
+            t_end,
+            &settings,
+            observer,
+        );
         if interrupted {
             return Err(ModelError::Interrupted);
         }
@@ -389,7 +466,6 @@ impl<'a> Simulator<'a> {
             }
             _ => EnergyBalance::default(),
         };
-        let traveled = x[layout.traveled()];
         let summary = SimulationSummary {
             speed_m_s,
             duration_s: self.settings.duration_s,
@@ -420,6 +496,13 @@ impl<'a> Simulator<'a> {
         })
     }
 }
+
+/// Parts of each step searched for a turning point of u(l/4) and θ(l/4); the device strokes
+/// are searched in one part (sign change of ẏ_i between the step ends). On the benchmark runs
+/// (65 m/s, 1200 s: uncontrolled N = 8 with DOP853, VE and H designs N = 6) 2 parts gave the
+/// same D, amplitudes and strokes as 4, while 1 part missed a pair of turning points of the
+/// uncontrolled u(l/4) (D 1.2e-7 lower).
+const DECK_SUBINTERVALS: usize = 2;
 
 fn finite_or_zero(x: f64) -> f64 {
     if x.is_finite() {
