@@ -5,9 +5,9 @@ mod common;
 use common::*;
 use model::absorber::{AbsorberArray, RestoringLaw, ViscoElastic};
 use model::assembly::AeroelasticSystem;
-use model::config::{CoefficientSource, SimulationSettings};
+use model::config::{CoefficientSource, IntegratorChoice, SimulationSettings};
 use model::flutter::FlutterAnalysis;
-use model::integrate::{integrate, Control, OdeSystem, Settings};
+use model::integrate::{integrate, Control, Method, OdeSystem, Settings};
 use model::simulate::Simulator;
 use model::Bridge;
 
@@ -282,5 +282,150 @@ fn switching_events_agree_with_live_signs_and_save_work() {
         "{} vs {}",
         a.rhs_evaluations,
         b.rhs_evaluations
+    );
+}
+
+/// The uncontrolled benchmark run (N = 8, 65 m/s, 1200 s, the bundled tolerances) with a given
+/// integrator.
+fn uncontrolled_n8(integrator: IntegratorChoice) -> model::simulate::SimulationSummary {
+    let bridge = bridge_with_modes(8);
+    let none = AbsorberArray::empty();
+    let mut s = settings(1200.0);
+    s.integrator = integrator;
+    Simulator::new(&bridge, &none, &s)
+        .unwrap()
+        .run(65.0, false, None)
+        .unwrap()
+        .summary
+}
+
+/// Solver statistics of a fixed case, pinned (as diffsol pins its solvers' counts), so that a
+/// silent change of either algorithm (tableau, error norm, step-size control, starting step,
+/// switch handling) shows: the uncontrolled bridge, N = 8, 65 m/s, 1200 s, rtol 1e-7,
+/// atol 1e-9, with DOPRI5 and with DOP853. The counts depend only on IEEE arithmetic and libm's
+/// sin/pow; if a platform's libm differs in the last bit they may move by a step, and the
+/// amplitudes must not (see the next test).
+#[test]
+fn solver_statistics_are_pinned() {
+    let dopri5 = uncontrolled_n8(IntegratorChoice::Dopri5);
+    assert_eq!(
+        (dopri5.steps, dopri5.rejected_steps, dopri5.rhs_evaluations),
+        (25404, 3, 152444),
+        "DOPRI5"
+    );
+    let dop853 = uncontrolled_n8(IntegratorChoice::Dop853);
+    assert_eq!(
+        (dop853.steps, dop853.rejected_steps, dop853.rhs_evaluations),
+        (5682, 203, 87465),
+        "DOP853"
+    );
+}
+
+/// The LCO amplitudes and the traveled distance are taken from the step ends and the turning
+/// points on the dense output, so they do not depend on where the steps end: DOPRI5 (25 404
+/// steps) and DOP853 (5 682 steps) agree within 1e-6 on the uncontrolled run (measured: u 1e-8,
+/// θ 1e-7, D 4e-7; from the step ends alone θ differed by 1.1e-3), and within 1e-3 of the
+/// maxima of the previous step-end sampling (u 3.73067 m, θ 13.9352°, D 1915.011 m).
+#[test]
+fn amplitudes_and_distance_do_not_depend_on_the_integrator() {
+    let a = uncontrolled_n8(IntegratorChoice::Dopri5);
+    let b = uncontrolled_n8(IntegratorChoice::Dop853);
+    let rel = |x: f64, y: f64| (x / y - 1.0).abs();
+    let (ua, ub) = (a.u_amplitude_m.unwrap(), b.u_amplitude_m.unwrap());
+    let (ta, tb) = (
+        a.theta_amplitude_deg.unwrap(),
+        b.theta_amplitude_deg.unwrap(),
+    );
+    assert!(rel(ua, ub) < 1e-6, "u: {ua} vs {ub} m");
+    assert!(rel(ta, tb) < 1e-6, "θ: {ta} vs {tb} deg");
+    assert!(
+        rel(a.traveled_distance_m, b.traveled_distance_m) < 1e-6,
+        "D: {} vs {} m",
+        a.traveled_distance_m,
+        b.traveled_distance_m
+    );
+    assert!(rel(ub, 3.73067) < 1e-3 && rel(tb, 13.9352) < 1e-3);
+    assert!(rel(b.traveled_distance_m, 1915.011) < 1e-3);
+}
+
+/// DOP853 handles the switching events of the H-TMD design (frozen Bouc–Wen signs, steps
+/// landed on their changes) as DOPRI5 does: over 600 s at 65 m/s the amplitudes, D and the
+/// strokes agree within 1e-5 (with live signs the kinks would cost DOP853 millions of
+/// evaluations; here it needs fewer than 3 per DOPRI5 evaluation).
+#[test]
+fn dop853_lands_on_the_switches_of_the_h_design() {
+    let bridge = bridge_with_modes(6);
+    let array = design("configs/designs/h-paper.json")
+        .build(&bridge)
+        .unwrap();
+    let run = |integrator| {
+        let mut s = settings(600.0);
+        s.integrator = integrator;
+        let sim = Simulator::new(&bridge, &array, &s).unwrap();
+        (sim.method(), sim.run(65.0, false, None).unwrap().summary)
+    };
+    let (auto_method, a) = run(IntegratorChoice::Auto);
+    let (method, b) = run(IntegratorChoice::Dop853);
+    assert_eq!((auto_method, method), (Method::Dopri5, Method::Dop853));
+    let rel = |x: f64, y: f64| (x / y - 1.0).abs();
+    assert!(rel(a.u_amplitude_m.unwrap(), b.u_amplitude_m.unwrap()) < 1e-5);
+    assert!(
+        rel(
+            a.theta_amplitude_deg.unwrap(),
+            b.theta_amplitude_deg.unwrap()
+        ) < 1e-5
+    );
+    assert!(rel(a.traveled_distance_m, b.traveled_distance_m) < 1e-5);
+    for (ca, cb) in a.clusters.iter().zip(&b.clusters) {
+        assert!(
+            rel(ca.max_stroke_m, cb.max_stroke_m) < 1e-5,
+            "{ca:?} vs {cb:?}"
+        );
+    }
+    assert!(
+        b.rhs_evaluations < 3 * a.rhs_evaluations,
+        "{} vs {}",
+        b.rhs_evaluations,
+        a.rhs_evaluations
+    );
+}
+
+/// `simulation.integrator`: `auto` picks DOP853 without switching laws and DOPRI5 with them,
+/// the explicit choices are kept, and an unknown name is refused naming the field and the
+/// valid values.
+#[test]
+fn integrator_choice_is_read_and_resolved() {
+    let bridge = bridge_with_modes(4);
+    let none = AbsorberArray::empty();
+    let h = design("configs/designs/h-paper.json")
+        .build(&bridge)
+        .unwrap();
+    let ve = design("configs/designs/ve-paper.json")
+        .build(&bridge)
+        .unwrap();
+    let method = |array: &AbsorberArray, choice| {
+        let mut s = settings(10.0);
+        s.integrator = choice;
+        Simulator::new(&bridge, array, &s).unwrap().method()
+    };
+    assert_eq!(method(&none, IntegratorChoice::Auto), Method::Dop853);
+    assert_eq!(method(&ve, IntegratorChoice::Auto), Method::Dop853);
+    assert_eq!(method(&h, IntegratorChoice::Auto), Method::Dopri5);
+    assert_eq!(method(&h, IntegratorChoice::Dop853), Method::Dop853);
+    assert_eq!(method(&none, IntegratorChoice::Dopri5), Method::Dopri5);
+    let text = std::fs::read_to_string(repo("configs/runyang.json")).unwrap();
+    let with = |name: &str| {
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        v["simulation"]["integrator"] = serde_json::Value::String(name.into());
+        model::BridgeConfig::parse(&v.to_string(), "test.json")
+    };
+    assert_eq!(
+        with("dop853").unwrap().simulation.integrator,
+        IntegratorChoice::Dop853
+    );
+    let err = with("rk4").unwrap_err().to_string();
+    assert!(
+        err.contains("simulation.integrator") && err.contains("rk4") && err.contains("dop853"),
+        "{err}"
     );
 }
