@@ -46,10 +46,9 @@ pub struct AeroLoads {
     /// r = Σ_k φ_k (rate_scale q̇_k + pitch_scale ṗ_k): −1/U and −a b/U.
     rate_scale: f64,
     pitch_scale: f64,
-    /// P b C_L, P b C_D, P b² C_M, ascending powers of α_E.
-    lift: Vec<F64x4>,
-    drag: Vec<F64x4>,
-    moment: Vec<F64x4>,
+    /// [P b C_L, P b C_D, P b² C_M] per power of α_E, highest first, the shorter polynomials
+    /// padded with leading zeros (one Horner loop for the three).
+    coefficients: Vec<[F64x4; 3]>,
     // Scratch, in the block order of the modes.
     rate: Vec<f64>,
     theta: Vec<f64>,
@@ -88,8 +87,19 @@ impl AeroLoads {
         let active = speed > 0.0;
         let pressure = aero.pressure(speed);
         let b = aero.b;
-        let scaled = |c: &[f64], s: f64| c.iter().map(|c| F64x4::splat(c * s)).collect();
-        let coefficients = &aero.coefficients;
+        let c = &aero.coefficients;
+        let polynomials = [
+            (&c.lift.coefficients, pressure * b),
+            (&c.drag.coefficients, pressure * b),
+            (&c.moment.coefficients, pressure * b * b),
+        ];
+        let terms = polynomials.iter().map(|(c, _)| c.len()).max().unwrap_or(0);
+        let coefficients = (0..terms)
+            .rev()
+            .map(|power| {
+                polynomials.map(|(c, scale)| F64x4::splat(c.get(power).map_or(0.0, |c| c * scale)))
+            })
+            .collect();
         AeroLoads {
             n: modes,
             odd: modes.div_ceil(2),
@@ -98,9 +108,7 @@ impl AeroLoads {
             phi_weighted: phi_weighted.into_iter().map(F64x4::from_array).collect(),
             rate_scale: if active { -1.0 / speed } else { 0.0 },
             pitch_scale: if active { -aero.pitch_arm / speed } else { 0.0 },
-            lift: scaled(&coefficients.lift.coefficients, pressure * b),
-            drag: scaled(&coefficients.drag.coefficients, pressure * b),
-            moment: scaled(&coefficients.moment.coefficients, pressure * b * b),
+            coefficients,
             rate: vec![0.0; modes],
             theta: vec![0.0; modes],
             sum_v: vec![F64x4::ZERO; modes],
@@ -134,8 +142,7 @@ impl AeroLoads {
         let (theta_odd, theta_even) = self.theta.split_at(odd);
         let (sum_v_odd, sum_v_even) = self.sum_v.split_at_mut(odd);
         let (sum_t_odd, sum_t_even) = self.sum_t.split_at_mut(odd);
-        let loads =
-            |ratio, theta| section_loads(&self.lift, &self.drag, &self.moment, ratio, theta);
+        let loads = |ratio, theta| section_loads(&self.coefficients, ratio, theta);
         for (phi, phi_w) in self
             .phi
             .chunks_exact(n)
@@ -183,31 +190,21 @@ impl AeroLoads {
 }
 
 /// F₂ and M at the lanes of a block from r and θ (MODEL.md §5): α_E = θ + arctan r,
-/// cos α_I = 1/√(1+r²), sin α_I = r/√(1+r²), F₂ = P b (C_L cos α_I + C_D sin α_I), M = P b² C_M.
+/// cos α_I = 1/√(1+r²), sin α_I = r/√(1+r²), F₂ = P b (C_L cos α_I + C_D sin α_I) =
+/// P b (C_L + r C_D)/√(1+r²), M = P b² C_M.
 #[inline(always)]
-fn section_loads(
-    lift: &[F64x4],
-    drag: &[F64x4],
-    moment: &[F64x4],
-    ratio: F64x4,
-    theta: F64x4,
-) -> (F64x4, F64x4) {
+fn section_loads(coefficients: &[[F64x4; 3]], ratio: F64x4, theta: F64x4) -> (F64x4, F64x4) {
     let one = F64x4::splat(1.0);
     let alpha = theta + atan(ratio);
     let cos_i = one / (one + ratio * ratio).sqrt();
-    let sin_i = ratio * cos_i;
-    let force = horner(lift, alpha) * cos_i + horner(drag, alpha) * sin_i;
-    (force, horner(moment, alpha))
-}
-
-/// Σ c_j α^j at every lane (Horner, ascending coefficients).
-#[inline(always)]
-fn horner(c: &[F64x4], alpha: F64x4) -> F64x4 {
-    let mut acc = F64x4::ZERO;
-    for &cj in c.iter().rev() {
-        acc = acc * alpha + cj;
+    // Horner for the three polynomials at once (the padding zeros are exact).
+    let (mut lift, mut drag, mut moment) = (F64x4::ZERO, F64x4::ZERO, F64x4::ZERO);
+    for &[l, d, m] in coefficients {
+        lift = lift * alpha + l;
+        drag = drag * alpha + d;
+        moment = moment * alpha + m;
     }
-    acc
+    ((lift + ratio * drag) * cos_i, moment)
 }
 
 #[cfg(test)]

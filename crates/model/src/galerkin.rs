@@ -128,8 +128,14 @@ impl Galerkin {
             Field::Torsional => (&self.stiffness_diag_torsional, self.cable_factor_torsional),
         };
         let s: f64 = factor * self.cable.iter().zip(x).map(|(a, x)| a * x).sum::<f64>();
-        for k in 0..self.n {
-            out[k] = diag[k] * x[k] + s * self.cable[k];
+        let n = self.n;
+        for (((o, &d), &x), &c) in out[..n]
+            .iter_mut()
+            .zip(&diag[..n])
+            .zip(&x[..n])
+            .zip(&self.cable[..n])
+        {
+            *o = d * x + s * c;
         }
     }
 

@@ -381,6 +381,70 @@ fn drive<S: OdeSystem, M: Scheme>(
 /// `out = Σ a_j k_j` over `terms` (stage index j, coefficient a_j), summed in their order.
 #[inline]
 fn weighted_sum(out: &mut [f64], terms: &[(usize, f64)], k: &[Vec<f64>]) {
+    combine(out, None, terms, k);
+}
+
+/// `out = y + h Σ a_j k_j` (a stage's argument or the new solution).
+#[inline]
+fn stage_state(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[Vec<f64>]) {
+    combine(out, Some((y, h)), terms, k);
+}
+
+/// `out = [y + h·] Σ a_j k_j`, in one pass over the components: dispatched on the number of
+/// terms to a version with that many fixed, so that the sum is unrolled and the loop over the
+/// components vectorizes. The sum is taken in the order of `terms`.
+fn combine(out: &mut [f64], base: Option<(&[f64], f64)>, terms: &[(usize, f64)], k: &[Vec<f64>]) {
+    macro_rules! dispatch {
+        ($($m:literal)*) => {
+            match terms.len() {
+                $($m => combine_fixed::<$m>(out, base, terms, k),)*
+                _ => combine_passes(out, base, terms, k),
+            }
+        };
+    }
+    dispatch!(1 2 3 4 5 6 7 8 9 10 11 12)
+}
+
+#[inline(always)]
+fn combine_fixed<const M: usize>(
+    out: &mut [f64],
+    base: Option<(&[f64], f64)>,
+    terms: &[(usize, f64)],
+    k: &[Vec<f64>],
+) {
+    let n = out.len();
+    let cols: [&[f64]; M] = std::array::from_fn(|m| &k[terms[m].0][..n]);
+    let coef: [f64; M] = std::array::from_fn(|m| terms[m].1);
+    match base {
+        Some((y, h)) => {
+            let y = &y[..n];
+            for i in 0..n {
+                let mut acc = coef[0] * cols[0][i];
+                for m in 1..M {
+                    acc += coef[m] * cols[m][i];
+                }
+                out[i] = y[i] + h * acc;
+            }
+        }
+        None => {
+            for i in 0..n {
+                let mut acc = coef[0] * cols[0][i];
+                for m in 1..M {
+                    acc += coef[m] * cols[m][i];
+                }
+                out[i] = acc;
+            }
+        }
+    }
+}
+
+/// The same for any number of terms, one pass per term.
+fn combine_passes(
+    out: &mut [f64],
+    base: Option<(&[f64], f64)>,
+    terms: &[(usize, f64)],
+    k: &[Vec<f64>],
+) {
     let ((j0, a0), rest) = terms.split_first().expect("a combination has terms");
     for (o, &kj) in out.iter_mut().zip(&k[*j0]) {
         *o = a0 * kj;
@@ -390,14 +454,10 @@ fn weighted_sum(out: &mut [f64], terms: &[(usize, f64)], k: &[Vec<f64>]) {
             *o += a * kj;
         }
     }
-}
-
-/// `out = y + h Σ a_j k_j` (a stage's argument or the new solution).
-#[inline]
-fn stage_state(out: &mut [f64], y: &[f64], h: f64, terms: &[(usize, f64)], k: &[Vec<f64>]) {
-    weighted_sum(out, terms, k);
-    for (o, &yi) in out.iter_mut().zip(y) {
-        *o = yi + h * *o;
+    if let Some((y, h)) = base {
+        for (o, &yi) in out.iter_mut().zip(y) {
+            *o = yi + h * *o;
+        }
     }
 }
 
