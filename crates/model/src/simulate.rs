@@ -58,16 +58,20 @@ pub struct Divergence {
 pub struct SimulationSummary {
     pub speed_m_s: f64,
     pub duration_s: f64,
-    /// max |u(l/4)| over the last 25 % of the run (m); null if the run diverged.
+    /// max |u(l/4)| over the last 25 % of the run (m), at the step ends, the samples and the
+    /// turning points of u(l/4) and θ(l/4) on the dense output; null if the run diverged.
     pub u_amplitude_m: Option<f64>,
     /// max |θ(l/4)| over the last 25 % of the run (deg); null if the run diverged.
     pub theta_amplitude_deg: Option<f64>,
     /// The last two windows (12.5 % each) agree within 1 %.
     pub settled: bool,
-    /// D = ∫|u̇(l/4)| dt over the simulated window (m), up to the divergence if any.
+    /// D = ∫|u̇(l/4)| dt over the simulated window (m), up to the divergence if any: the total
+    /// variation of u(l/4) over the step ends and the turning points between them.
     pub traveled_distance_m: f64,
     pub diverged: bool,
     pub divergence: Option<Divergence>,
+    /// The Runge–Kutta pair used (`simulation.integrator`, `auto` resolved).
+    pub integrator: Method,
     pub steps: u64,
     pub rejected_steps: u64,
     pub rhs_evaluations: u64,
@@ -483,6 +487,7 @@ impl<'a> Simulator<'a> {
                 speed_m_s,
                 reason,
             }),
+            integrator: self.method(),
             steps: stats.accepted_steps,
             rejected_steps: stats.rejected_steps,
             rhs_evaluations: system.evaluations(),
