@@ -283,14 +283,16 @@ impl Scheme for Dop853 {
         weighted_sum(&mut self.stage, E5, &self.k);
         let c = settings.controlled;
         let [(_, b1), (_, b9), (_, b12)] = BHH;
-        let (k1, k9, k12) = (&self.k[0], &self.k[8], &self.k[11]);
+        // Equal lengths, so that the loop runs without bounds checks.
+        let (k1, k9, k12) = (&self.k[0][..c], &self.k[8][..c], &self.k[11][..c]);
+        let (atol, y, y_new) = (&settings.atol[..c], &y[..c], &y_new[..c]);
+        let (increment, e5) = (&self.increment[..c], &self.stage[..c]);
         let (mut err5, mut err3) = (0.0, 0.0);
         for i in 0..c {
-            let sc = settings.atol[i] + settings.rtol * y[i].abs().max(y_new[i].abs());
-            let e3 = self.increment[i] - b1 * k1[i] - b9 * k9[i] - b12 * k12[i];
+            let sc = atol[i] + settings.rtol * y[i].abs().max(y_new[i].abs());
+            let e3 = increment[i] - b1 * k1[i] - b9 * k9[i] - b12 * k12[i];
             err3 += (e3 / sc) * (e3 / sc);
-            let e5 = self.stage[i];
-            err5 += (e5 / sc) * (e5 / sc);
+            err5 += (e5[i] / sc) * (e5[i] / sc);
         }
         let mut deno = err5 + 0.01 * err3;
         if deno <= 0.0 {
@@ -306,7 +308,8 @@ impl Scheme for Dop853 {
             stage_state(&mut self.stage, y, h, terms, done);
             system.rhs(t + c * h, &self.stage, &mut rest[0]);
         }
-        let (k1, k13) = (&self.k[0], &self.k[12]);
+        let n = self.cont.len();
+        let (k1, k13, y, y_new) = (&self.k[0][..n], &self.k[12][..n], &y[..n], &y_new[..n]);
         for (i, c) in self.cont.iter_mut().enumerate() {
             let ydiff = y_new[i] - y[i];
             let bspl = h * k1[i] - ydiff;

@@ -123,18 +123,14 @@ impl Scheme for Dopri5 {
 
     fn accept<S: OdeSystem>(&mut self, _system: &mut S, _t: f64, y: &[f64], h: f64, y_new: &[f64]) {
         weighted_sum(&mut self.stage, D, &self.k);
-        let k1 = &self.k[0];
-        let k7 = &self.k[6];
+        // Equal lengths, so that the loop runs without bounds checks.
+        let n = self.cont.len();
+        let (k1, k7, d) = (&self.k[0][..n], &self.k[6][..n], &self.stage[..n]);
+        let (y, y_new) = (&y[..n], &y_new[..n]);
         for (i, c) in self.cont.iter_mut().enumerate() {
             let ydiff = y_new[i] - y[i];
             let bspl = h * k1[i] - ydiff;
-            *c = [
-                y[i],
-                ydiff,
-                bspl,
-                ydiff - h * k7[i] - bspl,
-                h * self.stage[i],
-            ];
+            *c = [y[i], ydiff, bspl, ydiff - h * k7[i] - bspl, h * d[i]];
         }
     }
 
