@@ -4,7 +4,9 @@
 //! On x86_64 a [`F64x4`] is two SSE2 registers: SSE2 is part of the x86_64 baseline, so there is
 //! no runtime feature detection and no `target-cpu`. Elsewhere it is a plain array. Every
 //! operation is the IEEE operation lane by lane (no FMA, no reassociation), so a lane of a vector
-//! computation is bit-identical to the same computation in `f64`, on every machine.
+//! computation is bit-identical to the same computation in `f64`, on every machine. (Forcing the
+//! array version on x86_64 reproduced the pinned solver statistics and the amplitudes bit for
+//! bit; it was 14 % slower on the uncontrolled N = 8 run, which LLVM does not fully vectorize.)
 
 use std::ops::{Add, AddAssign, Div, Mul, Sub};
 
