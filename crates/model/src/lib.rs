@@ -19,7 +19,9 @@
 
 pub mod absorber;
 pub mod aero;
+pub mod aero_loads;
 pub mod assembly;
+pub mod atan;
 pub mod bridge;
 pub mod cable;
 pub mod config;
@@ -43,7 +45,9 @@ pub mod modes;
 pub mod paper_figures;
 pub mod quadrature;
 pub mod response;
+pub mod simd;
 pub mod simulate;
+pub mod turning_points;
 pub mod units;
 
 pub use bridge::Bridge;
