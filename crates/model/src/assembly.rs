@@ -375,6 +375,13 @@ impl AeroelasticSystem {
         best
     }
 
+    /// The frozen signs (sgn ẏ, sgn z) of each hysteretic device, indexed like its z state
+    /// (j = z index − `layout.z()`); 0 means not yet known. Read by the Jacobian of
+    /// [`crate::orbits::AeroelasticField`] so that it linearizes the regime the step uses.
+    pub fn regimes(&self) -> &[Regime] {
+        &self.regimes
+    }
+
     /// Applies a switch (flips the frozen sign it names) and sets every still-unknown sign from
     /// the state. Returns whether any sign changed.
     pub fn update_regimes(&mut self, x: &[f64], switched: Option<usize>) -> bool {

@@ -54,6 +54,9 @@ pub enum ModelError {
         speed_m_s: f64,
         reason: String,
     },
+    /// A periodic-orbit computation (shooting, continuation, Hopf analysis) that failed.
+    #[error("limit-cycle continuation failed at U = {speed_m_s:.2} m/s: {reason}")]
+    Continuation { speed_m_s: f64, reason: String },
     /// The run was interrupted by the user (Ctrl-C).
     #[error("interrupted")]
     Interrupted,

@@ -37,6 +37,7 @@ pub mod io;
 pub mod json;
 pub mod linear;
 pub mod modes;
+pub mod orbits;
 pub mod paper_figures;
 pub mod quadrature;
 pub mod response;
