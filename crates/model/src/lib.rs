@@ -20,6 +20,7 @@
 pub mod absorber;
 pub mod aero;
 pub mod assembly;
+pub mod branch_figure;
 pub mod bridge;
 pub mod cable;
 pub mod config;

@@ -5,6 +5,7 @@
 //! 1 a computation that failed, 130 interrupted by Ctrl-C (finished points are kept).
 
 mod common;
+mod continue_cmd;
 mod flutter_cmd;
 mod modes_cmd;
 mod simulate_cmd;
@@ -35,6 +36,9 @@ enum Command {
     Simulate(simulate_cmd::Args),
     /// Bifurcation diagram: LCO amplitude against wind speed (MODEL.md §8, paper Fig. 5).
     Sweep(sweep_cmd::Args),
+    /// Limit-cycle branches with stability, continued in the wind speed from each flutter
+    /// condition: folds, period doublings, torus points (paper Fig. 5 with unstable parts).
+    Continue(continue_cmd::Args),
 }
 
 fn main() -> ExitCode {
@@ -44,6 +48,7 @@ fn main() -> ExitCode {
         Command::Flutter(a) => flutter_cmd::run(a),
         Command::Simulate(a) => simulate_cmd::run(a),
         Command::Sweep(a) => sweep_cmd::run(a),
+        Command::Continue(a) => continue_cmd::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

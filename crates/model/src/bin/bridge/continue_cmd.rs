@@ -1,0 +1,505 @@
+//! `bridge continue`: the limit-cycle branches of the uncontrolled bridge and of each design,
+//! continued in the wind speed from every flutter condition (and optionally from the orbit a
+//! time simulation settles on), with Floquet stability and special points (folds, branch
+//! points, period doublings, Neimark–Sacker points) — paper Fig. 5 with its unstable parts
+//! (library: [`model::orbits::lco`]). `--with-sweep` overlays the time-domain sweep of
+//! `bridge sweep`. Ctrl-C keeps (and writes) the branches computed so far.
+
+use crate::common::{
+    check_speed, check_speed_range, interrupt_flag, load_bridge, load_designs, num,
+    settings_with_overrides,
+};
+use anyhow::Result;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use model::absorber::AbsorberArray;
+use model::branch_figure::{branch_diagram, DiagramCase, SweepPoint};
+use model::config::SimulationSettings;
+use model::flutter::speed_grid;
+use model::io::{prepare_output_dir, write_json, Csv};
+use model::orbits::lco::{
+    continue_branches, continue_from_transient, LcoBranch, LcoOptions, LcoPoint, Origin,
+};
+use model::simulate::Simulator;
+use model::{Bridge, ModelError};
+use rayon::prelude::*;
+use serde_json::json;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Bridge configuration (JSON).
+    config: PathBuf,
+    /// Absorber design (JSON); repeat for several. The uncontrolled bridge is always included.
+    #[arg(long)]
+    design: Vec<PathBuf>,
+    /// Lowest wind speed [m/s]: flutter conditions are searched from here, branches end here.
+    #[arg(long, default_value_t = 45.0)]
+    from: f64,
+    /// Highest wind speed [m/s].
+    #[arg(long, default_value_t = 75.0)]
+    to: f64,
+    /// Galerkin modes per field (overrides analysis.modes_per_field).
+    #[arg(long)]
+    modes: Option<usize>,
+    /// Relative tolerance of the orbit integrations [-] (default 1e-7).
+    #[arg(long)]
+    rtol: Option<f64>,
+    /// Points budget per branch.
+    #[arg(long, default_value_t = 400)]
+    max_points: usize,
+    /// Largest wind-speed change per continuation step [m/s].
+    #[arg(long, default_value_t = 1.0)]
+    max_speed_step: f64,
+    /// Also continue, in both directions, the branch through the orbit that a time simulation
+    /// from the perturbation of MODEL.md §8 settles on at this wind speed [m/s].
+    #[arg(long)]
+    from_transient: Option<f64>,
+    /// Also run the time-domain sweep of `bridge sweep` and overlay its points.
+    #[arg(long)]
+    with_sweep: bool,
+    /// Wind-speed step of the sweep [m/s].
+    #[arg(long, default_value_t = 1.0)]
+    sweep_step: f64,
+    /// Simulated time of the sweep runs and of the transient [s] (overrides
+    /// simulation.duration_s).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Output folder for branch.csv, branch.json and branch.svg.
+    #[arg(long, default_value = "out/continue")]
+    out: PathBuf,
+    /// Print the result as JSON on stdout instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// One configuration's results.
+struct Case {
+    name: String,
+    branches: Vec<LcoBranch>,
+    sweep: Vec<SweepResult>,
+}
+
+/// One sweep run.
+enum SweepResult {
+    Done { speed: f64, point: SweepPoint },
+    Diverged { speed: f64, time_s: f64 },
+    Failed { speed: f64, error: String },
+    NotComputed { speed: f64 },
+}
+
+fn options(a: &Args, simulation: &SimulationSettings) -> Result<LcoOptions> {
+    let mut o = LcoOptions::with_simulation(simulation);
+    o.from_m_s = a.from;
+    o.to_m_s = a.to;
+    if let Some(r) = a.rtol {
+        model::config::spec::RTOL.check_at("--rtol", r)?;
+        o.relative_tolerance = r;
+    }
+    if !(2..=100_000).contains(&a.max_points) {
+        return Err(
+            model::error::invalid("--max-points", a.max_points, "-", "2 ≤ x ≤ 100000").into(),
+        );
+    }
+    o.max_points = a.max_points;
+    if !(a.max_speed_step.is_finite() && (0.01..=50.0).contains(&a.max_speed_step)) {
+        return Err(model::error::invalid(
+            "--max-speed-step",
+            a.max_speed_step,
+            "m/s",
+            "0.01 ≤ x ≤ 50",
+        )
+        .into());
+    }
+    o.max_speed_step_m_s = a.max_speed_step;
+    o.validate()?;
+    Ok(o)
+}
+
+pub fn run(a: Args) -> Result<()> {
+    check_speed_range(a.from, a.to, 1.0)?;
+    if a.from <= 0.0 {
+        return Err(model::error::invalid("--from", a.from, "m/s", "> 0").into());
+    }
+    if let Some(v) = a.from_transient {
+        check_speed("--from-transient", v)?;
+        if !(a.from..=a.to).contains(&v) {
+            return Err(model::error::invalid(
+                "--from-transient",
+                v,
+                "m/s",
+                format!("--from ({}) ≤ x ≤ --to ({})", a.from, a.to),
+            )
+            .into());
+        }
+    }
+    if a.with_sweep {
+        check_speed_range(a.from, a.to, a.sweep_step)
+            .map_err(|e| anyhow::anyhow!("{}", e.to_string().replace("--step", "--sweep-step")))?;
+    }
+    let (cfg, bridge) = load_bridge(&a.config, a.modes)?;
+    let simulation = settings_with_overrides(&cfg, a.duration, None)?;
+    let opts = options(&a, &simulation)?;
+    let designs = load_designs(&a.design, &bridge)?;
+    prepare_output_dir(&a.out)?;
+    let mut arrays: Vec<(String, AbsorberArray)> =
+        vec![("uncontrolled".into(), AbsorberArray::empty())];
+    for d in &designs {
+        arrays.push((d.name.clone(), d.build(&bridge)?));
+    }
+    let stop = interrupt_flag();
+    let bar = if a.quiet || a.json {
+        ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden())
+    } else {
+        ProgressBar::new_spinner()
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {elapsed_precise} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    let mut cases = Vec::new();
+    for (name, array) in &arrays {
+        let points = AtomicUsize::new(0);
+        let diagram = continue_branches(&bridge, array, &opts, Some(stop), |p| {
+            let k = points.fetch_add(1, Ordering::Relaxed) + 1;
+            bar.set_message(format!(
+                "{name}: branch {}/{} at {:.2} m/s, {k} points",
+                p.branch + 1,
+                p.branches,
+                p.speed_m_s
+            ));
+        })?;
+        let mut branches = diagram.branches;
+        if let (Some(v), false) = (a.from_transient, stop.load(Ordering::Relaxed)) {
+            bar.set_message(format!("{name}: transient at {v} m/s"));
+            branches.push(continue_from_transient(
+                &bridge,
+                array,
+                &simulation,
+                v,
+                simulation.duration_s,
+                &opts,
+                Some(stop),
+            )?);
+        }
+        cases.push(Case {
+            name: name.clone(),
+            branches,
+            sweep: Vec::new(),
+        });
+        if stop.load(Ordering::Relaxed) {
+            break;
+        }
+    }
+    if a.with_sweep && !stop.load(Ordering::Relaxed) {
+        bar.set_message("time-domain sweep".to_string());
+        let sweeps = sweep(&a, &bridge, &arrays, &simulation)?;
+        for (case, s) in cases.iter_mut().zip(sweeps) {
+            case.sweep = s;
+        }
+    }
+    bar.finish_and_clear();
+    let interrupted = stop.load(Ordering::Relaxed);
+    let doc = document(&a, &bridge, &opts, &cases, interrupted);
+    write_outputs(&a, &cases, &doc)?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+    } else {
+        print_summary(&cases);
+        println!(
+            "\nwrote {}/{{branch.json, branch.csv, branch.svg}}",
+            a.out.display()
+        );
+    }
+    if interrupted {
+        return Err(ModelError::Interrupted.into());
+    }
+    Ok(())
+}
+
+/// The runs of `bridge sweep` (same simulator, settings and perturbation), in parallel.
+fn sweep(
+    a: &Args,
+    bridge: &Bridge,
+    arrays: &[(String, AbsorberArray)],
+    settings: &SimulationSettings,
+) -> Result<Vec<Vec<SweepResult>>> {
+    let speeds = speed_grid(a.from, a.to, a.sweep_step);
+    let sims: Vec<Simulator> = arrays
+        .iter()
+        .map(|(_, arr)| Simulator::new(bridge, arr, settings))
+        .collect::<model::Result<_>>()?;
+    let stop = interrupt_flag();
+    let jobs: Vec<(usize, f64)> = (0..arrays.len())
+        .flat_map(|c| speeds.iter().map(move |&u| (c, u)))
+        .collect();
+    let results: Vec<(usize, SweepResult)> = jobs
+        .par_iter()
+        .map(|&(c, u)| {
+            if stop.load(Ordering::Relaxed) {
+                return (c, SweepResult::NotComputed { speed: u });
+            }
+            let r = match sims[c].run(u, false, Some(stop)) {
+                Ok(r) => match (r.summary.u_amplitude_m, r.summary.theta_amplitude_deg) {
+                    (Some(ua), Some(ta)) => SweepResult::Done {
+                        speed: u,
+                        point: SweepPoint {
+                            speed_m_s: u,
+                            u_amplitude_m: ua,
+                            theta_amplitude_deg: ta,
+                            settled: r.summary.settled,
+                        },
+                    },
+                    _ => SweepResult::Diverged {
+                        speed: u,
+                        time_s: r.summary.divergence.map(|d| d.time_s).unwrap_or(0.0),
+                    },
+                },
+                Err(ModelError::Interrupted) => SweepResult::NotComputed { speed: u },
+                Err(e) => SweepResult::Failed {
+                    speed: u,
+                    error: e.to_string(),
+                },
+            };
+            (c, r)
+        })
+        .collect();
+    let mut out: Vec<Vec<SweepResult>> = (0..arrays.len()).map(|_| Vec::new()).collect();
+    for (c, r) in results {
+        out[c].push(r);
+    }
+    Ok(out)
+}
+
+fn origin_label(o: &Origin) -> String {
+    match o {
+        Origin::Hopf(h) => format!("hopf-{}-{:.2}", h.symmetry.name(), h.speed_m_s),
+        Origin::Transient { speed_m_s, .. } => format!("transient-{speed_m_s:.2}"),
+    }
+}
+
+fn sweep_json(s: &SweepResult) -> serde_json::Value {
+    match s {
+        SweepResult::Done { speed, point } => json!({
+            "speed_m_s": speed, "status": "ok", "u_amplitude_m": point.u_amplitude_m,
+            "theta_amplitude_deg": point.theta_amplitude_deg, "settled": point.settled}),
+        SweepResult::Diverged { speed, time_s } => {
+            json!({"speed_m_s": speed, "status": "diverged", "divergence_time_s": time_s})
+        }
+        SweepResult::Failed { speed, error } => {
+            json!({"speed_m_s": speed, "status": "failed", "error": error})
+        }
+        SweepResult::NotComputed { speed } => json!({"speed_m_s": speed, "status": "not computed"}),
+    }
+}
+
+fn document(
+    a: &Args,
+    bridge: &Bridge,
+    o: &LcoOptions,
+    cases: &[Case],
+    interrupted: bool,
+) -> serde_json::Value {
+    json!({
+        "bridge": bridge.name,
+        "modes_per_field": bridge.modes_per_field(),
+        "range_m_s": {"from": a.from, "to": a.to},
+        "relative_tolerance": o.relative_tolerance,
+        "locate_tolerance_m_s": o.locate_tolerance_m_s,
+        "interrupted": interrupted,
+        "cases": cases.iter().map(|c| json!({
+            "configuration": c.name,
+            "branches": c.branches,
+            "sweep": c.sweep.iter().map(sweep_json).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+    })
+}
+
+fn write_outputs(a: &Args, cases: &[Case], doc: &serde_json::Value) -> Result<()> {
+    let clusters = cases
+        .iter()
+        .flat_map(|c| c.branches.iter().flat_map(|b| b.points.iter()))
+        .map(|p| p.max_stroke_m.len())
+        .max()
+        .unwrap_or(0);
+    let mut header: Vec<String> = [
+        "configuration",
+        "branch",
+        "origin",
+        "wind_speed_m_s",
+        "period_s",
+        "u_amplitude_m",
+        "theta_amplitude_deg",
+        "u_half_range_m",
+        "theta_half_range_deg",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    header.extend((1..=clusters).map(|k| format!("max_stroke_cluster{k}_m")));
+    header.extend(
+        [
+            "largest_multiplier",
+            "unstable_multipliers",
+            "stability",
+            "special",
+        ]
+        .iter()
+        .map(|s| s.to_string()),
+    );
+    let refs: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
+    let mut csv = Csv::new(&refs);
+    for c in cases {
+        for (bi, b) in c.branches.iter().enumerate() {
+            for p in &b.points {
+                let mut row = vec![
+                    c.name.replace(',', ";"),
+                    (bi + 1).to_string(),
+                    origin_label(&b.origin),
+                    format!("{:.4}", p.speed_m_s),
+                    num(p.period_s),
+                    num(p.u_amplitude_m),
+                    num(p.theta_amplitude_deg),
+                    num(p.u_half_range_m),
+                    num(p.theta_half_range_deg),
+                ];
+                for k in 0..clusters {
+                    row.push(p.max_stroke_m.get(k).map(|v| num(*v)).unwrap_or_default());
+                }
+                row.push(num(p.largest_multiplier));
+                row.push(p.unstable_multipliers.to_string());
+                row.push(if p.stable { "stable" } else { "unstable" }.into());
+                row.push(p.special.map(|s| s.label().to_string()).unwrap_or_default());
+                csv.row(&row);
+            }
+        }
+    }
+    csv.write(&a.out.join("branch.csv"))?;
+    write_json(&a.out.join("branch.json"), doc)?;
+    let sweeps: Vec<Vec<SweepPoint>> = cases
+        .iter()
+        .map(|c| {
+            c.sweep
+                .iter()
+                .filter_map(|s| match s {
+                    SweepResult::Done { point, .. } => Some(*point),
+                    _ => None,
+                })
+                .collect()
+        })
+        .collect();
+    let figure: Vec<DiagramCase> = cases
+        .iter()
+        .zip(&sweeps)
+        .map(|(c, s)| DiagramCase {
+            name: &c.name,
+            branches: c.branches.iter().map(|b| b.points.as_slice()).collect(),
+            sweep: s,
+        })
+        .collect();
+    branch_diagram(&a.out.join("branch.svg"), (a.from, a.to), &figure)
+        .map_err(|e| anyhow::anyhow!("cannot draw branch.svg: {e}"))?;
+    Ok(())
+}
+
+/// Speed intervals of the stable parts of a branch.
+fn stable_intervals(points: &[LcoPoint]) -> Vec<(f64, f64)> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    let mut open: Option<(f64, f64)> = None;
+    for p in points {
+        match (&mut open, p.stable) {
+            (Some(iv), true) => {
+                iv.0 = iv.0.min(p.speed_m_s);
+                iv.1 = iv.1.max(p.speed_m_s);
+            }
+            (None, true) => open = Some((p.speed_m_s, p.speed_m_s)),
+            (Some(_), false) => out.extend(open.take()),
+            (None, false) => {}
+        }
+    }
+    out.extend(open);
+    out
+}
+
+fn print_summary(cases: &[Case]) {
+    for c in cases {
+        println!("\n[{}]", c.name);
+        if c.branches.is_empty() {
+            println!("  no flutter condition in the range: no limit-cycle branch");
+        }
+        for (bi, b) in c.branches.iter().enumerate() {
+            match &b.origin {
+                Origin::Hopf(h) => {
+                    let crit = match (&h.criticality, h.first_lyapunov_coefficient) {
+                        (Some(k), Some(l1)) => format!(
+                            ", {k} (ℓ₁ = {l1:.3e}; d(A_u²)/dU: {:.4} predicted, {} continued, m²/(m/s))",
+                            h.predicted_u_slope_m2_per_m_s.unwrap_or(f64::NAN),
+                            h.branch_u_slope_m2_per_m_s
+                                .map(|v| format!("{v:.4}"))
+                                .unwrap_or_else(|| "–".into())
+                        ),
+                        _ => ", non-smooth onset (hysteretic devices): no ℓ₁".into(),
+                    };
+                    println!(
+                        "  branch {}: Hopf at {:.2} m/s (linear analysis {:.2} m/s), {}, {:.4} Hz{crit}",
+                        bi + 1,
+                        h.speed_m_s,
+                        h.linear_speed_m_s,
+                        h.symmetry.name(),
+                        h.frequency_hz
+                    );
+                }
+                Origin::Transient { speed_m_s, duration_s } => println!(
+                    "  branch {}: through the orbit settled after {duration_s} s at {speed_m_s:.2} m/s",
+                    bi + 1
+                ),
+            }
+            let stable = stable_intervals(&b.points);
+            if stable.is_empty() {
+                println!("    no stable limit cycle on this branch");
+            }
+            for (lo, hi) in stable {
+                println!("    stable from {lo:.2} to {hi:.2} m/s");
+            }
+            for s in &b.special_points {
+                println!(
+                    "    {:<16} at {:.2} m/s (bracket {:.3}–{:.3}), max|u(l/4)| = {:.3} m",
+                    s.kind.label(),
+                    s.speed_m_s,
+                    s.bracket_m_s.0.min(s.bracket_m_s.1),
+                    s.bracket_m_s.0.max(s.bracket_m_s.1),
+                    s.u_amplitude_m
+                );
+            }
+            println!(
+                "    {} points, ended: {}, {} monodromy matrices, {:.1} s",
+                b.points.len(),
+                serde_json::to_value(&b.end)
+                    .ok()
+                    .map(|v| v.to_string())
+                    .unwrap_or_default(),
+                b.work.variational_integrations,
+                b.wall_time_s
+            );
+        }
+        let done: Vec<&SweepPoint> = c
+            .sweep
+            .iter()
+            .filter_map(|s| match s {
+                SweepResult::Done { point, .. } => Some(point),
+                _ => None,
+            })
+            .collect();
+        if !done.is_empty() {
+            println!(
+                "  sweep: {} runs, {} settled",
+                c.sweep.len(),
+                done.iter().filter(|p| p.settled).count()
+            );
+        }
+    }
+}
