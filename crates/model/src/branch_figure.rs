@@ -29,7 +29,12 @@ pub struct DiagramCase<'a> {
 }
 
 /// A panel: title, y label, and the quantity drawn from a branch point and a sweep point.
-type Panel = (&'static str, &'static str, fn(&LcoPoint) -> f64, fn(&SweepPoint) -> f64);
+type Panel = (
+    &'static str,
+    &'static str,
+    fn(&LcoPoint) -> f64,
+    fn(&SweepPoint) -> f64,
+);
 
 const COLOURS: [RGBColor; 6] = [
     BLACK,
@@ -46,16 +51,22 @@ fn colour(case: usize) -> RGBColor {
 
 /// Splits a branch into runs of equal stability; consecutive runs share their end point so
 /// that the drawn curve is continuous.
+/// A Hopf row (the equilibrium, zero oscillation) joins the run of the cycles next to it.
 fn runs(points: &[LcoPoint]) -> Vec<(bool, Vec<&LcoPoint>)> {
     let mut out: Vec<(bool, Vec<&LcoPoint>)> = Vec::new();
-    for p in points {
+    for (k, p) in points.iter().enumerate() {
+        let stable = if p.special == Some(SpecialKind::Hopf) {
+            points.get(k + 1).map(|q| q.stable).unwrap_or(p.stable)
+        } else {
+            p.stable
+        };
         match out.last_mut() {
-            Some((stable, run)) if *stable == p.stable => run.push(p),
+            Some((s, run)) if *s == stable => run.push(p),
             Some((_, run)) => {
                 let last = *run.last().expect("non-empty run");
-                out.push((p.stable, vec![last, p]));
+                out.push((stable, vec![last, p]));
             }
-            None => out.push((p.stable, vec![p])),
+            None => out.push((stable, vec![p])),
         }
     }
     out

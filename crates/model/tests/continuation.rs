@@ -293,3 +293,502 @@ fn twisted_plane_period_doubling_is_located() {
     );
     assert!(b.points.first().unwrap().p == 0.2 && (b.points.last().unwrap().p - 0.6).abs() < 1e-12);
 }
+
+// ---------------------------------------------------------------------------------------
+// The Runyang bridge (MODEL.md §1), against the linear analysis and time simulations.
+// ---------------------------------------------------------------------------------------
+
+use model::absorber::AbsorberArray;
+use model::config::SimulationSettings;
+use model::orbits::flow::flow;
+use model::orbits::lco::{
+    continue_branches, continue_from_transient, stable_lco_amplitudes, LcoDiagram, LcoOptions,
+    LcoPoint, Origin,
+};
+use model::orbits::AeroelasticField;
+use model::simulate::Simulator;
+use model::Bridge;
+use std::sync::OnceLock;
+
+fn bridge_n(n: usize) -> Bridge {
+    let mut cfg = runyang_config();
+    cfg.analysis.modes_per_field = n;
+    Bridge::new(&cfg).unwrap()
+}
+
+fn options(from: f64, to: f64) -> LcoOptions {
+    let mut o = LcoOptions::with_simulation(&runyang_config().simulation);
+    o.from_m_s = from;
+    o.to_m_s = to;
+    o
+}
+
+fn simulation(duration_s: f64) -> SimulationSettings {
+    let mut s = runyang_config().simulation;
+    s.duration_s = duration_s;
+    s
+}
+
+fn hopf_of(b: &model::orbits::lco::LcoBranch) -> &model::orbits::lco::HopfReport {
+    match &b.origin {
+        Origin::Hopf(h) => h,
+        other => panic!("not a Hopf branch: {other:?}"),
+    }
+}
+
+/// The uncontrolled bridge at N = 6 continued over 50–75 m/s (shared by the tests below; N = 6
+/// keeps the structure of N = 8 — symmetric Hopf point, torus point near 58.5 m/s, fold near
+/// 74 m/s, skew branch — at half the cost).
+fn uncontrolled_n6() -> &'static (Bridge, LcoDiagram) {
+    static CELL: OnceLock<(Bridge, LcoDiagram)> = OnceLock::new();
+    CELL.get_or_init(|| {
+        let b = bridge_n(6);
+        let d = continue_branches(
+            &b,
+            &AbsorberArray::empty(),
+            &options(50.0, 75.0),
+            None,
+            |_| {},
+        )
+        .unwrap();
+        (b, d)
+    })
+}
+
+/// Max |u(l/4)| (m) and max |θ(l/4)| (deg) of a simulated history after `from_s`.
+fn amplitudes_after(h: &model::simulate::History, from_s: f64) -> (f64, f64) {
+    let mut out = (0.0f64, 0.0f64);
+    for k in 0..h.t_s.len() {
+        if h.t_s[k] >= from_s {
+            out.0 = out.0.max(h.u_m[k].abs());
+            out.1 = out.1.max(h.theta_deg[k].abs());
+        }
+    }
+    out
+}
+
+/// MODEL.md §6 vs the nonlinear model (N = 8): each branch starts at the Hopf point of the
+/// static wind equilibrium, within 0.05 m/s of the linear flutter speed about the undeformed
+/// deck (53.21 m/s symmetric, 54.15 m/s skew); both Hopf points are supercritical (ℓ₁ < 0),
+/// and the predicted onset slope d(A_u²)/dU_w agrees with the continued branch within 2 %
+/// (Kuznetsov's normal form, see `orbits::hopf`).
+#[test]
+fn uncontrolled_branches_start_at_the_linear_flutter_speeds() {
+    let b = bridge_n(8);
+    let d = continue_branches(
+        &b,
+        &AbsorberArray::empty(),
+        &options(50.0, 54.6),
+        None,
+        |_| {},
+    )
+    .unwrap();
+    assert_eq!(d.branches.len(), 2);
+    let first = hopf_of(&d.branches[0]);
+    assert!((first.linear_speed_m_s - 53.21).abs() < 0.01, "{first:?}");
+    for br in &d.branches {
+        let h = hopf_of(br);
+        assert!(
+            (h.speed_m_s - h.linear_speed_m_s).abs() < 0.05,
+            "Hopf {} vs linear {}",
+            h.speed_m_s,
+            h.linear_speed_m_s
+        );
+        assert_eq!(h.criticality.as_deref(), Some("supercritical"));
+        assert!(h.first_lyapunov_coefficient.unwrap() < 0.0);
+        let (p, c) = (
+            h.predicted_u_slope_m2_per_m_s.unwrap(),
+            h.branch_u_slope_m2_per_m_s.unwrap(),
+        );
+        assert!(
+            (c / p - 1.0).abs() < 0.02,
+            "onset slope {c} vs predicted {p}"
+        );
+        // The first row is the Hopf point itself, the next orbits grow from it.
+        assert_eq!(br.points[0].special, Some(SpecialKind::Hopf));
+        assert!((br.points[0].speed_m_s - h.speed_m_s).abs() < 1e-9);
+        assert!(br.points[1].u_half_range_m > 0.0 && br.points[1].speed_m_s >= h.speed_m_s - 1e-6);
+    }
+    // The symmetric cycle is stable from its onset; the skew one is born on an equilibrium
+    // that is already unstable (the symmetric pair), hence unstable.
+    assert!(d.branches[0].points[1..].iter().all(|p| p.stable));
+    assert!(d.branches[1].points[1..].iter().all(|p| !p.stable));
+}
+
+/// The stable part of the uncontrolled branch (N = 6: 53.15–58.53 m/s, up to a
+/// Neimark–Sacker point) against the sweep's simulations (same simulator, settings and
+/// perturbation as `bridge sweep`) where they settle: within 1 % in u and θ at l/4. Near the
+/// onset the growth is slow and the skew transient decays slowly onto the symmetric cycle, so
+/// the sweep's 1200 s do not settle there; 4800 s do at 55–56 m/s. At 65 m/s no periodic
+/// orbit is stable and the simulation confirms a modulated (quasi-periodic) response.
+#[test]
+fn uncontrolled_stable_branch_agrees_with_the_sweep_where_it_settles() {
+    let (b, d) = uncontrolled_n6();
+    let ns: Vec<f64> = d.branches[0]
+        .special_points
+        .iter()
+        .filter(|s| s.kind == SpecialKind::NeimarkSacker)
+        .map(|s| s.speed_m_s)
+        .collect();
+    assert!((58.0..59.0).contains(&ns[0]), "first torus point at {ns:?}");
+    let none = AbsorberArray::empty();
+    let speeds = [55.0, 56.0, 65.0];
+    let c = stable_lco_amplitudes(b, &none, &speeds, &options(50.0, 75.0)).unwrap();
+    let sim = Simulator::new(b, &none, &simulation(4800.0)).unwrap();
+    let mut compared = 0;
+    for (k, &v) in speeds.iter().enumerate() {
+        let amp = &c.amplitudes[k];
+        assert_eq!(amp.speed_m_s, v);
+        let r = sim.run(v, v == 65.0, None).unwrap();
+        if v == 65.0 {
+            assert!(amp.stable_cycle.is_none() && !amp.equilibrium_stable);
+            assert!(amp.u_amplitude_m().is_none());
+            assert!(amp.cycles_found >= 2, "unstable cycles found at 65 m/s");
+            // Peaks of u(l/4) over the last 600 s vary by more than 30 %: not a cycle.
+            let h = r.history.unwrap();
+            let peaks: Vec<f64> = (1..h.u_m.len() - 1)
+                .filter(|&i| {
+                    h.t_s[i] > 4200.0 && h.u_m[i] >= h.u_m[i - 1] && h.u_m[i] > h.u_m[i + 1]
+                })
+                .map(|i| h.u_m[i])
+                .collect();
+            let (lo, hi) = peaks
+                .iter()
+                .fold((f64::MAX, f64::MIN), |a, &p| (a.0.min(p), a.1.max(p)));
+            assert!(
+                hi > 1.3 * lo,
+                "peaks {lo}–{hi} m: the response is modulated"
+            );
+            continue;
+        }
+        let cycle = amp
+            .stable_cycle
+            .as_ref()
+            .expect("a stable cycle below the torus point");
+        assert!((cycle.speed_m_s - v).abs() < 1e-9);
+        let s = r.summary;
+        if !s.settled {
+            continue;
+        }
+        compared += 1;
+        let (u, th) = (s.u_amplitude_m.unwrap(), s.theta_amplitude_deg.unwrap());
+        assert!(
+            (u / cycle.u_amplitude_m - 1.0).abs() < 0.01,
+            "{v} m/s: sweep u {u} vs {}",
+            cycle.u_amplitude_m
+        );
+        assert!(
+            (th / cycle.theta_amplitude_deg - 1.0).abs() < 0.01,
+            "{v} m/s: sweep θ {th} vs {}",
+            cycle.theta_amplitude_deg
+        );
+    }
+    assert!(compared >= 2, "the 4800-s runs settle at 55 and 56 m/s");
+}
+
+/// A multiplier reported unstable is confirmed by a time simulation
+/// ([`Simulator::run_from`]) started on the orbit: on the unstable upper branch (after the
+/// fold, largest multiplier > 1.2) the response leaves the orbit within 600 s, while from a
+/// stable orbit of the same branch (56 m/s) it stays on it (amplitudes within 0.5 %).
+#[test]
+fn unstable_multiplier_is_confirmed_by_a_simulation_leaving_the_orbit() {
+    let (b, d) = uncontrolled_n6();
+    let none = AbsorberArray::empty();
+    let branch = &d.branches[0];
+    assert!(branch
+        .special_points
+        .iter()
+        .any(|s| s.kind == SpecialKind::Fold));
+    let unstable = branch
+        .points
+        .iter()
+        .filter(|p| (60.0..70.0).contains(&p.speed_m_s) && p.largest_multiplier > 1.2)
+        .max_by(|a, b| a.largest_multiplier.total_cmp(&b.largest_multiplier))
+        .expect("an unstable orbit with a large multiplier");
+    let stable = branch
+        .points
+        .iter()
+        .filter(|p| p.stable && p.speed_m_s > 55.0)
+        .min_by(|a, b| {
+            (a.speed_m_s - 56.0)
+                .abs()
+                .total_cmp(&(b.speed_m_s - 56.0).abs())
+        })
+        .unwrap();
+    let field = AeroelasticField::new(b, &none, b.scales.speed(60.0));
+    let sim = Simulator::new(b, &none, &simulation(600.0)).unwrap();
+    let run = |p: &LcoPoint| {
+        let x0 = field.full_state(&p.state);
+        let r = sim.run_from(p.speed_m_s, Some(&x0), true, None).unwrap();
+        (r.summary, r.history.unwrap())
+    };
+    let (s, h) = run(unstable);
+    let left = s.diverged || {
+        let (u, _) = amplitudes_after(&h, 500.0);
+        (u / unstable.u_amplitude_m - 1.0).abs() > 0.05
+    };
+    assert!(
+        left,
+        "started on an orbit with |μ| = {:.3} at {:.2} m/s, the simulation stayed on it",
+        unstable.largest_multiplier, unstable.speed_m_s
+    );
+    let (_, h) = run(stable);
+    let (u, th) = amplitudes_after(&h, 300.0);
+    assert!(
+        (u / stable.u_amplitude_m - 1.0).abs() < 0.005,
+        "u {u} vs {}",
+        stable.u_amplitude_m
+    );
+    assert!((th / stable.theta_amplitude_deg - 1.0).abs() < 0.005);
+}
+
+/// The paper's VE design (N = 6): the stable skew branch agrees with the sweep's simulations
+/// (settled) within 1 % at 60 and 65 m/s; and the branch continued from the orbit a 1200-s
+/// transient settles on at 65 m/s is the same branch. The approach to the cycle is slow
+/// (largest multiplier ≈ 0.987 per 4.8-s period): at 60 m/s the sweep's 1200 s are flagged
+/// settled but still 1.5 % above the cycle (1.391 m vs 1.371 m), so the runs here last
+/// 2400 s (1.373 m; 4800 s give 1.3709 m, the cycle's 1.3709 m).
+#[test]
+fn ve_design_branch_agrees_with_the_sweep() {
+    let b = bridge_n(6);
+    let arr = design("configs/designs/ve-paper.json").build(&b).unwrap();
+    let speeds = [60.0, 65.0];
+    let c = stable_lco_amplitudes(&b, &arr, &speeds, &options(50.0, 75.0)).unwrap();
+    let sim = Simulator::new(&b, &arr, &simulation(2400.0)).unwrap();
+    let mut compared = 0;
+    for (k, &v) in speeds.iter().enumerate() {
+        let cycle = c.amplitudes[k]
+            .stable_cycle
+            .as_ref()
+            .expect("stable VE cycle");
+        let s = sim.run(v, false, None).unwrap().summary;
+        if !s.settled {
+            continue;
+        }
+        compared += 1;
+        let (u, th) = (s.u_amplitude_m.unwrap(), s.theta_amplitude_deg.unwrap());
+        assert!(
+            (u / cycle.u_amplitude_m - 1.0).abs() < 0.01,
+            "{v}: u {u} vs {}",
+            cycle.u_amplitude_m
+        );
+        assert!(
+            (th / cycle.theta_amplitude_deg - 1.0).abs() < 0.01,
+            "{v}: θ {th}"
+        );
+        // Device strokes are reported per cluster.
+        assert_eq!(cycle.max_stroke_m.len(), 3);
+        assert!(cycle.max_stroke_m.iter().all(|&y| y > 0.0));
+    }
+    assert_eq!(compared, 2, "the VE runs settle at 60 and 65 m/s");
+    let t = continue_from_transient(
+        &b,
+        &arr,
+        &simulation(1200.0),
+        65.0,
+        1200.0,
+        &options(64.0, 66.0),
+        None,
+    )
+    .unwrap();
+    let at65 = t
+        .points
+        .iter()
+        .find(|p| (p.speed_m_s - 65.0).abs() < 1e-9)
+        .expect("the transient's own orbit");
+    let hopf65 = c.amplitudes[1].stable_cycle.as_ref().unwrap();
+    assert!((at65.u_amplitude_m / hopf65.u_amplitude_m - 1.0).abs() < 1e-4);
+    assert!((at65.period_s / hopf65.period_s - 1.0).abs() < 1e-6);
+    assert!(t.points.first().unwrap().speed_m_s <= 64.0 + 1e-9);
+    assert!(t.points.last().unwrap().speed_m_s >= 66.0 - 1e-9);
+}
+
+/// The paper's H design (N = 4, the smallest model with the same structure): the symmetric
+/// Hopf point of the hysteretic model is subcritical — its unstable cycle grows backwards to a
+/// fold, past which the cycle is stable. Between the fold and the Hopf point the bridge is
+/// bistable, and time simulations confirm it: from the small perturbation of MODEL.md §8 the
+/// response decays, from the stable cycle it stays on it, and from the unstable cycle it
+/// leaves it. Past the Hopf point the stable cycle agrees with the sweep (settled) within 1 %.
+#[test]
+fn h_design_subcritical_branch_with_fold_and_bistability() {
+    let b = bridge_n(4);
+    let arr = design("configs/designs/h-paper.json").build(&b).unwrap();
+    let d = continue_branches(&b, &arr, &options(52.0, 57.0), None, |_| {}).unwrap();
+    let br = &d.branches[0];
+    let h = hopf_of(br);
+    assert!((h.speed_m_s - h.linear_speed_m_s).abs() < 0.05);
+    assert!(
+        h.first_lyapunov_coefficient.is_none(),
+        "non-smooth onset: no ℓ₁"
+    );
+    let fold = br
+        .special_points
+        .iter()
+        .find(|s| s.kind == SpecialKind::Fold)
+        .expect("a fold of cycles below the Hopf point");
+    assert!(fold.speed_m_s < h.speed_m_s - 1.0);
+    assert!((fold.bracket_m_s.0 - fold.bracket_m_s.1).abs() <= 0.01);
+    // Orbits between the fold and the Hopf point: the small one unstable, the large stable.
+    let v = 0.5 * (fold.speed_m_s + h.speed_m_s);
+    let c = stable_lco_amplitudes(&b, &arr, &[v, 56.0], &options(52.0, 57.0)).unwrap();
+    let at_v = &c.amplitudes[0];
+    assert!(
+        at_v.equilibrium_stable && at_v.cycles_found >= 2,
+        "{at_v:?}"
+    );
+    let big = at_v.stable_cycle.as_ref().expect("the stable large cycle");
+    let small = br
+        .points
+        .iter()
+        .filter(|p| !p.stable && p.special.is_none())
+        .min_by(|a, b| (a.speed_m_s - v).abs().total_cmp(&(b.speed_m_s - v).abs()))
+        .unwrap();
+    let sim = Simulator::new(&b, &arr, &simulation(1200.0)).unwrap();
+    let quiet = sim.run(v, false, None).unwrap().summary;
+    assert!(
+        quiet.u_amplitude_m.unwrap() < 0.05,
+        "small perturbation decays: {quiet:?}"
+    );
+    let field = AeroelasticField::new(&b, &arr, b.scales.speed(v));
+    let (_, hist) = {
+        let r = sim
+            .run_from(
+                big.speed_m_s,
+                Some(&field.full_state(&big.state)),
+                true,
+                None,
+            )
+            .unwrap();
+        (r.summary, r.history.unwrap())
+    };
+    let (u, _) = amplitudes_after(&hist, 900.0);
+    assert!(
+        (u / big.u_amplitude_m - 1.0).abs() < 0.01,
+        "stays on the large cycle: {u} vs {}",
+        big.u_amplitude_m
+    );
+    // The unstable cycle separates the two basins: scaled by 1.05 about the equilibrium it
+    // grows away, scaled by 0.95 it shrinks away (|μ| ≈ 1.004 per period: ×3.7 in 1200 s).
+    let mut at_small = AeroelasticField::new(&b, &arr, b.scales.speed(small.speed_m_s));
+    let eq = at_small.equilibrium(&vec![0.0; at_small.dim()]).unwrap();
+    let eq_u = b.scales.metres(at_small.quarter_span(&eq)[0].abs());
+    for (factor, grows) in [(1.05, true), (0.95, false)] {
+        let x: Vec<f64> = small
+            .state
+            .iter()
+            .zip(&eq)
+            .map(|(v, e)| e + factor * (v - e))
+            .collect();
+        let r = sim
+            .run_from(small.speed_m_s, Some(&field.full_state(&x)), true, None)
+            .unwrap();
+        let (u, _) = amplitudes_after(&r.history.unwrap(), 1050.0);
+        let (start, end) = (small.u_half_range_m * factor, u - eq_u);
+        assert!(
+            if grows {
+                end > 1.1 * start
+            } else {
+                end < 0.9 * start
+            },
+            "×{factor}: half range {start} → {end} m (|μ| = {:.4})",
+            small.largest_multiplier
+        );
+    }
+    let s56 = sim.run(56.0, false, None).unwrap().summary;
+    let cycle = c.amplitudes[1]
+        .stable_cycle
+        .as_ref()
+        .expect("stable at 56 m/s");
+    if s56.settled {
+        let u = s56.u_amplitude_m.unwrap();
+        assert!(
+            (u / cycle.u_amplitude_m - 1.0).abs() < 0.01,
+            "56 m/s: {u} vs {}",
+            cycle.u_amplitude_m
+        );
+    }
+}
+
+/// Identity saltation, checked: the monodromy of an H-TMD orbit segment (N = 4, 56 m/s, one
+/// period ≈ 3.8 s from a state on the oscillation, crossing many ẏ = 0 and z = 0 switching
+/// events) from the variational equations equals central differences of the flow, column by
+/// column, to 1e-5 in the scaled norm; and so does ∂φ/∂U.
+#[test]
+fn monodromy_matches_finite_differences_across_switching_events() {
+    let b = bridge_n(4);
+    let arr = design("configs/designs/h-paper.json").build(&b).unwrap();
+    let s = b.scales;
+    let mut field = AeroelasticField::new(&b, &arr, s.speed(56.0));
+    let n = field.dim();
+    let sc = field.scales();
+    let fs = FlowSettings {
+        rtol: 1e-11,
+        atol: sc.iter().map(|v| 1e-13 * v).collect(),
+        h_min: 1e-14,
+        max_steps: 10_000_000,
+    };
+    let sim = Simulator::new(&b, &arr, &simulation(1.0)).unwrap();
+    let sys = model::assembly::AeroelasticSystem::new(&b, &arr, s.speed(56.0));
+    let x_init = sim.initial_state(&sys)[..n].to_vec();
+    // Onto the oscillation: 600 s from the perturbation of MODEL.md §8.
+    let x0 = flow(&mut field, &x_init, s.time(600.0), &fs, false, 0, |_, _| {})
+        .unwrap()
+        .end;
+    let tau = s.time(3.8);
+    let v = flow(&mut field, &x0, tau, &fs, true, 0, |_, _| {}).unwrap();
+    assert!(
+        v.stats.switch_landings >= 20,
+        "{} events crossed",
+        v.stats.switch_landings
+    );
+    let sens = v.sensitivity.unwrap();
+    let mut worst = 0.0f64;
+    for j in 0..n {
+        let h = 1e-6 * sc[j];
+        let mut xp = x0.clone();
+        xp[j] += h;
+        let a = flow(&mut field, &xp, tau, &fs, false, 0, |_, _| {})
+            .unwrap()
+            .end;
+        xp[j] -= 2.0 * h;
+        let c = flow(&mut field, &xp, tau, &fs, false, 0, |_, _| {})
+            .unwrap()
+            .end;
+        for i in 0..n {
+            // Scaled entry: (∂φ_i/∂x_j) s_j / s_i.
+            let fd = (a[i] - c[i]) / (2.0 * h) * sc[j] / sc[i];
+            let var = sens.state[(i, j)] * sc[j] / sc[i];
+            worst = worst.max((fd - var).abs());
+        }
+    }
+    let big = (0..n)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .map(|(i, j)| (sens.state[(i, j)] * sc[j] / sc[i]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 1e-5 * big,
+        "monodromy vs finite differences: {worst} (max entry {big})"
+    );
+    let hp = 1e-6 * s.speed(56.0);
+    let mut fp = AeroelasticField::new(&b, &arr, s.speed(56.0) + hp);
+    let mut fm = AeroelasticField::new(&b, &arr, s.speed(56.0) - hp);
+    let a = flow(&mut fp, &x0, tau, &fs, false, 0, |_, _| {})
+        .unwrap()
+        .end;
+    let c = flow(&mut fm, &x0, tau, &fs, false, 0, |_, _| {})
+        .unwrap()
+        .end;
+    let ps = s.speed(1.0);
+    let mut worst_p = 0.0f64;
+    let mut big_p = 0.0f64;
+    for i in 0..n {
+        let fd = (a[i] - c[i]) / (2.0 * hp) * ps / sc[i];
+        let var = sens.parameter[i] * ps / sc[i];
+        worst_p = worst_p.max((fd - var).abs());
+        big_p = big_p.max(var.abs());
+    }
+    assert!(
+        worst_p < 1e-5 * big_p,
+        "∂φ/∂U vs finite differences: {worst_p} (max {big_p})"
+    );
+}

@@ -406,11 +406,14 @@ fn write_outputs(a: &Args, cases: &[Case], doc: &serde_json::Value) -> Result<()
     Ok(())
 }
 
-/// Speed intervals of the stable parts of a branch.
+/// Speed intervals of the stable cycles of a branch (its Hopf row is the equilibrium).
 fn stable_intervals(points: &[LcoPoint]) -> Vec<(f64, f64)> {
     let mut out: Vec<(f64, f64)> = Vec::new();
     let mut open: Option<(f64, f64)> = None;
-    for p in points {
+    for p in points
+        .iter()
+        .filter(|p| p.special != Some(model::orbits::SpecialKind::Hopf))
+    {
         match (&mut open, p.stable) {
             (Some(iv), true) => {
                 iv.0 = iv.0.min(p.speed_m_s);

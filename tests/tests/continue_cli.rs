@@ -1,0 +1,202 @@
+//! `bridge continue` run as a user would (issue 11): the limit-cycle branches of the bundled
+//! Runyang bridge with stability, the output files, bad input, and Ctrl-C.
+
+use e2e::{bin, read_json, repo_root, run, stdout_json, temp_dir};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// N = 4 (the smallest model with both flutter conditions, ≈ 2 s): two branches, each born
+/// at a Hopf point within 0.05 m/s of the linear flutter speed (MODEL.md §6), the symmetric
+/// one supercritical and stable from its onset up to a Neimark–Sacker point, the skew one
+/// unstable (born on an already unstable equilibrium); branch.csv, branch.json and branch.svg
+/// are written, the CSV with one row per point.
+#[test]
+fn continue_uncontrolled_n4_writes_branches_with_stability() {
+    let out = temp_dir("continue");
+    let o = out.to_str().unwrap();
+    let v = stdout_json(&run(
+        "bridge",
+        &[
+            "continue",
+            "configs/runyang.json",
+            "--modes",
+            "4",
+            "--from",
+            "50",
+            "--to",
+            "60",
+            "--out",
+            o,
+            "--json",
+        ],
+    ));
+    assert_eq!(v["modes_per_field"], 4);
+    assert_eq!(v["interrupted"], false);
+    let case = &v["cases"][0];
+    assert_eq!(case["configuration"], "uncontrolled");
+    let branches = case["branches"].as_array().unwrap();
+    assert_eq!(branches.len(), 2, "symmetric and skew flutter conditions");
+    for b in branches {
+        let h = &b["origin"];
+        assert_eq!(h["kind"], "hopf");
+        let (s, l) = (
+            h["speed_m_s"].as_f64().unwrap(),
+            h["linear_speed_m_s"].as_f64().unwrap(),
+        );
+        assert!((s - l).abs() < 0.05, "Hopf {s} vs linear {l}");
+        assert_eq!(h["criticality"], "supercritical");
+        let pts = b["points"].as_array().unwrap();
+        assert!(pts.len() > 10);
+        assert_eq!(pts[0]["special"], "hopf");
+        let last = pts.last().unwrap()["speed_m_s"].as_f64().unwrap();
+        assert!(
+            (last - 60.0).abs() < 1e-6,
+            "the branch ends on --to: {last}"
+        );
+        for p in pts {
+            assert!(p["u_amplitude_m"].as_f64().unwrap().is_finite());
+            assert!(p["largest_multiplier"].as_f64().unwrap() > 0.0);
+        }
+    }
+    let sym = &branches[0];
+    assert_eq!(sym["origin"]["symmetry"], "symmetric");
+    let ns: Vec<f64> = sym["special_points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|s| s["kind"] == "neimark-sacker")
+        .map(|s| s["speed_m_s"].as_f64().unwrap())
+        .collect();
+    assert_eq!(ns.len(), 1, "one torus point below 60 m/s at N = 4");
+    for p in sym["points"].as_array().unwrap().iter().skip(1) {
+        let u = p["speed_m_s"].as_f64().unwrap();
+        if u < ns[0] - 0.01 {
+            assert_eq!(p["stable"], true, "stable below the torus point ({u} m/s)");
+        } else if u > ns[0] + 0.01 {
+            assert_eq!(p["stable"], false, "unstable past it ({u} m/s)");
+        }
+    }
+    for p in branches[1]["points"].as_array().unwrap().iter().skip(1) {
+        assert_eq!(p["stable"], false);
+    }
+    let csv = std::fs::read_to_string(out.join("branch.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    for col in [
+        "wind_speed_m_s",
+        "period_s",
+        "u_amplitude_m",
+        "theta_amplitude_deg",
+        "largest_multiplier",
+        "stability",
+        "special",
+    ] {
+        assert!(header.split(',').any(|h| h == col), "column {col}");
+    }
+    let rows = lines.count();
+    let points: usize = branches
+        .iter()
+        .map(|b| b["points"].as_array().unwrap().len())
+        .sum();
+    assert_eq!(rows, points);
+    assert!(csv.contains(",neimark-sacker"));
+    let svg = std::fs::read_to_string(out.join("branch.svg")).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.len() > 10_000,
+        "branch.svg drawn"
+    );
+    assert_eq!(read_json(&out.join("branch.json")), v);
+}
+
+/// Bad input never starts the computation: one line naming the flag, the value, the unit and
+/// the valid range, exit code 2.
+#[test]
+fn continue_rejects_bad_input() {
+    let out = temp_dir("continue-bad");
+    let o = out.to_str().unwrap();
+    for (args, flag) in [
+        (vec!["--from", "60", "--to", "50"], "--to"),
+        (vec!["--rtol", "5"], "--rtol"),
+        (vec!["--from-transient", "90"], "--from-transient"),
+        (vec!["--max-points", "1"], "--max-points"),
+        (vec!["--modes", "0"], "--modes"),
+    ] {
+        let mut a = vec!["continue", "configs/runyang.json", "--out", o];
+        a.extend(args.iter().copied());
+        let r = run("bridge", &a);
+        assert_eq!(r.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
+        assert!(
+            err.contains(flag) && err.contains("valid"),
+            "{args:?}: {err}"
+        );
+    }
+    let r = run(
+        "bridge",
+        &["continue", "configs/nonexistent.json", "--out", o],
+    );
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("nonexistent.json"));
+    let r = run(
+        "bridge",
+        &[
+            "continue",
+            "configs/runyang.json",
+            "--design",
+            "configs/runyang.json",
+            "--out",
+            o,
+        ],
+    );
+    assert_eq!(r.status.code(), Some(2), "a bridge file is not a design");
+}
+
+/// Ctrl-C (SIGINT) during a long continuation: exit code 130, and branch.json, branch.csv
+/// and branch.svg hold the branches computed so far, marked interrupted.
+#[test]
+fn continue_interrupted_keeps_the_branches_so_far() {
+    let out = temp_dir("continue-int");
+    let mut child = Command::new(bin("bridge"))
+        .current_dir(repo_root())
+        .args([
+            "continue",
+            "configs/runyang.json",
+            "--design",
+            "configs/designs/h-paper.json",
+            "--from",
+            "45",
+            "--to",
+            "75",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_secs(4));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let started = Instant::now();
+    let code = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s.code();
+        }
+        assert!(started.elapsed() < Duration::from_secs(120), "did not stop");
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    assert_eq!(code, Some(130));
+    let v = read_json(&out.join("branch.json"));
+    assert_eq!(v["interrupted"], true);
+    let first = &v["cases"][0]["branches"][0];
+    assert!(
+        first["points"].as_array().unwrap().len() >= 2,
+        "points kept"
+    );
+    assert!(out.join("branch.csv").exists() && out.join("branch.svg").exists());
+}
