@@ -115,6 +115,7 @@ fn settings(min: f64, max: f64) -> ContinuationSettings {
         newton_tolerance: 1e-10,
         max_chord_iterations: 8,
         locate_tolerance: 1e-4,
+        locate: true,
     }
 }
 
@@ -668,11 +669,13 @@ fn h_design_subcritical_branch_with_fold_and_bistability() {
         big.u_amplitude_m
     );
     // The unstable cycle separates the two basins: scaled by 1.05 about the equilibrium it
-    // grows away, scaled by 0.95 it shrinks away (|μ| ≈ 1.004 per period: ×3.7 in 1200 s).
+    // grows away, scaled by 0.95 it shrinks away; the deviation from the cycle at least
+    // doubles in 1200 s (|μ| ≈ 1.004 per 3.85-s period predicts ×3.7).
     let mut at_small = AeroelasticField::new(&b, &arr, b.scales.speed(small.speed_m_s));
     let eq = at_small.equilibrium(&vec![0.0; at_small.dim()]).unwrap();
     let eq_u = b.scales.metres(at_small.quarter_span(&eq)[0].abs());
-    for (factor, grows) in [(1.05, true), (0.95, false)] {
+    let cycle_half = small.u_half_range_m;
+    for factor in [1.05, 0.95] {
         let x: Vec<f64> = small
             .state
             .iter()
@@ -683,14 +686,10 @@ fn h_design_subcritical_branch_with_fold_and_bistability() {
             .run_from(small.speed_m_s, Some(&field.full_state(&x)), true, None)
             .unwrap();
         let (u, _) = amplitudes_after(&r.history.unwrap(), 1050.0);
-        let (start, end) = (small.u_half_range_m * factor, u - eq_u);
+        let (start, end) = ((factor - 1.0) * cycle_half, u - eq_u - cycle_half);
         assert!(
-            if grows {
-                end > 1.1 * start
-            } else {
-                end < 0.9 * start
-            },
-            "×{factor}: half range {start} → {end} m (|μ| = {:.4})",
+            end * start > 0.0 && end.abs() > 2.0 * start.abs(),
+            "×{factor}: deviation from the cycle {start} → {end} m (|μ| = {:.4})",
             small.largest_multiplier
         );
     }

@@ -13,8 +13,9 @@
 //! 3. the new point's Jacobian (and Floquet multipliers) are computed once at convergence; its
 //!    tangent τ solves [G_X; τ_kᵀW²] τ = [0; 1], normalized and oriented along τ_k.
 //!
-//! Step control: the step grows by 1.5 after an easy corrector (≤ 4 iterations), shrinks by
-//! 0.7 after a hard one, is halved (and the step retried) on failure or when the tangent turns
+//! Step control: the step grows by 1.5 after an easy corrector (≤ 5 chord iterations: they
+//! cost one orbit integration each, a Jacobian costs n + 1), shrinks by 0.7 after a hard one
+//! (≥ 8), is halved (and the step retried) on failure or when the tangent turns
 //! by more than 30°, and is capped so that |Δp| ≤ `max_parameter_step`.
 //!
 //! Special points are detected between consecutive points by a sign change of τ_p (fold: the
@@ -85,12 +86,15 @@ pub struct ContinuationSettings {
     pub parameter_max: f64,
     /// Points budget.
     pub max_points: usize,
-    /// Corrector convergence: weighted norm of the Newton step.
+    /// Corrector convergence: weighted norm of the Newton step, relative to the weighted norm
+    /// of the point (or absolute below 1).
     pub newton_tolerance: f64,
     /// Chord iterations per Jacobian.
     pub max_chord_iterations: usize,
     /// Special points are located to this parameter accuracy.
     pub locate_tolerance: f64,
+    /// Detect and locate special points (false: the points carry their multipliers only).
+    pub locate: bool,
 }
 
 /// What a special point is.
@@ -325,7 +329,7 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
             for (xi, s) in x.iter_mut().zip(step.iter()) {
                 *xi += s;
             }
-            if size <= self.settings.newton_tolerance {
+            if size <= self.settings.newton_tolerance * self.norm(&x).max(1.0) {
                 return Ok((x, iterations));
             }
             let stalled = since_refresh >= max || (since_refresh > 1 && size > 0.5 * previous);
@@ -543,7 +547,12 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
                 }
             }
             // Special points between `last` and `point` (the located point may be either end).
-            if let Some((at, sp)) = self.locate(&last, &point, ds) {
+            let located = if s.locate {
+                self.locate(&last, &point, ds)
+            } else {
+                None
+            };
+            if let Some((at, sp)) = located {
                 self.problem.set_reference(&point.u, point.p, None);
                 match at {
                     Located::Start => {
@@ -570,9 +579,9 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
                 end = Some(EndReason::ParameterRange);
                 break;
             }
-            ds = if iterations <= 4 {
+            ds = if iterations <= 5 {
                 1.5 * ds
-            } else if iterations >= 7 {
+            } else if iterations >= 8 {
                 0.7 * ds
             } else {
                 ds
@@ -625,7 +634,11 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
         ds: f64,
     ) -> Option<(Located, BranchPoint)> {
         let m = self.m();
-        let fold = from.tangent[m] * to.tangent[m] < 0.0;
+        // A fold turns the parameter back and moves one real multiplier through +1: a sign
+        // change of τ_p without a change of the unstable count is noise of a nearly vertical
+        // tangent (next to a Hopf point, τ_p ∝ amplitude) and is ignored.
+        let fold =
+            from.tangent[m] * to.tangent[m] < 0.0 && from.unstable.abs_diff(to.unstable) == 1;
         let crossing = from.unstable != to.unstable;
         if !fold && !crossing {
             return None;

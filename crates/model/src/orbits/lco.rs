@@ -63,6 +63,8 @@ pub struct LcoOptions {
     pub max_step: f64,
     /// Special points are located to this accuracy (m/s).
     pub locate_tolerance_m_s: f64,
+    /// Locate special points (false: stability at every point only, fewer monodromies).
+    pub locate_special_points: bool,
     /// A branch stops when max |u(l/4)| or max |θ(l/4)| exceeds these.
     pub amplitude_bound_m: f64,
     pub amplitude_bound_deg: f64,
@@ -81,8 +83,9 @@ impl Default for LcoOptions {
             max_points: 400,
             max_speed_step_m_s: 1.0,
             initial_step: 0.02,
-            max_step: 2.0,
+            max_step: 20.0,
             locate_tolerance_m_s: 0.01,
+            locate_special_points: true,
             amplitude_bound_m: 150.0,
             amplitude_bound_deg: 45.0,
             min_step_s: 1e-7,
@@ -332,9 +335,10 @@ fn continuation_settings(bridge: &Bridge, o: &LcoOptions) -> ContinuationSetting
         parameter_max: s.speed(o.to_m_s),
         max_points: o.max_points,
         newton_tolerance: 1e-6,
-        max_chord_iterations: 8,
+        max_chord_iterations: 10,
         // Half the requested accuracy: the reported parameter is interpolated inside.
         locate_tolerance: s.speed(0.5 * o.locate_tolerance_m_s),
+        locate: o.locate_special_points,
     }
 }
 
@@ -812,7 +816,15 @@ pub struct ContinuedAmplitudes {
 /// branch born at a flutter condition between `options.from_m_s` and the largest speed is
 /// continued (warm-started from speed to speed) up to the largest speed, and every requested
 /// speed it crosses is solved exactly on the branch (Newton at fixed speed from the two
-/// bracketing points), with its stability. `options.to_m_s` is replaced by the largest speed.
+/// bracketing points), with its stability. `options.to_m_s` is replaced by the largest speed;
+/// special points are not located and the speed step is at least 3 m/s (only the requested
+/// speeds are reported).
+///
+/// Semantics for an objective: where stable cycles coexist (a fold: hard flutter) the largest
+/// is reported — a transient from a small perturbation may stay on a smaller attractor (or on
+/// the equilibrium); where no periodic orbit on these branches is stable (past a
+/// Neimark–Sacker point the attractor is a torus) the amplitude is `None` and only a time
+/// simulation gives the response.
 pub fn stable_lco_amplitudes(
     bridge: &Bridge,
     array: &AbsorberArray,
@@ -829,6 +841,10 @@ pub fn stable_lco_amplitudes(
     let mut o = options.clone();
     o.to_m_s = top + 0.01;
     o.from_m_s = o.from_m_s.min(top);
+    // Only the requested speeds matter: no special-point location, and steps of up to
+    // 3 m/s between them (every requested speed is solved exactly).
+    o.locate_special_points = false;
+    o.max_speed_step_m_s = o.max_speed_step_m_s.max(3.0);
     o.validate()?;
     let mut found: Vec<Vec<LcoPoint>> = vec![Vec::new(); speeds_m_s.len()];
     let mut work = Counters::default();
