@@ -789,16 +789,20 @@ pub struct ContinuedAmplitude {
     pub cycles_found: usize,
     /// Whether the static equilibrium is stable at this speed.
     pub equilibrium_stable: bool,
+    /// |u(l/4)| of the static wind equilibrium (m): what max |u(l/4)| of a decayed transient
+    /// tends to.
+    pub equilibrium_u_m: f64,
 }
 
 impl ContinuedAmplitude {
-    /// The LCO amplitude max |u(l/4)| (m): that of the stable cycle; 0 if there is none and
-    /// the equilibrium is stable (below flutter); `None` if neither is stable (the attractor
-    /// is not a periodic orbit on these branches: use a time simulation).
+    /// The LCO amplitude max |u(l/4)| (m): that of the stable cycle; the static deflection
+    /// if there is none and the equilibrium is stable (below flutter); `None` if neither is
+    /// stable (the attractor is not a periodic orbit on these branches — past a
+    /// Neimark–Sacker point a torus: use a time simulation).
     pub fn u_amplitude_m(&self) -> Option<f64> {
         match (&self.stable_cycle, self.equilibrium_stable) {
             (Some(c), _) => Some(c.u_amplitude_m),
-            (None, true) => Some(0.0),
+            (None, true) => Some(self.equilibrium_u_m),
             (None, false) => None,
         }
     }
@@ -879,8 +883,9 @@ pub fn stable_lco_amplitudes(
     let mut amplitudes = Vec::with_capacity(speeds_m_s.len());
     for (k, &v) in speeds_m_s.iter().enumerate() {
         let mut field = AeroelasticField::new(bridge, array, s.speed(v));
-        let equilibrium_stable =
+        let (equilibrium_stable, eq) =
             equilibrium_is_stable(&mut field).map_err(|e| orbit_error(e, v, bridge))?;
+        let equilibrium_u_m = s.metres(field.quarter_span(&eq)[0].abs());
         let cycles = std::mem::take(&mut found[k]);
         let cycles_found = cycles.len();
         let stable_cycle = cycles
@@ -892,16 +897,17 @@ pub fn stable_lco_amplitudes(
             stable_cycle,
             cycles_found,
             equilibrium_stable,
+            equilibrium_u_m,
         });
     }
     Ok(ContinuedAmplitudes { amplitudes, work })
 }
 
 /// Whether the static wind equilibrium at the field's speed is linearly stable (exact zero
-/// eigenvalues of the hysteretic states' neutral directions ignored).
+/// eigenvalues of the hysteretic states' neutral directions ignored), and the equilibrium.
 pub fn equilibrium_is_stable(
     field: &mut AeroelasticField,
-) -> std::result::Result<bool, OrbitError> {
+) -> std::result::Result<(bool, Vec<f64>), OrbitError> {
     let n = field.dim();
     let eq = field
         .equilibrium(&vec![0.0; n])
@@ -916,5 +922,5 @@ pub fn equilibrium_is_stable(
         .map(|v| v.norm())
         .fold(0.0, f64::max)
         .max(1e-300);
-    Ok(values.iter().all(|v| v.re <= 1e-10 * big))
+    Ok((values.iter().all(|v| v.re <= 1e-10 * big), eq))
 }
