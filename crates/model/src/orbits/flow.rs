@@ -16,6 +16,16 @@
 //! I + (f⁺ − f⁻)∇hᵀ/(∇h·f⁻) is the identity: S passes an event unchanged, and only the
 //! Jacobian of the new regime is used after it. `tests/continuation.rs` checks the resulting
 //! monodromy against finite differences of the flow across events.
+//!
+//! ## Requirements
+//! - the field's Jacobian linearizes the regime its right-hand side uses (frozen signs);
+//! - switching surfaces are crossed transversally (no sliding, no grazing).
+//!
+//! ## Reference
+//! - E. Hairer, S. P. Nørsett, G. Wanner, *Solving ODEs I*, 2nd ed., §I.14 (variational
+//!   equations, internal numerical differentiation) and §II.6 (dense output);
+//! - R. I. Leine, H. Nijmeijer, *Dynamics and Bifurcations of Non-smooth Mechanical Systems*,
+//!   Springer 2004, §3.4 (saltation matrices; the identity for continuous fields).
 
 use super::vector_field::{ProductWorkspace, VectorField};
 use super::OrbitError;
