@@ -18,6 +18,24 @@ pub fn sign_change(
     if gb == 0.0 {
         return b;
     }
+    if ga * gb >= 0.0 {
+        // No bracket (e.g. a switching function already past zero at the start of the step,
+        // by the rounding of the previous landing): bisect on the sign of g(b) towards the
+        // earliest point with that sign, so that the event is applied at once, a hair after a.
+        let side = gb > 0.0;
+        for _ in 0..200 {
+            let m = 0.5 * (a + b);
+            if (g(m) > 0.0) == side {
+                b = m;
+            } else {
+                a = m;
+            }
+            if b - a <= 1e-14 * b.abs().max(a.abs()).max(1e-300) {
+                break;
+            }
+        }
+        return b;
+    }
     let mut side = 0i8;
     for _ in 0..100 {
         if b - a <= 1e-14 * b.abs().max(a.abs()).max(1e-300) {
@@ -67,5 +85,8 @@ mod tests {
         // A root at the end of the interval.
         let t = sign_change(0.0, 2.0, -1.0, 0.0, |x| x - 2.0);
         assert_eq!(t, 2.0);
+        // No bracket (already past the switch at the start): a hair after the start.
+        let t = sign_change(1.0, 2.0, -1e-18, -1.0, |x| -x);
+        assert!(t > 1.0 && t - 1.0 < 1e-13, "{t}");
     }
 }
