@@ -6,10 +6,8 @@
 //! we need from its Schur factors avoids a second linear-algebra stack (faer) and its build
 //! time, at a cost of O(n²) per eigenvector.
 
-use nalgebra::{linalg::balancing::balance_parlett_reinsch, Complex, DMatrix, DVector};
-
-/// Complex double.
-pub type C64 = Complex<f64>;
+pub use crate::complex::C64;
+use nalgebra::{linalg::balancing::balance_parlett_reinsch, DMatrix, DVector};
 
 /// An eigenvalue with its (optional) right eigenvector, normalized to unit 2-norm.
 #[derive(Debug, Clone)]

@@ -6,7 +6,7 @@
 //! slowly). About half the work of the full Schur form with its factor, for the flutter-speed
 //! search (MODEL.md §6), which needs only the largest real part.
 
-use crate::eigen::C64;
+use crate::complex::C64;
 use nalgebra::{linalg::balancing::balance_parlett_reinsch, linalg::Hessenberg, DMatrix};
 
 /// Iterations between exceptional shifts on one eigenvalue.
@@ -38,9 +38,10 @@ fn sign(x: f64, y: f64) -> f64 {
 #[allow(clippy::many_single_char_names)]
 fn hessenberg_eigenvalues(mut h: DMatrix<f64>) -> Option<Vec<C64>> {
     let n = h.nrows();
+    let hs = h.as_mut_slice();
     macro_rules! at {
         ($i:expr, $j:expr) => {
-            h[($i - 1, $j - 1)]
+            hs[($i - 1) + ($j - 1) * n]
         };
     }
     let mut wr = vec![0.0; n + 1];
@@ -181,25 +182,10 @@ fn hessenberg_eigenvalues(mut h: DMatrix<f64>) -> Option<Vec<C64>> {
                             z = r / s;
                             q /= p;
                             r /= p;
-                            for j in k..=nn {
-                                p = at!(k, j) + q * at!(k + 1, j);
-                                if k != nn - 1 {
-                                    p += r * at!(k + 2, j);
-                                    at!(k + 2, j) -= p * z;
-                                }
-                                at!(k + 1, j) -= p * y;
-                                at!(k, j) -= p * x;
-                            }
+                            let three = k != nn - 1;
+                            reflect_from_left(hs, n, k, nn, three, [q, r, x, y, z]);
                             let mmin = if nn < k + 3 { nn } else { k + 3 };
-                            for i in l..=mmin {
-                                p = x * at!(i, k) + y * at!(i, k + 1);
-                                if k != nn - 1 {
-                                    p += z * at!(i, k + 2);
-                                    at!(i, k + 2) -= p * r;
-                                }
-                                at!(i, k + 1) -= p * q;
-                                at!(i, k) -= p;
-                            }
+                            reflect_from_right(hs, n, k, l..=mmin, three, [q, r, x, y, z]);
                         }
                     }
                 }
@@ -214,6 +200,62 @@ fn hessenberg_eigenvalues(mut h: DMatrix<f64>) -> Option<Vec<C64>> {
         .iter()
         .all(|v| v.re.is_finite() && v.im.is_finite())
         .then_some(values)
+}
+
+/// The double-shift reflector P = I − [x y z]ᵀ[1 q r] applied from the left to rows k, k+1
+/// (and k+2 if `three`) of columns k..=nn (1-based, column-major storage of order n): the
+/// first loop of the QR step of `hqr`, one contiguous column piece at a time.
+fn reflect_from_left(hs: &mut [f64], n: usize, k: usize, nn: usize, three: bool, c: [f64; 5]) {
+    let [q, r, x, y, z] = c;
+    for j in k..=nn {
+        let base = (j - 1) * n + (k - 1);
+        if three {
+            let v = &mut hs[base..base + 3];
+            let p = v[0] + q * v[1] + r * v[2];
+            v[2] -= p * z;
+            v[1] -= p * y;
+            v[0] -= p * x;
+        } else {
+            let v = &mut hs[base..base + 2];
+            let p = v[0] + q * v[1];
+            v[1] -= p * y;
+            v[0] -= p * x;
+        }
+    }
+}
+
+/// The same reflector applied from the right to columns k, k+1 (and k+2 if `three`) of the
+/// rows `rows` (1-based): the second loop of the QR step, down three contiguous columns.
+fn reflect_from_right(
+    hs: &mut [f64],
+    n: usize,
+    k: usize,
+    rows: std::ops::RangeInclusive<usize>,
+    three: bool,
+    c: [f64; 5],
+) {
+    let [q, r, x, y, z] = c;
+    let (lo, hi) = (rows.start() - 1, *rows.end());
+    let width = if three { 3 } else { 2 };
+    let cols = &mut hs[(k - 1) * n..(k - 1 + width) * n];
+    let (c0, rest) = cols.split_at_mut(n);
+    let (c1, c2) = rest.split_at_mut(n);
+    let (c0, c1) = (&mut c0[lo..hi], &mut c1[lo..hi]);
+    if three {
+        let c2 = &mut c2[lo..hi];
+        for ((a, b), c) in c0.iter_mut().zip(c1.iter_mut()).zip(c2.iter_mut()) {
+            let p = x * *a + y * *b + z * *c;
+            *c -= p * r;
+            *b -= p * q;
+            *a -= p;
+        }
+    } else {
+        for (a, b) in c0.iter_mut().zip(c1.iter_mut()) {
+            let p = x * *a + y * *b;
+            *b -= p * q;
+            *a -= p;
+        }
+    }
 }
 
 #[cfg(test)]

@@ -22,6 +22,7 @@ pub mod aero;
 pub mod assembly;
 pub mod bridge;
 pub mod cable;
+pub mod complex;
 pub mod config;
 pub mod design;
 pub mod eigen;

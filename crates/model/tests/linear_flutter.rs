@@ -188,3 +188,155 @@ fn values_only_qr_matches_schur_on_the_aeroelastic_matrix() {
         }
     }
 }
+
+/// N = 6, as in the optimization study that produced the window design.
+fn runyang_n6() -> Bridge {
+    let mut cfg = runyang_config();
+    cfg.analysis.modes_per_field = 6;
+    Bridge::new(&cfg).unwrap()
+}
+
+/// Issue 8, item 1: `configs/designs/ve-0.3pct-flutter-window.json` (the 0.3 % flutter optimum
+/// that the 2 m/s coarse scan of the baseline search rated 62.92 m/s) is unstable from 60.15
+/// to 61.08 m/s, strictly between the samples 60 and 62 m/s of the study's grid (20..100 by
+/// 2 m/s), where σ_max < 0. The search returns the first crossing for that grid and for ten
+/// shifted grids, and `analyse` reports both windows, its flutter speed agreeing with the
+/// search. Reference: the sign of σ_max sampled at 60.1/60.2 and 61.0/61.1 m/s.
+#[test]
+fn flutter_window_narrower_than_the_step_is_found() {
+    let bridge = runyang_n6();
+    let array = design("configs/designs/ve-0.3pct-flutter-window.json")
+        .build(&bridge)
+        .unwrap();
+    let fa = FlutterAnalysis::new(&bridge, &array);
+    let sigma = |u: f64| fa.max_growth_rate(u).unwrap();
+    // The old failure mode: both coarse samples around the window are stable.
+    assert!(sigma(60.0) < 0.0 && sigma(62.0) < 0.0);
+    assert!(
+        sigma(60.1) < 0.0 && sigma(60.2) > 0.0,
+        "onset in 60.1..60.2"
+    );
+    assert!(
+        sigma(61.0) > 0.0 && sigma(61.1) < 0.0,
+        "restabilization in 61.0..61.1"
+    );
+    let found = fa.lowest_flutter_speed(20.0, 100.0, 2.0).unwrap().unwrap();
+    assert!((60.1..60.2).contains(&found), "{found}");
+    for i in 0..10 {
+        let from = 20.0 + 0.2 * i as f64;
+        let shifted = fa.lowest_flutter_speed(from, 100.0, 2.0).unwrap().unwrap();
+        assert!(
+            (shifted - found).abs() < 0.011,
+            "from {from}: {shifted} vs {found}"
+        );
+    }
+    let report = fa.analyse(&speed_grid(0.0, 80.0, 0.5)).unwrap();
+    let w = &report.windows;
+    assert_eq!(w.len(), 2, "{w:?}");
+    assert!((w[0].onset_m_s - found).abs() < 0.011);
+    let back = w[0].restabilization_m_s.unwrap();
+    assert!((61.0..61.1).contains(&back), "{back}");
+    assert!(w[0].modes.contains(&"torsional-skew-1".to_string()));
+    assert!(w[1].onset_m_s > 62.0 && w[1].restabilization_m_s.is_none());
+    assert_eq!(report.flutter_speed(), Some(w[0].onset_m_s));
+    assert!((report.conditions[0].speed_m_s - found).abs() < 0.02);
+    assert!(report
+        .restabilizations_m_s
+        .iter()
+        .any(|&r| (r - back).abs() < 0.02));
+}
+
+/// The flutter speeds of the bundled cases (N = 8) are those of the previous implementation
+/// (bisection on the tracked modes, commit 01d5131) within 0.01 m/s: 53.2132 m/s (symmetric)
+/// and 54.1466 m/s (skew) uncontrolled, 57.5218 m/s with `ve-paper.json`; the search (2 m/s
+/// coarse step), the windows and the first condition of `analyse` agree.
+#[test]
+fn bundled_flutter_speeds_are_unchanged_and_consistent() {
+    let bridge = runyang();
+    let paper = design("configs/designs/ve-paper.json")
+        .build(&bridge)
+        .unwrap();
+    let none = AbsorberArray::empty();
+    for (array, first, second) in [(&none, 53.2132, 54.1466), (&paper, 57.5218, 58.5432)] {
+        let fa = FlutterAnalysis::new(&bridge, array);
+        let fast = fa.lowest_flutter_speed(0.0, 80.0, 2.0).unwrap().unwrap();
+        let report = fa.analyse(&speed_grid(0.0, 80.0, 0.5)).unwrap();
+        let c = &report.conditions;
+        assert!((fast - first).abs() < 0.01, "{fast} vs {first}");
+        assert!((c[0].speed_m_s - first).abs() < 0.01, "{}", c[0].speed_m_s);
+        assert!((c[1].speed_m_s - second).abs() < 0.01, "{}", c[1].speed_m_s);
+        let unstable_from = report.flutter_speed().unwrap();
+        assert!((unstable_from - fast).abs() < 0.011);
+        assert_eq!(report.windows.len(), 1);
+        assert!(report.windows[0].restabilization_m_s.is_none());
+    }
+}
+
+/// Issue 9, "Locus": eigenvectors only where needed give the loci and conditions of the
+/// reference route (eigenvectors at every speed, MAC at every step) for `ve-paper.json`:
+/// the same conditions (mode, speed to 0.01 m/s), the same deck-mode tracks (labels in order,
+/// values to 1e-9, field and symmetry, deck share to 0.02) and the same windows. Absorber
+/// tracks may differ: the reference splits the nearly degenerate modes of identical devices
+/// into fragments wherever their arbitrary shapes give MAC < 0.1.
+#[test]
+fn sparse_eigenvectors_reproduce_the_reference_route() {
+    use model::flutter::Eigenvectors;
+    let bridge = runyang();
+    let array = design("configs/designs/ve-paper.json")
+        .build(&bridge)
+        .unwrap();
+    let fa = FlutterAnalysis::new(&bridge, &array);
+    let grid = speed_grid(0.0, 80.0, 0.5);
+    let full = fa.analyse_with(&grid, Eigenvectors::EverySpeed).unwrap();
+    let fast = fa.analyse_with(&grid, Eigenvectors::WhereNeeded).unwrap();
+    assert_eq!(full.conditions.len(), fast.conditions.len());
+    for (a, b) in full.conditions.iter().zip(&fast.conditions) {
+        assert_eq!(a.mode, b.mode);
+        assert!((a.speed_m_s - b.speed_m_s).abs() < 0.01);
+        assert_eq!(
+            (a.symmetry, a.dominant_field),
+            (b.symmetry, b.dominant_field)
+        );
+    }
+    let deck = |r: &model::flutter::FlutterReport| -> Vec<model::flutter::Track> {
+        let keep = |l: &str| l.starts_with("vertical") || l.starts_with("torsional");
+        r.tracks
+            .iter()
+            .filter(|t| keep(&t.label))
+            .cloned()
+            .collect()
+    };
+    let (da, db) = (deck(&full), deck(&fast));
+    assert_eq!(da.len(), 16);
+    assert_eq!(
+        da.iter().map(|t| &t.label).collect::<Vec<_>>(),
+        db.iter().map(|t| &t.label).collect::<Vec<_>>()
+    );
+    let mut worst_share: f64 = 0.0;
+    for (ta, tb) in da.iter().zip(&db) {
+        assert_eq!(ta.points.len(), tb.points.len(), "{}", ta.label);
+        for (p, q) in ta.points.iter().zip(&tb.points) {
+            assert_eq!(p.speed_m_s, q.speed_m_s);
+            assert!((p.frequency_hz - q.frequency_hz).abs() <= 1e-9 * p.frequency_hz.abs());
+            assert!((p.real_part_rad_s - q.real_part_rad_s).abs() <= 1e-9);
+            if p.deck_share >= 0.01 {
+                assert_eq!((p.field, p.symmetry), (q.field, q.symmetry), "{}", ta.label);
+            }
+            worst_share = worst_share.max((p.deck_share - q.deck_share).abs());
+        }
+    }
+    assert!(worst_share < 0.02, "deck share off by {worst_share}");
+    assert!(fast
+        .tracks
+        .iter()
+        .all(|t| t.points.iter().all(|p| p.deck_share.is_finite())));
+    assert_eq!(full.windows.len(), fast.windows.len());
+    for (a, b) in full.windows.iter().zip(&fast.windows) {
+        assert!((a.onset_m_s - b.onset_m_s).abs() < 1e-6);
+        match (a.restabilization_m_s, b.restabilization_m_s) {
+            (Some(x), Some(y)) => assert!((x - y).abs() < 1e-6),
+            (x, y) => assert_eq!(x, y),
+        }
+        assert_eq!(a.modes, b.modes);
+    }
+}

@@ -104,6 +104,7 @@ fn document(
         "flutter": main.report.conditions,
         "unstable_at_start": main.report.unstable_at_start,
         "restabilizations_m_s": main.report.restabilizations_m_s,
+        "instability_windows": main.report.windows,
     });
     if let Some(d) = design {
         let ratio = match (main.report.flutter_speed(), unc.report.flutter_speed()) {
@@ -114,6 +115,7 @@ fn document(
         doc["design_total_mass_kg"] = json!(d.total_mass_kg());
         doc["uncontrolled_flutter_speed_m_s"] = json!(unc.report.flutter_speed());
         doc["uncontrolled_flutter"] = json!(unc.report.conditions);
+        doc["uncontrolled_instability_windows"] = json!(unc.report.windows);
         doc["flutter_speed_ratio"] = json!(ratio);
     }
     doc
@@ -182,6 +184,17 @@ fn print_table(bridge: &Bridge, cases: &[Case], a: &Args) {
                 format!("{:?}", f.dominant_field).to_lowercase(),
                 f.deck_share,
                 f.mode
+            );
+        }
+        for w in &c.report.windows {
+            let end = w
+                .restabilization_m_s
+                .map(|e| format!("{e:.2} m/s"))
+                .unwrap_or_else(|| format!("the end of the range ({} m/s)", a.to));
+            println!(
+                "  unstable from {:.2} m/s to {end} ({})",
+                w.onset_m_s,
+                w.modes.join(", ")
             );
         }
     }
