@@ -2,10 +2,26 @@
 //! condition of a tracked mode, and every instability window of the whole system, checked
 //! against each other (MODEL.md §6).
 //!
-//! Cost: the eigenvalues alone (values-only QR, [`crate::hqr`]) at most speeds; the Schur form
-//! with eigenvectors at the first and last speed, every [`CLASSIFY_EVERY_M_S`], and wherever
-//! tracking or per-point classification needs it ([`super::tracking`]), or at every speed with
-//! [`Eigenvectors::EverySpeed`] (the reference route).
+//! 1. Stations and tracks ([`super::tracking`]): the eigenvalues alone (values-only QR,
+//!    [`crate::hqr`]) at most speeds; the Schur form with eigenvectors at the first and last
+//!    speed, every [`CLASSIFY_EVERY_M_S`] and wherever tracking or per-point classification
+//!    needs it — or at every speed with [`Eigenvectors::EverySpeed`] (the reference route).
+//! 2. Conditions and restabilizations: each sign change of a tracked mode's real part between
+//!    two grid speeds, located to [`SPEED_TOLERANCE_M_S`] ([`super::crossing`]).
+//! 3. Windows: the values-only search ([`super::search`]) over the eigenvalues already
+//!    computed, refined between grid speeds, so that a window narrower than the grid step
+//!    is found; it runs alongside step 2.
+//! 4. Reconciliation: a window onset without a tracked condition within twice the tolerance
+//!    (a mode that went unstable and back between two grid speeds) gets its condition from the
+//!    values-only bracket, labelled with the track passing nearest. Then every condition must
+//!    lie in a window; otherwise the analysis fails with an error rather than report two
+//!    different flutter speeds. [`FlutterReport::flutter_speed`] is the first window's onset,
+//!    which therefore agrees with the first condition and with
+//!    [`FlutterAnalysis::lowest_flutter_speed`] over the same range.
+//!
+//! Cost on `ve-paper.json` (N = 8, 30 devices, 0–80 m/s by 0.5 m/s): 2.8 G instructions on one
+//! thread against 4.3 G with eigenvectors at every speed before this module existed
+//! (`valgrind --tool=callgrind`, `benches/flutter.rs` for wall times).
 
 use super::crossing::{Bracket, FlutterCondition, Point};
 use super::search::{self, Sample, UnstableStretch};

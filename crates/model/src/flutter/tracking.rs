@@ -28,8 +28,8 @@
 //!
 //! On `ve-paper.json` (N = 8, 0–80 m/s by 0.5 m/s) 50 of the 161 speeds get eigenvectors;
 //! against eigenvectors at every speed the deck-mode tracks, their labels, values and
-//! classification are the same and the deck share is within 0.01 (test
-//! `sparse_eigenvectors_reproduce_the_reference_route`). The absorber tracks differ: with
+//! classification are the same and the deck share differs by at most 0.007 (test
+//! `sparse_eigenvectors_reproduce_the_reference_route`, bound 0.02). The absorber tracks differ: with
 //! eigenvectors everywhere, MAC splits the nearly degenerate modes of identical devices (whose
 //! shapes are arbitrary inside their near-invariant subspace) into many short tracks, while
 //! their eigenvalues, followed here, give continuous ones.
