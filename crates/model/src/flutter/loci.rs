@@ -92,16 +92,16 @@ impl FlutterReport {
     }
 }
 
-/// Real parts of all eigenvalues from those with Im λ ≥ 0 (each complex pair twice).
-fn all_real_parts(values: &[C64]) -> Vec<f64> {
-    let mut re = Vec::with_capacity(2 * values.len());
+/// All eigenvalues from those with Im λ ≥ 0 (the conjugate of each complex one added).
+fn with_conjugates(values: &[C64]) -> Vec<C64> {
+    let mut all = Vec::with_capacity(2 * values.len());
     for l in values {
-        re.push(l.re);
+        all.push(*l);
         if l.im > 0.0 {
-            re.push(l.re);
+            all.push(l.conj());
         }
     }
-    re
+    all
 }
 
 impl FlutterAnalysis<'_> {
@@ -134,9 +134,9 @@ impl FlutterAnalysis<'_> {
         // crossings are located (independent work, in parallel).
         let samples: Vec<Sample> = stations
             .iter()
-            .map(|s| Sample::new(s.speed_m_s, all_real_parts(&s.values)))
+            .map(|s| Sample::new(s.speed_m_s, &with_conjugates(&s.values)))
             .collect();
-        let eval = |u: f64| self.real_parts(u);
+        let eval = |u: f64| self.eigenvalues(u);
         let ((conditions, restabilizations), stretches) = rayon::join(
             || {
                 rayon::join(

@@ -244,7 +244,7 @@ impl<'a> FlutterAnalysis<'a> {
     /// step resolves the bending of the real parts around it. The evaluated speeds do not
     /// depend on the number of threads.
     pub fn flutter_search(&self, from: f64, to: f64, step: f64) -> Result<FlutterSearch> {
-        let eval = |u: f64| self.real_parts(u);
+        let eval = |u: f64| self.eigenvalues(u);
         let outcome = search::first_onset(&eval, &speed_grid(from, to, step), SPEED_TOLERANCE_M_S)?;
         Ok(FlutterSearch {
             speed_m_s: outcome

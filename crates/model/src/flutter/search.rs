@@ -2,27 +2,37 @@
 //! σ_max(U) of the eigenvalues of A(U) crosses zero, found so that an instability window
 //! narrower than the sampling step is not stepped over.
 //!
-//! **Bound between samples.** The real parts of all eigenvalues at one speed, sorted in
-//! decreasing order, are continuous functions r₁(U) ≥ r₂(U) ≥ … ≥ r_n(U) of the wind speed
-//! (r₁ = σ_max). Between two neighbouring samples a < b each r_k is bounded by its linear
-//! interpolant p_k bent by the largest curvature the samples allow,
+//! The samples (a coarse grid, refined where needed) are judged interval by interval from the
+//! lowest speed up. A stable interval is accepted only when none of three tests asks for
+//! another sample inside or beside it:
 //!
-//! ```text
-//! max over [a, b] of r_k  ≤  max over x in [a, b] of  p_k(x) + ½ s K_k (x − a)(b − x),
-//! ```
+//! 1. **Peaks.** Every discrete local maximum of σ_max (a sample not below its neighbours and
+//!    above one of them by more than rounding) is searched — parabolic steps through the three
+//!    samples, golden section as the safeguard (Brent) — until both intervals beside it are
+//!    narrower than [`PEAK_RESOLUTION_M_S`]. A lightly damped resonance that peaks above zero
+//!    between two samples raises their σ_max through its tails, however narrow it is, and
+//!    is found this way (test `narrow_resonance_is_found_wherever_it_lies`: 0.09 m/s wide
+//!    windows on a 2 m/s grid).
+//! 2. **Curvature of every real part.** The real parts of all eigenvalues at one speed, sorted
+//!    in decreasing order, are continuous functions r₁(U) ≥ r₂(U) ≥ … ≥ r_n(U) (r₁ = σ_max).
+//!    Between two neighbouring samples a < b each r_k is bounded by its linear interpolant
+//!    p_k bent by the largest curvature the samples allow,
 //!
-//! where K_k = max |2 r_k[x₀, x₁, x₂]| is the largest second divided difference of r_k over the
-//! two sample triples that contain [a, b] (its local curvature) and s = [`CURVATURE_SAFETY`].
-//! A stable interval where any bound reaches zero is halved, and the halves are judged again
-//! with their new, more local triples, until every bound is negative or the interval is
-//! narrower than the speed tolerance. The maximum of the bent interpolant (not the endpoint
-//! value plus a margin) is used, so an interval whose right end lies just below a crossing
-//! with a steep rise is certified at once. Inside an unstable stretch the lower bound of r₁
-//! decides in the same way whether the bridge can restabilize briefly.
+//!    ```text
+//!    max over [a, b] of r_k  ≤  max over x in [a, b] of  p_k(x) + ½ s K_k (x − a)(b − x),
+//!    ```
 //!
-//! Why every r_k and not only σ_max: a mode that rises through zero between two samples while
-//! a less damped, steady mode dominates at the samples leaves no trace in σ_max there; its own
-//! order statistic bends at the samples and triggers the refinement.
+//!    where K_k = max |2 r_k[x₀, x₁, x₂]| is the largest second divided difference of r_k over
+//!    the two sample triples that contain [a, b] and s = [`CURVATURE_SAFETY`]. An interval
+//!    where any bound reaches zero is halved, and the halves are judged again with their new,
+//!    more local triples, until every bound is negative or the interval is narrower than the
+//!    speed tolerance. The maximum of the bent interpolant (not the endpoint value plus a
+//!    margin) is used, so an interval ending just below a steep crossing is certified at once.
+//!    Every r_k and not only σ_max, because a mode that rises through zero between two samples
+//!    while a steadier mode dominates σ_max there leaves no trace in σ_max at the samples; its
+//!    own order statistic bends (test `window_under_a_steady_mode_is_found`).
+//! 3. Inside an unstable stretch, the lower bound of r₁ decides in the same way whether the
+//!    bridge can restabilize briefly.
 //!
 //! **Crossings.** An interval whose ends differ in stability holds a crossing. It is located by
 //! regula falsi on σ_max with a pair of probes ±0.45 tol around each estimate (which closes the
@@ -30,14 +40,15 @@
 //! halve the bracket, and the pieces left of the probes are judged like any other interval, so
 //! that an earlier window inside the bracket is found first.
 //!
-//! **Limit.** A window whose whole rise and fall lies between two samples without bending the
-//! real parts at the samples cannot be seen by any sampling: the step must resolve the
-//! curvature of the real parts. On the Runyang model with TMD arrays the narrowest windows
-//! measured are about 1 m/s wide with shoulders several m/s wide; a 2 m/s step sees them (see
-//! the tests of [`crate::flutter`]).
+//! **Limit.** A window whose rise and fall lie between two samples without making a local
+//! maximum of σ_max or bending the real parts at the samples — a narrow bump on a steep,
+//! straight trend — cannot be seen by sampling. On the Runyang model with TMD arrays the
+//! measured windows are 0.9–1.6 m/s wide with shoulders several m/s wide and are found on 2, 4
+//! and 6 m/s grids at every offset.
 //!
 //! The evaluated speeds depend only on the inputs, not on the number of threads.
 
+use crate::complex::C64;
 use crate::error::Result;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -45,23 +56,42 @@ use serde::Serialize;
 /// Factor on the sampled curvature of each real part in the bound between samples.
 pub const CURVATURE_SAFETY: f64 = 4.0;
 
+/// Rounding level of the real parts relative to the spectral radius (backward-stable QR:
+/// ~1e-16 × ‖A‖ for well-conditioned eigenvalues, with a wide margin for clustered ones).
+pub const NOISE_RELATIVE: f64 = 1e-8;
+
+/// A discrete local maximum of σ_max is searched (parabolic steps, golden-section safeguard)
+/// until both sample intervals beside it are at most this wide (m/s), before the curvature
+/// bound may certify them.
+pub const PEAK_RESOLUTION_M_S: f64 = 0.1;
+
+/// 1 − 1/φ, the golden-section fraction.
+const GOLDEN: f64 = 0.381_966_011_250_105;
+
 /// Coarse speeds evaluated at once (in parallel) by the lazy scan of [`first_onset`].
 const BATCH: usize = 2;
 
-/// Real parts of all eigenvalues at one wind speed, in decreasing order.
+/// Real parts of all eigenvalues at one wind speed, in decreasing order, with the rounding
+/// level of the eigenvalue solver there.
 #[derive(Debug, Clone)]
 pub struct Sample {
     pub speed_m_s: f64,
     real_parts: Vec<f64>,
+    /// [`NOISE_RELATIVE`] × the spectral radius: differences of real parts below this are
+    /// rounding, not a trend.
+    noise: f64,
 }
 
 impl Sample {
-    /// A sample from the real parts of all eigenvalues (any order; NaN-free).
-    pub fn new(speed_m_s: f64, mut real_parts: Vec<f64>) -> Sample {
+    /// A sample from all eigenvalues at one speed (any order, complex pairs both given).
+    pub fn new(speed_m_s: f64, eigenvalues: &[C64]) -> Sample {
+        let mut real_parts: Vec<f64> = eigenvalues.iter().map(|l| l.re).collect();
         real_parts.sort_by(|a, b| b.total_cmp(a));
+        let radius = eigenvalues.iter().map(|l| l.norm()).fold(0.0, f64::max);
         Sample {
             speed_m_s,
             real_parts,
+            noise: NOISE_RELATIVE * radius,
         }
     }
 
@@ -104,14 +134,14 @@ pub struct SearchOutcome {
     pub evaluations: usize,
 }
 
-/// The real parts of all eigenvalues of the family at one speed.
-pub type RealParts<'e> = &'e (dyn Fn(f64) -> Result<Vec<f64>> + Sync);
+/// All eigenvalues of the family at one speed (complex pairs both given).
+pub type Eigenvalues<'e> = &'e (dyn Fn(f64) -> Result<Vec<C64>> + Sync);
 
 /// The first onset of instability over `grid` (increasing speeds), to `tol`: the grid is
 /// evaluated lazily, [`BATCH`] speeds at a time, up to its first unstable speed (or its end),
 /// and refined between samples as the module documentation explains. Returns the first
 /// stretch only (its `restabilization` is not searched).
-pub fn first_onset(eval: RealParts, grid: &[f64], tol: f64) -> Result<SearchOutcome> {
+pub fn first_onset(eval: Eigenvalues, grid: &[f64], tol: f64) -> Result<SearchOutcome> {
     let mut scan = Scan::new(eval, Vec::new(), grid.to_vec(), tol);
     let stretches = scan.run(true)?;
     Ok(SearchOutcome {
@@ -123,7 +153,7 @@ pub fn first_onset(eval: RealParts, grid: &[f64], tol: f64) -> Result<SearchOutc
 /// Every unstable stretch over the speeds of `samples` (already evaluated, increasing), each
 /// onset and restabilization located to `tol`.
 pub fn unstable_stretches(
-    eval: RealParts,
+    eval: Eigenvalues,
     samples: Vec<Sample>,
     tol: f64,
 ) -> Result<SearchOutcome> {
@@ -167,7 +197,7 @@ enum Ends {
 }
 
 struct Scan<'e> {
-    eval: RealParts<'e>,
+    eval: Eigenvalues<'e>,
     tol: f64,
     samples: Vec<Sample>,
     /// Coarse speeds not yet evaluated (lazy scan), in increasing order.
@@ -179,7 +209,7 @@ struct Scan<'e> {
 }
 
 impl<'e> Scan<'e> {
-    fn new(eval: RealParts<'e>, samples: Vec<Sample>, pending: Vec<f64>, tol: f64) -> Self {
+    fn new(eval: Eigenvalues<'e>, samples: Vec<Sample>, pending: Vec<f64>, tol: f64) -> Self {
         Scan {
             eval,
             tol,
@@ -196,7 +226,7 @@ impl<'e> Scan<'e> {
         let eval = self.eval;
         speeds
             .par_iter()
-            .map(|&u| Ok(Sample::new(u, eval(u)?)))
+            .map(|&u| Ok(Sample::new(u, &eval(u)?)))
             .collect()
     }
 
@@ -212,10 +242,14 @@ impl<'e> Scan<'e> {
         Ok(())
     }
 
-    /// Evaluates `speeds` (inside interval `i`) and inserts them after `samples[i]`.
-    fn insert(&mut self, i: usize, speeds: &[f64]) -> Result<()> {
-        let new = self.evaluate(speeds)?;
-        self.samples.splice(i + 1..i + 1, new);
+    /// Evaluates `speeds` (between the first and the last sample) and inserts them in order.
+    fn insert(&mut self, speeds: &[f64]) -> Result<()> {
+        for sample in self.evaluate(speeds)? {
+            let at = self
+                .samples
+                .partition_point(|s| s.speed_m_s < sample.speed_m_s);
+            self.samples.insert(at, sample);
+        }
         Ok(())
     }
 
@@ -251,6 +285,57 @@ impl<'e> Scan<'e> {
             }
         }
         Ok(true)
+    }
+
+    /// A speed to evaluate next to a discrete local maximum of σ_max at either end of the
+    /// stable interval i, if one is not yet resolved.
+    fn peak_beside(&mut self, i: usize) -> Result<Option<f64>> {
+        self.ensure(i + 2)?;
+        for j in [i, i + 1] {
+            if self.is_peak(j) {
+                if let Some(u) = self.peak_probe(j) {
+                    return Ok(Some(u));
+                }
+            }
+        }
+        Ok(None)
+    }
+
+    /// Whether sample j is a discrete local maximum of σ_max: not below either neighbour and
+    /// above one of them by more than the rounding level.
+    fn is_peak(&self, j: usize) -> bool {
+        let s = &self.samples;
+        if j == 0 || j + 1 >= s.len() {
+            return false;
+        }
+        let (l, c, r) = (s[j - 1].largest(), s[j].largest(), s[j + 1].largest());
+        c >= l && c >= r && (c - l > s[j].noise || c - r > s[j].noise)
+    }
+
+    /// The next speed to evaluate beside the peak at sample j while an interval beside it is
+    /// wider than [`PEAK_RESOLUTION_M_S`]: the vertex of the parabola through the three
+    /// samples if it falls inside the wider interval (half a tolerance from its ends), else
+    /// that interval's golden-section point (Brent's safeguard).
+    fn peak_probe(&self, j: usize) -> Option<f64> {
+        let s = &self.samples;
+        let (xa, xb, xc) = (s[j - 1].speed_m_s, s[j].speed_m_s, s[j + 1].speed_m_s);
+        let (fa, fb, fc) = (s[j - 1].largest(), s[j].largest(), s[j + 1].largest());
+        let (wl, wr) = (xb - xa, xc - xb);
+        if wl.max(wr) <= PEAK_RESOLUTION_M_S.max(self.tol) {
+            return None;
+        }
+        let (lo, hi, golden) = if wr >= wl {
+            (xb, xc, xb + GOLDEN * wr)
+        } else {
+            (xa, xb, xb - GOLDEN * wl)
+        };
+        let num = wl * wl * (fb - fc) - wr * wr * (fb - fa);
+        let den = wl * (fb - fc) + wr * (fb - fa);
+        let margin = 0.5 * self.tol;
+        let vertex = (den > 0.0)
+            .then(|| xb - 0.5 * num / den)
+            .filter(|&x| x > lo + margin && x < hi - margin);
+        Some(vertex.unwrap_or(golden))
     }
 
     /// Speeds to evaluate inside a crossing interval wider than the tolerance.
@@ -306,12 +391,15 @@ impl<'e> Scan<'e> {
             let mid = 0.5 * (a.speed_m_s + b.speed_m_s);
             let (sa, sb) = (a.unstable(), b.unstable());
             let split = match (sa, sb) {
-                (false, false) => (wide && !self.certified(i, Ends::Stable)?).then(|| vec![mid]),
+                (false, false) => match self.peak_beside(i)? {
+                    Some(u) => Some(vec![u]),
+                    None => (wide && !self.certified(i, Ends::Stable)?).then(|| vec![mid]),
+                },
                 (true, true) => (wide && !self.certified(i, Ends::Unstable)?).then(|| vec![mid]),
                 _ => wide.then(|| self.probes(i)),
             };
             if let Some(speeds) = split {
-                self.insert(i, &speeds)?;
+                self.insert(&speeds)?;
                 continue;
             }
             match (sa, sb) {
@@ -371,13 +459,17 @@ mod tests {
         a
     }
 
-    fn real_parts_of(
+    fn eigenvalues_of(
         sigmas: &(dyn Fn(f64) -> Vec<f64> + Sync),
-    ) -> impl Fn(f64) -> Result<Vec<f64>> + Sync + '_ {
-        move |u| {
-            let values = crate::eigen::eigenvalues(family(&sigmas(u))).expect("converges");
-            Ok(values.iter().map(|l| l.re).collect())
-        }
+    ) -> impl Fn(f64) -> Result<Vec<C64>> + Sync + '_ {
+        move |u| Ok(crate::eigen::eigenvalues(family(&sigmas(u))).expect("converges"))
+    }
+
+    fn largest(values: &[C64]) -> f64 {
+        values
+            .iter()
+            .map(|l| l.re)
+            .fold(f64::NEG_INFINITY, f64::max)
     }
 
     /// Mode 1: σ₁ = 0.01 − 0.1 (U − 31)², unstable for |U − 31| < √0.1 (30.6838–31.3162,
@@ -387,10 +479,10 @@ mod tests {
     #[test]
     fn narrow_window_between_samples_is_found() {
         let sigmas = |u: f64| vec![0.01 - 0.1 * (u - 31.0).powi(2), u / 50.0 - 1.0];
-        let eval = real_parts_of(&sigmas);
+        let eval = eigenvalues_of(&sigmas);
         let grid: Vec<f64> = (0..=40).map(|i| 2.0 * i as f64).collect();
-        assert!(eval(30.0).unwrap().iter().all(|&s| s < 0.0));
-        assert!(eval(32.0).unwrap().iter().all(|&s| s < 0.0));
+        assert!(largest(&eval(30.0).unwrap()) < 0.0);
+        assert!(largest(&eval(32.0).unwrap()) < 0.0);
         let (on, off) = (31.0 - 0.1f64.sqrt(), 31.0 + 0.1f64.sqrt());
         let first = first_onset(&eval, &grid, 0.01).unwrap();
         let c = first.stretches[0].onset.unwrap();
@@ -398,7 +490,7 @@ mod tests {
         assert!(c.bracket_m_s.1 - c.bracket_m_s.0 <= 0.01);
         let samples = grid
             .iter()
-            .map(|&u| Sample::new(u, eval(u).unwrap()))
+            .map(|&u| Sample::new(u, &eval(u).unwrap()))
             .collect();
         let all = unstable_stretches(&eval, samples, 0.01).unwrap().stretches;
         assert_eq!(all.len(), 2, "{all:?}");
@@ -415,9 +507,9 @@ mod tests {
     #[test]
     fn window_under_a_steady_mode_is_found() {
         let sigmas = |u: f64| vec![-0.05, 0.01 - (u - 31.0).powi(2) / 9.0];
-        let eval = real_parts_of(&sigmas);
+        let eval = eigenvalues_of(&sigmas);
         for u in [28.0, 30.0, 32.0, 34.0] {
-            let top = eval(u).unwrap().into_iter().fold(f64::MIN, f64::max);
+            let top = largest(&eval(u).unwrap());
             assert!((top + 0.05).abs() < 1e-12, "σ_max({u}) = {top}");
         }
         let grid: Vec<f64> = (0..=40).map(|i| 2.0 * i as f64).collect();
@@ -432,21 +524,59 @@ mod tests {
     fn stable_and_unstable_at_start() {
         let grid: Vec<f64> = (0..=10).map(|i| 2.0 * i as f64).collect();
         let stable = |u: f64| vec![-1.0 - 0.01 * u, -2.0];
-        let eval = real_parts_of(&stable);
+        let eval = eigenvalues_of(&stable);
         let out = first_onset(&eval, &grid, 0.01).unwrap();
         assert!(out.stretches.is_empty());
         assert_eq!(out.evaluations, grid.len());
         let unstable = |u: f64| vec![0.5 - 0.1 * u, -2.0];
-        let eval = real_parts_of(&unstable);
+        let eval = eigenvalues_of(&unstable);
         let out = first_onset(&eval, &grid, 0.01).unwrap();
         assert_eq!(out.stretches.len(), 1);
         assert!(out.stretches[0].onset.is_none());
         let samples = grid
             .iter()
-            .map(|&u| Sample::new(u, eval(u).unwrap()))
+            .map(|&u| Sample::new(u, &eval(u).unwrap()))
             .collect();
         let all = unstable_stretches(&eval, samples, 0.01).unwrap().stretches;
         let end = all[0].restabilization.unwrap().speed_m_s;
         assert!((end - 5.0).abs() < 0.01, "{end}");
+    }
+
+    /// A lightly damped resonance: σ = −0.05 + 0.06/(1 + ((U − U₀)/w)²), unstable for
+    /// |U − U₀| < w/√5 (0.089 m/s wide for w = 0.1), much narrower than its curvature at the
+    /// 2 m/s samples shows. Its tails still make a discrete local maximum of σ_max, which is
+    /// searched, so the onset U₀ − w/√5 is found for every position of the window relative to
+    /// the grid; the same bump peaking at −0.001 instead gives no onset.
+    #[test]
+    fn narrow_resonance_is_found_wherever_it_lies() {
+        let grid: Vec<f64> = (0..=40).map(|k| 2.0 * k as f64).collect();
+        let bump = |u0: f64, w: f64, height: f64| {
+            move |u: f64| -> Result<Vec<C64>> {
+                let s = -0.05 + height / (1.0 + ((u - u0) / w).powi(2));
+                Ok(vec![
+                    C64::new(s, 1.0),
+                    C64::new(s, -1.0),
+                    C64::new(-1.0, 0.0),
+                ])
+            }
+        };
+        for w in [0.1, 0.5, 1.0] {
+            for i in 0..20 {
+                let u0 = 31.0 + 0.1 * i as f64;
+                let eval = bump(u0, w, 0.06);
+                let out = first_onset(&eval, &grid, 0.01).unwrap();
+                let want = u0 - w / 5f64.sqrt();
+                let got = out.stretches.first().and_then(|s| s.onset);
+                assert!(
+                    got.is_some_and(|c| (c.speed_m_s - want).abs() < 0.01),
+                    "w = {w}, U0 = {u0}: {got:?}, want {want}"
+                );
+                let below = bump(u0, w, 0.049);
+                assert!(first_onset(&below, &grid, 0.01)
+                    .unwrap()
+                    .stretches
+                    .is_empty());
+            }
+        }
     }
 }
