@@ -50,16 +50,21 @@ impl Bracket {
 }
 
 impl FlutterAnalysis<'_> {
-    /// Follows the mode with eigenvalue `lo.1` at `lo.0` and `hi.1` at `hi.0` (real parts of
-    /// opposite signs) and narrows the bracket of its zero crossing to the tolerance: regula
+    /// Follows the mode with eigenvalue `lo.1` at `lo.0` and `hi.1` at `hi.0` (real parts on
+    /// either side of the neutral band `band`, [`super::search::NOISE_RELATIVE`]) and narrows the bracket of its zero crossing to the tolerance: regula
     /// falsi with a pair of probes ±0.45 tol around each estimate (bisection if an estimate
     /// fails to halve the bracket). At a probe the mode is the eigenvalue nearest to the
     /// linear interpolation of the bracket's ends; when another eigenvalue is nearly as near
     /// (see [`super::tracking`]) the mode is chosen by MAC against its eigenvector at `lo`.
-    pub(super) fn locate_crossing(&self, mut lo: Point, mut hi: Point) -> Result<Bracket> {
+    pub(super) fn locate_crossing(
+        &self,
+        mut lo: Point,
+        mut hi: Point,
+        band: f64,
+    ) -> Result<Bracket> {
         let tol = SPEED_TOLERANCE_M_S;
-        let lo_stable = lo.1.re <= 0.0;
-        let same_side_as_lo = |l: C64| (l.re <= 0.0) == lo_stable;
+        let lo_stable = lo.1.re <= band;
+        let same_side_as_lo = |l: C64| (l.re <= band) == lo_stable;
         let mut reference: Option<AeroelasticMode> = None;
         let mut last_width = f64::INFINITY;
         while hi.0 - lo.0 > tol {

@@ -24,7 +24,7 @@
 //! (`valgrind --tool=callgrind`, `benches/flutter.rs` for wall times).
 
 use super::crossing::{Bracket, FlutterCondition, Point};
-use super::search::{self, Sample, UnstableStretch};
+use super::search::{self, neutral_band, Sample, UnstableStretch};
 use super::tracking::{Station, Track, Tracking};
 use super::{FlutterAnalysis, SPEED_TOLERANCE_M_S};
 use crate::complex::C64;
@@ -117,16 +117,18 @@ impl FlutterAnalysis<'_> {
         let (stations, tracking) = self.tracked_stations(speeds, vectors)?;
         let tracks = &tracking.tracks;
         let (mut onsets, mut falls) = (Vec::new(), Vec::new());
+        let bands: Vec<f64> = stations.iter().map(|s| neutral_band(&s.values)).collect();
         for (t, m) in tracking.members.iter().enumerate() {
             for w in m.windows(2) {
                 let at = |(si, b): (usize, usize)| -> Point {
                     (stations[si].speed_m_s, stations[si].values[b])
                 };
                 let (p0, p1) = (at(w[0]), at(w[1]));
-                if p0.1.re <= 0.0 && p1.1.re > 0.0 {
-                    onsets.push((t, p0, p1));
-                } else if p0.1.re > 0.0 && p1.1.re <= 0.0 {
-                    falls.push((p0, p1));
+                let band = bands[w[0].0].max(bands[w[1].0]);
+                if p0.1.re <= band && p1.1.re > band {
+                    onsets.push((t, p0, p1, band));
+                } else if p0.1.re > band && p1.1.re <= band {
+                    falls.push((p0, p1, band));
                 }
             }
         }
@@ -143,8 +145,8 @@ impl FlutterAnalysis<'_> {
                     || {
                         onsets
                             .par_iter()
-                            .map(|&(t, lo, hi)| {
-                                let bracket = self.locate_crossing(lo, hi)?;
+                            .map(|&(t, lo, hi, band)| {
+                                let bracket = self.locate_crossing(lo, hi, band)?;
                                 self.condition(&bracket, &tracks[t].label)
                             })
                             .collect::<Result<Vec<_>>>()
@@ -152,7 +154,9 @@ impl FlutterAnalysis<'_> {
                     || {
                         falls
                             .par_iter()
-                            .map(|&(lo, hi)| Ok(self.locate_crossing(lo, hi)?.speed_m_s()))
+                            .map(|&(lo, hi, band)| {
+                                Ok(self.locate_crossing(lo, hi, band)?.speed_m_s())
+                            })
                             .collect::<Result<Vec<_>>>()
                     },
                 )
@@ -164,7 +168,7 @@ impl FlutterAnalysis<'_> {
         restabilizations_m_s.sort_by(f64::total_cmp);
         let unstable_at_start = stations
             .first()
-            .map(|s| s.values.iter().any(|l| l.re > 0.0))
+            .map(|s| s.values.iter().any(|l| l.re > neutral_band(&s.values)))
             .unwrap_or(false);
         // An onset the tracked modes did not show (a window between two grid speeds) gets
         // its condition from the values-only bracket.
@@ -328,8 +332,9 @@ fn windows(
             let end = s.restabilization.map(|c| c.speed_m_s);
             let mut modes: Vec<String> = Vec::new();
             if s.onset.is_none() {
+                let band = neutral_band(&stations[0].values);
                 for (b, l) in stations[0].values.iter().enumerate() {
-                    if l.re > 0.0 {
+                    if l.re > band {
                         modes.push(tracking.tracks[tracking.ids[0][b]].label.clone());
                     }
                 }

@@ -56,9 +56,17 @@ use serde::Serialize;
 /// Factor on the sampled curvature of each real part in the bound between samples.
 pub const CURVATURE_SAFETY: f64 = 4.0;
 
-/// Rounding level of the real parts relative to the spectral radius (backward-stable QR:
-/// ~1e-16 × ‖A‖ for well-conditioned eigenvalues, with a wide margin for clustered ones).
+/// Real parts within this fraction of the spectral radius of zero count as neutral, and
+/// differences of real parts below it as rounding (backward-stable QR: ~1e-16 × ‖A‖ for
+/// well-conditioned eigenvalues; a wide margin for clustered ones). For the Runyang model
+/// (spectral radius ~3000) that is a growth rate of ~1e-7 rad/s, an e-folding time of months:
+/// undamped devices that the deck does not drive are neutral, not unstable.
 pub const NOISE_RELATIVE: f64 = 1e-8;
+
+/// The neutral band of a spectrum: [`NOISE_RELATIVE`] × its spectral radius.
+pub fn neutral_band(eigenvalues: &[C64]) -> f64 {
+    NOISE_RELATIVE * eigenvalues.iter().map(|l| l.norm()).fold(0.0, f64::max)
+}
 
 /// A discrete local maximum of σ_max is searched (parabolic steps, golden-section safeguard)
 /// until both sample intervals beside it are at most this wide (m/s), before the curvature
@@ -87,15 +95,15 @@ impl Sample {
     pub fn new(speed_m_s: f64, eigenvalues: &[C64]) -> Sample {
         let mut real_parts: Vec<f64> = eigenvalues.iter().map(|l| l.re).collect();
         real_parts.sort_by(|a, b| b.total_cmp(a));
-        let radius = eigenvalues.iter().map(|l| l.norm()).fold(0.0, f64::max);
         Sample {
             speed_m_s,
             real_parts,
-            noise: NOISE_RELATIVE * radius,
+            noise: neutral_band(eigenvalues),
         }
     }
 
-    /// σ_max, the largest real part (−∞ for an empty spectrum).
+    /// σ_max, the largest real part (−∞ for an empty spectrum); unstable above the neutral
+    /// band ([`NOISE_RELATIVE`]).
     pub fn largest(&self) -> f64 {
         self.real_parts
             .first()
@@ -103,8 +111,9 @@ impl Sample {
             .unwrap_or(f64::NEG_INFINITY)
     }
 
+    /// σ_max above the neutral band.
     fn unstable(&self) -> bool {
-        self.largest() > 0.0
+        self.largest() > self.noise
     }
 }
 
@@ -276,9 +285,10 @@ impl<'e> Scan<'e> {
         for k in 0..components {
             let c = CURVATURE_SAFETY * triples.iter().map(|&t| curvature(t, k)).fold(0.0, f64::max);
             let (fa, fb) = (a.real_parts[k], b.real_parts[k]);
+            let band = a.noise.max(b.noise);
             let inside = match ends {
-                Ends::Stable => bent_maximum(fa, fb, h, c) > 0.0,
-                Ends::Unstable => -bent_maximum(-fa, -fb, h, c) <= 0.0,
+                Ends::Stable => bent_maximum(fa, fb, h, c) > band,
+                Ends::Unstable => -bent_maximum(-fa, -fb, h, c) <= band,
             };
             if inside {
                 return Ok(false);
@@ -578,5 +588,33 @@ mod tests {
                     .is_empty());
             }
         }
+    }
+
+    /// A neutral mode (σ = 0 up to rounding: an undamped device the deck does not drive) is
+    /// not an instability. The family is given in a rotated basis Q A Qᵀ, so the computed
+    /// real part of the neutral pair is rounding of either sign (positive at some grid speeds:
+    /// checked); the onset is that of σ₂ = U/50 − 1, at 50 exactly.
+    #[test]
+    fn neutral_modes_are_not_unstable() {
+        let n = 6;
+        let m = DMatrix::from_fn(n, n, |i, j| (1.0 + 7.0 * i as f64 + 3.0 * j as f64).sin());
+        let q = m.qr().q();
+        let eval = |u: f64| -> Result<Vec<C64>> {
+            let a = family(&[0.0, u / 50.0 - 1.0, -0.3]);
+            let rotated = &q * a * q.transpose();
+            Ok(crate::eigen::eigenvalues(rotated).expect("converges"))
+        };
+        let grid: Vec<f64> = (0..=40).map(|i| 2.0 * i as f64).collect();
+        let rounding_positive = grid
+            .iter()
+            .filter(|&&u| u < 48.0 && largest(&eval(u).unwrap()) > 0.0)
+            .count();
+        assert!(
+            rounding_positive > 0,
+            "the test needs rounding of both signs"
+        );
+        let out = first_onset(&eval, &grid, 0.01).unwrap();
+        let c = out.stretches[0].onset.expect("stable at the start");
+        assert!((c.speed_m_s - 50.0).abs() < 0.01, "{c:?}");
     }
 }
