@@ -231,8 +231,10 @@ impl<'a> FlutterAnalysis<'a> {
         }
     }
 
-    /// The lowest wind speed in [from, to] at which any eigenvalue has a positive real part,
-    /// to [`SPEED_TOLERANCE_M_S`]; `None` if the bridge is stable over the whole range.
+    /// The lowest wind speed in [from, to] at which any eigenvalue has a positive real part
+    /// (above the rounding band of [`search::NOISE_RELATIVE`]), to [`SPEED_TOLERANCE_M_S`];
+    /// `None` if the bridge is stable over the whole range. Cost (N = 8, 30 devices, 0–80 m/s,
+    /// `step` 2 m/s): 35 eigenvalue problems, 0.39 G instructions.
     pub fn lowest_flutter_speed(&self, from: f64, to: f64, step: f64) -> Result<Option<f64>> {
         Ok(self.flutter_search(from, to, step)?.speed_m_s)
     }
