@@ -139,7 +139,7 @@ type Pairs = Vec<(usize, usize)>;
 /// Candidates kept per eigenvalue (nearest first) when matching by eigenvalues.
 const NEAREST: usize = 4;
 
-/// The [`NEAREST`] smallest (distance, index) entries seen, sorted.
+/// The [`NEAREST`] smallest (squared distance, index) entries seen, sorted.
 #[derive(Clone, Copy)]
 struct Nearest {
     entries: [(f64, usize); NEAREST],
@@ -165,46 +165,127 @@ impl Nearest {
         self.len = (self.len + 1).min(NEAREST);
     }
 
+    /// The largest kept distance, or ∞ while fewer than `k` are kept.
+    fn reach(&self, k: usize) -> f64 {
+        if self.len < k {
+            f64::INFINITY
+        } else {
+            self.entries[k - 1].0
+        }
+    }
+
     fn iter(&self) -> impl Iterator<Item = &(f64, usize)> {
         self.entries[..self.len].iter()
     }
 }
 
+/// Eigenvalues ordered by imaginary part, with their tie groups, for nearest-neighbour scans.
+struct ByIm<'p> {
+    points: &'p [C64],
+    order: Vec<usize>,
+    im: Vec<f64>,
+    /// Per point, its tie group: neighbours in this order closer than [`TIE_RELATIVE`]·|λ|
+    /// share one (chained).
+    group: Vec<usize>,
+}
+
+impl<'p> ByIm<'p> {
+    fn new(points: &'p [C64]) -> Self {
+        let mut order: Vec<usize> = (0..points.len()).collect();
+        order.sort_by(|&x, &y| points[x].im.total_cmp(&points[y].im).then(x.cmp(&y)));
+        let im: Vec<f64> = order.iter().map(|&j| points[j].im).collect();
+        let mut group = vec![0; points.len()];
+        for w in 1..order.len() {
+            let (x, y) = (points[order[w - 1]], points[order[w]]);
+            let g = group[order[w - 1]];
+            group[order[w]] = if tie(x, y) { g } else { g + 1 };
+        }
+        ByIm {
+            points,
+            order,
+            im,
+            group,
+        }
+    }
+
+    /// The `k` ≤ [`NEAREST`] points nearest to z among those `keep` accepts: a scan outwards
+    /// from z's place in the order, stopped when the gap in imaginary part alone exceeds the
+    /// k-th kept distance.
+    fn nearest(&self, z: C64, k: usize, keep: impl Fn(usize) -> bool) -> Nearest {
+        let mut best = Nearest::EMPTY;
+        let start = self.im.partition_point(|&x| x < z.im);
+        let (mut lo, mut hi) = (start, start);
+        loop {
+            let gap_lo = (lo > 0).then(|| (z.im - self.im[lo - 1]).powi(2));
+            let gap_hi = (hi < self.im.len()).then(|| (self.im[hi] - z.im).powi(2));
+            let take_lo = match (gap_lo, gap_hi) {
+                (Some(l), Some(h)) => l <= h,
+                (Some(_), None) => true,
+                (None, Some(_)) => false,
+                (None, None) => break,
+            };
+            let gap = if take_lo { gap_lo } else { gap_hi }.unwrap_or(f64::INFINITY);
+            if gap > best.reach(k) {
+                break;
+            }
+            let j = if take_lo {
+                lo -= 1;
+                self.order[lo]
+            } else {
+                hi += 1;
+                self.order[hi - 1]
+            };
+            if keep(j) {
+                best.offer((z - self.points[j]).norm_sqr(), j);
+            }
+        }
+        best
+    }
+}
+
+/// Whether two eigenvalues are interchangeable for tracking ([`TIE_RELATIVE`]).
+fn tie(x: C64, y: C64) -> bool {
+    (x - y).norm_sqr() <= (TIE_RELATIVE * TIE_RELATIVE) * x.norm_sqr().max(y.norm_sqr()).max(1.0)
+}
+
 /// Matches `cur` to the predicted positions `pred` of the previous station's eigenvalues
-/// `prev` by distance (greedy over each prediction's nearest candidates); `Err` (with that
-/// match anyway) when it is not trusted.
+/// `prev` by distance (each prediction to its nearest candidate, greedily where several share
+/// one); `Err` (with that match anyway) when it is not trusted.
 fn match_values(prev: &[C64], pred: &[C64], cur: &[C64]) -> Result<Pairs, Pairs> {
     let (n, m) = (pred.len(), cur.len());
     // Squared distances throughout (the same order, no square roots).
-    let table: Vec<f64> = pred
+    let dist = |a: usize, b: usize| (pred[a] - cur[b]).norm_sqr();
+    let by_cur = ByIm::new(cur);
+    let by_pred = ByIm::new(pred);
+    let prev_groups = ByIm::new(prev).group;
+    let rows: Vec<Nearest> = pred
         .iter()
-        .flat_map(|p| cur.iter().map(move |c| (p - c).norm_sqr()))
+        .map(|&p| by_cur.nearest(p, NEAREST, |_| true))
         .collect();
-    let dist = |a: usize, b: usize| table[a * m + b];
-    let mut rows = vec![Nearest::EMPTY; n];
-    let mut cols = vec![Nearest::EMPTY; m];
-    for (a, row) in rows.iter_mut().enumerate() {
-        for (b, (col, &d)) in cols.iter_mut().zip(&table[a * m..(a + 1) * m]).enumerate() {
-            row.offer(d, b);
-            col.offer(d, a);
-        }
-    }
-    let mut near: Vec<(f64, usize, usize)> = rows
-        .iter()
-        .enumerate()
-        .flat_map(|(a, r)| r.iter().map(move |&(d, b)| (d, a, b)))
-        .collect();
-    near.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)).then(x.2.cmp(&y.2)));
-    let mut pairs = greedy(&near, n, m);
-    if pairs.len() < n.min(m) {
-        // Rows whose nearest candidates were all taken (clusters): the nearest free one.
+    let mut taken = vec![false; m];
+    let mut pairs: Pairs = Vec::with_capacity(n);
+    let distinct = rows.iter().all(|r| {
+        let b = r.entries[0].1;
+        r.len > 0 && !std::mem::replace(&mut taken[b], true)
+    });
+    if distinct {
+        pairs.extend(rows.iter().enumerate().map(|(a, r)| (a, r.entries[0].1)));
+    } else {
+        let mut near: Vec<(f64, usize, usize)> = rows
+            .iter()
+            .enumerate()
+            .flat_map(|(a, r)| r.iter().map(move |&(d, b)| (d, a, b)))
+            .collect();
+        near.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)).then(x.2.cmp(&y.2)));
+        pairs = greedy(&near, n, m);
+        // Predictions whose nearest candidates were all taken (clusters): the nearest free one.
         let mut used_row = vec![false; n];
         let mut used_col = vec![false; m];
         for &(a, b) in &pairs {
             used_row[a] = true;
             used_col[b] = true;
         }
-        for (a, _) in used_row.iter().enumerate().filter(|(_, &u)| !u) {
+        for a in (0..n).filter(|&a| !used_row[a]) {
             let free = (0..m)
                 .filter(|&b| !used_col[b])
                 .min_by(|&x, &y| dist(a, x).total_cmp(&dist(a, y)));
@@ -217,34 +298,19 @@ fn match_values(prev: &[C64], pred: &[C64], cur: &[C64]) -> Result<Pairs, Pairs>
     if n != m {
         return Err(pairs);
     }
-    let tie = |x: C64, y: C64| {
-        (x - y).norm_sqr()
-            <= (TIE_RELATIVE * TIE_RELATIVE) * x.norm_sqr().max(y.norm_sqr()).max(1.0)
-    };
     let ratio2 = AMBIGUITY_RATIO * AMBIGUITY_RATIO;
     for &(a, b) in &pairs {
-        let other_cur = |j: usize| j != b && !tie(cur[j], cur[b]);
-        let other_prev = |i: usize| i != a && !tie(prev[i], prev[a]);
-        let alt_cur = rows[a]
-            .iter()
-            .find(|e| other_cur(e.1))
-            .map(|e| e.0)
-            .unwrap_or_else(|| {
-                (0..m)
-                    .filter(|&j| other_cur(j))
-                    .map(|j| dist(a, j))
-                    .fold(f64::INFINITY, f64::min)
-            });
-        let alt_prev = cols[b]
-            .iter()
-            .find(|e| other_prev(e.1))
-            .map(|e| e.0)
-            .unwrap_or_else(|| {
-                (0..n)
-                    .filter(|&i| other_prev(i))
-                    .map(|i| dist(i, b))
-                    .fold(f64::INFINITY, f64::min)
-            });
+        let g = by_cur.group[b];
+        let alt_cur = match rows[a].iter().find(|e| by_cur.group[e.1] != g) {
+            Some(e) => e.0,
+            None => by_cur
+                .nearest(pred[a], 1, |j| by_cur.group[j] != g)
+                .reach(1),
+        };
+        let gp = prev_groups[a];
+        let alt_prev = by_pred
+            .nearest(cur[b], 1, |i| prev_groups[i] != gp)
+            .reach(1);
         if dist(a, b) > ratio2 * alt_cur.min(alt_prev) {
             return Err(pairs);
         }
