@@ -51,9 +51,9 @@ impl Bracket {
 
 impl FlutterAnalysis<'_> {
     /// Follows the mode with eigenvalue `lo.1` at `lo.0` and `hi.1` at `hi.0` (real parts on
-    /// either side of the neutral band `band`, [`super::search::NOISE_RELATIVE`]) and narrows the bracket of its zero crossing to the tolerance: regula
-    /// falsi with a pair of probes ±0.45 tol around each estimate (bisection if an estimate
-    /// fails to halve the bracket). At a probe the mode is the eigenvalue nearest to the
+    /// either side of the neutral band `band`, [`super::search::NOISE_RELATIVE`]) and narrows
+    /// the bracket of its zero crossing to the tolerance: regula falsi with a pair of probes
+    /// ±0.45 tol around each estimate (bisection if an estimate fails to halve the bracket). At a probe the mode is the eigenvalue nearest to the
     /// linear interpolation of the bracket's ends; when another eigenvalue is nearly as near
     /// (see [`super::tracking`]) the mode is chosen by MAC against its eigenvector at `lo`.
     pub(super) fn locate_crossing(

@@ -19,9 +19,9 @@
 //!    which therefore agrees with the first condition and with
 //!    [`FlutterAnalysis::lowest_flutter_speed`] over the same range.
 //!
-//! Cost on `ve-paper.json` (N = 8, 30 devices, 0–80 m/s by 0.5 m/s): 2.8 G instructions on one
+//! Cost on `ve-paper.json` (N = 8, 30 devices, 0–80 m/s by 0.5 m/s): 2.7 G instructions on one
 //! thread against 4.3 G with eigenvectors at every speed before this module existed
-//! (`valgrind --tool=callgrind`, `benches/flutter.rs` for wall times).
+//! (`valgrind --tool=callgrind`; `benches/flutter.rs` for wall times).
 
 use super::crossing::{Bracket, FlutterCondition, Point};
 use super::search::{self, neutral_band, Sample, UnstableStretch};

@@ -3,8 +3,8 @@
 //!
 //! - [`search`]: the values-only stability search — the first speed at which any eigenvalue
 //!   crosses into the right half-plane, and every unstable window, located so that windows
-//!   narrower than the sampling step are not stepped over ([`FlutterAnalysis::lowest_flutter_speed`],
-//!   the flutter objective of the optimizer).
+//!   narrower than the sampling step are not stepped over
+//!   ([`FlutterAnalysis::lowest_flutter_speed`], the flutter objective of the optimizer).
 //! - [`tracking`]: modes followed from speed to speed for the loci, by their eigenvalues where
 //!   that is unambiguous and by their shapes (modal assurance criterion) elsewhere.
 //! - [`crossing`]: each tracked mode's zero crossings located to [`SPEED_TOLERANCE_M_S`]

@@ -147,9 +147,9 @@ pub struct SearchOutcome {
 pub type Eigenvalues<'e> = &'e (dyn Fn(f64) -> Result<Vec<C64>> + Sync);
 
 /// The first onset of instability over `grid` (increasing speeds), to `tol`: the grid is
-/// evaluated lazily, [`BATCH`] speeds at a time, up to its first unstable speed (or its end),
-/// and refined between samples as the module documentation explains. Returns the first
-/// stretch only (its `restabilization` is not searched).
+/// evaluated lazily, two speeds at a time (in parallel), up to its first unstable speed (or
+/// its end), and refined between samples as the module documentation explains. Returns the
+/// first stretch only (its `restabilization` is not searched).
 pub fn first_onset(eval: Eigenvalues, grid: &[f64], tol: f64) -> Result<SearchOutcome> {
     let mut scan = Scan::new(eval, Vec::new(), grid.to_vec(), tol);
     let stretches = scan.run(true)?;

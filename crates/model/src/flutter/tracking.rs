@@ -22,15 +22,15 @@
 //! the two differ by at most [`DECK_SHARE_SPREAD`]. Below [`NEGLIGIBLE_DECK_SHARE`] at both
 //! ends the deck motion vanishes, its field and symmetry are meaningless, and the nearer end's
 //! are taken. Where the ends disagree, the station in the middle of the gap is classified and
-//! the two halves are judged again (bisection of the gap). [`FlutterAnalysis::assemble_tracks`]
+//! the two halves are judged again (bisection of the gap). `FlutterAnalysis::assemble_tracks`
 //! returns the stations that need eigenvectors; the caller classifies them and assembles
 //! again until none is left.
 //!
 //! On `ve-paper.json` (N = 8, 0–80 m/s by 0.5 m/s) 50 of the 161 speeds get eigenvectors;
 //! against eigenvectors at every speed the deck-mode tracks, their labels, values and
 //! classification are the same and the deck share differs by at most 0.007 (test
-//! `sparse_eigenvectors_reproduce_the_reference_route`, bound 0.02). The absorber tracks differ: with
-//! eigenvectors everywhere, MAC splits the nearly degenerate modes of identical devices (whose
+//! `sparse_eigenvectors_reproduce_the_reference_route`, bound 0.02). The absorber tracks
+//! differ: with eigenvectors everywhere, MAC splits the nearly degenerate modes of identical devices (whose
 //! shapes are arbitrary inside their near-invariant subspace) into many short tracks, while
 //! their eigenvalues, followed here, give continuous ones.
 
