@@ -25,6 +25,7 @@ pub mod atan;
 pub mod branch_figure;
 pub mod bridge;
 pub mod cable;
+pub mod complex;
 pub mod config;
 pub mod dense_root;
 pub mod design;
