@@ -5,6 +5,7 @@
 
 use crate::cell_evaluation::{DesignEvaluation, Response};
 use crate::chart::{mass_label, stroke_label, CellOutcome, Chart, Law};
+use crate::objective::Status;
 use std::fmt::Write as _;
 
 fn amplitude(r: Option<&Response>) -> String {
@@ -103,15 +104,29 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
             let (ve, h) = (find(Law::Viscoelastic), find(Law::Hysteretic));
             let uv = ve.and_then(|x| u_at(&x.evaluation, reference));
             let uh = h.and_then(|x| u_at(&x.evaluation, reference));
-            let fmt = |u: Option<f64>| u.map(|u| format!("{u:.3}")).unwrap_or("–".into());
-            let winner = match (uv, uh) {
-                (Some(a), Some(b)) if a <= b => format!("VE, {:.2}×", b / a.max(1e-12)),
-                (Some(a), Some(b)) => format!("H, {:.2}×", a / b.max(1e-12)),
-                (Some(_), None) => "VE (H diverged)".into(),
-                (None, Some(_)) => "H (VE diverged)".into(),
+            let ok =
+                |x: Option<&CellOutcome>| x.is_some_and(|x| x.result.best_status == Status::Ok);
+            let (fv, fh) = (ok(ve), ok(h));
+            let fmt = |u: Option<f64>, feasible: bool| {
+                let v = u.map(|u| format!("{u:.3}")).unwrap_or("–".into());
+                if feasible {
+                    v
+                } else {
+                    format!("{v} (over the limit)")
+                }
+            };
+            // Feasibility first (a design within the stroke limit beats one over it), then u.
+            let winner = match (uv, uh, fv, fh) {
+                (_, _, true, false) => "VE (H over the limit)".into(),
+                (_, _, false, true) => "H (VE over the limit)".into(),
+                (_, _, false, false) => "neither within the limit".into(),
+                (Some(a), Some(b), _, _) if a <= b => format!("VE, {:.2}×", b / a.max(1e-12)),
+                (Some(a), Some(b), _, _) => format!("H, {:.2}×", a / b.max(1e-12)),
+                (Some(_), None, _, _) => "VE (H diverged)".into(),
+                (None, Some(_), _, _) => "H (VE diverged)".into(),
                 _ => "–".into(),
             };
-            let _ = write!(row, " {} | {} | {winner} |", fmt(uv), fmt(uh));
+            let _ = write!(row, " {} | {} | {winner} |", fmt(uv, fv), fmt(uh, fh));
         }
         let _ = writeln!(s, "{row}");
     }
@@ -139,7 +154,16 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
     );
     for x in cells {
         let ev = &x.evaluation;
-        let mut row = format!("| {} | {} |", x.cell.name(), speed(ev.flutter_speed_m_s));
+        let name = if x.result.best_status == Status::Ok {
+            x.cell.name()
+        } else {
+            format!(
+                "{} ({})",
+                x.cell.name(),
+                crate::summary::status_words(x.result.best_status)
+            )
+        };
+        let mut row = format!("| {name} | {} |", speed(ev.flutter_speed_m_s));
         for &v in &e.speeds_m_s {
             let _ = write!(row, " {} |", amplitude(at(ev, v)));
         }

@@ -34,6 +34,21 @@ use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
+/// The cost of a design under the feasibility rules (module documentation): its metric J when
+/// within the stroke limits (clamped at the penalty P under limits, so that it stays below every
+/// infeasible cost), P (1 + v/(1 + v)) when its largest relative excess v > 0. Non-decreasing in
+/// J and in v, so that the cost of a partial run is a lower bound of the final cost (exact early
+/// abandonment).
+pub fn feasibility_cost(metric: f64, violation: f64, penalty: f64, limited: bool) -> f64 {
+    if violation > 0.0 {
+        penalty * (1.0 + violation / (1.0 + violation))
+    } else if limited {
+        metric.min(penalty)
+    } else {
+        metric
+    }
+}
+
 /// Evaluation counters (order-independent sums, so they are the same for any thread count).
 #[derive(Debug, Default)]
 pub struct Ledger {
@@ -246,11 +261,6 @@ impl BridgeObjective {
         }
     }
 
-    /// Cost of a design over its stroke limits by the relative excess v > 0: P (1 + v/(1 + v)).
-    fn over_stroke(&self, v: f64) -> f64 {
-        self.penalty() * (1.0 + v / (1.0 + v))
-    }
-
     /// Largest relative excess max_c (stroke_c/limit_c − 1) of per-cluster strokes (m); ≤ 0
     /// when within the limits, −∞ without limits.
     fn violation(limits: Option<&[f64]>, strokes: impl Iterator<Item = (usize, f64)>) -> f64 {
@@ -323,16 +333,8 @@ impl BridgeObjective {
             let mut watch = |p: &RunProgress| -> bool {
                 let now = (0..p.clusters()).map(|c| (c, p.stroke_m(c)));
                 let v = before.max(Self::violation(limits, now));
-                bound = if v > 0.0 {
-                    self.over_stroke(v)
-                } else {
-                    let metric = so_far + if traveled { p.traveled_m } else { 0.0 };
-                    if limited {
-                        metric.min(penalty)
-                    } else {
-                        metric
-                    }
-                };
+                let metric = so_far + if traveled { p.traveled_m } else { 0.0 };
+                bound = feasibility_cost(metric, v, penalty, limited);
                 bound > threshold
             };
             let watcher: Option<&mut dyn FnMut(&RunProgress) -> bool> =
@@ -364,12 +366,11 @@ impl BridgeObjective {
         }
         let total: f64 = values.iter().sum();
         let v = Self::violation(limits, strokes.iter().copied().enumerate());
-        let (cost, status) = if v > 0.0 {
-            (self.over_stroke(v), Status::StrokeLimit)
-        } else if limited {
-            (total.min(penalty), Status::Ok)
+        let cost = feasibility_cost(total, v, penalty, limited);
+        let status = if v > 0.0 {
+            Status::StrokeLimit
         } else {
-            (total, Status::Ok)
+            Status::Ok
         };
         Evaluation {
             cost,

@@ -4,7 +4,7 @@
 
 use crate::checkpoint::{read_matching, RunRecord};
 use crate::objective::{
-    BridgeObjective, Evaluation, LedgerCounts, ObjectiveParts, StudyObjective, Target,
+    BridgeObjective, Evaluation, LedgerCounts, ObjectiveParts, Status, StudyObjective, Target,
 };
 use crate::solver::{run, RunContext};
 use crate::space::{reflect, DesignSpace};
@@ -84,6 +84,9 @@ pub struct StudyResult {
     pub best_parameters: Vec<(String, f64)>,
     /// Per wind speed, the best design's metric (post-flutter) or its flutter speed.
     pub best_values: Vec<f64>,
+    /// How the best design's evaluation ended: `ok`, or e.g. `stroke_limit` when no design
+    /// within the stroke limits was found (the objective is then the feasibility encoding).
+    pub best_status: Status,
     /// The best design's largest device stroke per cluster over the post-flutter speeds (m).
     pub best_strokes_m: Vec<f64>,
     /// The study's stroke limit per cluster (m), if any.
@@ -338,6 +341,7 @@ pub fn run_study(
         best_parameters: objective.space.describe(&best_u),
         best_design: best_design.clone(),
         best_values: e.values,
+        best_status: e.status,
         best_strokes_m: e.strokes_m,
         stroke_limits_m,
         uncontrolled_objective: objective.uncontrolled,

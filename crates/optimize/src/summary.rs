@@ -3,7 +3,7 @@
 //! cost), cluster positions in m and as fractions of the span l, every parameter with its unit.
 //! Used by the console summary ([`print_result`]) and by `report.md`.
 
-use crate::objective::Target;
+use crate::objective::{Status, Target};
 use crate::study::Metric;
 use crate::study_run::StudyResult;
 use model::design::{ClusterConfig, LawConfig};
@@ -203,7 +203,15 @@ pub fn print_result(r: &StudyResult, out: &Path, completion: Completion) {
         target_name(r.target),
         objective_description(r)
     );
-    println!("  best {}", best_versus_uncontrolled(r));
+    match r.best_status {
+        Status::Ok => println!("  best {}", best_versus_uncontrolled(r)),
+        status => println!(
+            "  no acceptable design found: the best one is {} (objective {:.4e} is the penalty \
+             ranking it, not a distance)",
+            status_words(status),
+            r.best_objective
+        ),
+    }
     if let Some(v) = per_speed_values(r) {
         println!("  per wind speed: {v}");
     }
@@ -247,6 +255,18 @@ pub fn print_result(r: &StudyResult, out: &Path, completion: Completion) {
             "wrote {}/{{result.json, best_design.json, best_so_far.json, checkpoint.json}}",
             out.display()
         );
+    }
+}
+
+/// What an evaluation status means, in words.
+pub fn status_words(s: Status) -> &'static str {
+    match s {
+        Status::Ok => "acceptable",
+        Status::Diverged => "a design whose simulation diverged",
+        Status::Infeasible => "a layout outside the valid ranges",
+        Status::Failed => "a design whose simulation failed",
+        Status::StrokeLimit => "over the stroke limit",
+        Status::Abandoned => "a design whose evaluation was abandoned",
     }
 }
 

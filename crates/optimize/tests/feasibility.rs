@@ -1,0 +1,47 @@
+//! The feasibility encoding of stroke limits (crates/optimize/src/objective.rs, K. Deb's rules):
+//! properties over random costs and violations.
+
+use optimize::objective::feasibility_cost;
+use proptest::prelude::*;
+
+const P: f64 = 1000.0;
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// A design within the limits beats every design over them, whatever their distances.
+    #[test]
+    fn feasible_beats_infeasible(j in 0.0f64..1e6, k in 0.0f64..1e6, v in 1e-9f64..1e3) {
+        prop_assert!(feasibility_cost(j, 0.0, P, true) < feasibility_cost(k, v, P, true));
+    }
+
+    /// Among designs over the limits, less violation wins (and the distance does not matter).
+    #[test]
+    fn less_violation_wins(j in 0.0f64..1e6, k in 0.0f64..1e6, v in 1e-6f64..1e3, dv in 1e-6f64..1e3) {
+        prop_assert!(feasibility_cost(j, v, P, true) < feasibility_cost(k, v + dv * (1.0 + v), P, true));
+    }
+
+    /// Among feasible designs the metric ranks them (until the penalty, where divergence sits).
+    #[test]
+    fn feasible_designs_rank_by_metric(j in 0.0f64..P, dj in 1e-9f64..P) {
+        let (a, b) = (feasibility_cost(j, -0.5, P, true), feasibility_cost((j + dj).min(P * 0.999), -0.1, P, true));
+        prop_assert!(a <= b);
+    }
+
+    /// The cost never decreases as a run goes on (distance and violation only grow): the cost of
+    /// a partial run is a lower bound of the final one, which makes early abandonment exact.
+    #[test]
+    fn partial_cost_bounds_the_final_cost(
+        j in 0.0f64..1e4, dj in 0.0f64..1e4, v in -1.0f64..10.0, dv in 0.0f64..10.0, limited: bool
+    ) {
+        let v = if limited { v } else { f64::NEG_INFINITY };
+        let dv = if limited { dv } else { 0.0 };
+        prop_assert!(feasibility_cost(j, v, P, limited) <= feasibility_cost(j + dj, v + dv, P, limited));
+    }
+
+    /// Infeasible costs stay below 2P, the cost of a diverged design.
+    #[test]
+    fn diverged_is_worst(v in 1e-9f64..1e12) {
+        prop_assert!(feasibility_cost(0.0, v, P, true) < 2.0 * P);
+    }
+}

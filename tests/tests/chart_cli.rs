@@ -1,0 +1,161 @@
+//! `optimize chart` (issue 8, item 4) as a user runs it: a small chart (one mass budget, one
+//! stroke limit, VE and H, a tiny swarm and short runs) writes every cell's study folder and
+//! evaluation, `chart.md`, `chart.svg` and the per-mass branch figure; killed with SIGKILL in
+//! the middle and rerun, it ends with byte-identical results and chart.
+
+use e2e::{bin, repo_root, temp_dir};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// Writes a study template (Runyang, N = 4, 150 s at 57 and 65 m/s, 3 particles × 2
+/// iterations) derived from a bundled chart study, and a chart document using them.
+fn write_chart(dir: &Path) -> PathBuf {
+    let root = repo_root();
+    for (law, file) in [("ve", "chart-ve.json"), ("h", "chart-h.json")] {
+        let mut s: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(root.join("configs/optimize").join(file)).unwrap(),
+        )
+        .unwrap();
+        s["bridge"] = root
+            .join("configs/runyang.json")
+            .display()
+            .to_string()
+            .into();
+        let base = s["base_design"]
+            .as_str()
+            .unwrap()
+            .trim_start_matches("../")
+            .to_string();
+        s["base_design"] = root.join("configs").join(base).display().to_string().into();
+        s["modes_per_field"] = 4.into();
+        s["post_flutter"]["duration_s"] = 150.0.into();
+        s["solver"]["particles"] = 3.into();
+        s["solver"]["iterations"] = 2.into();
+        std::fs::write(
+            dir.join(format!("{law}.json")),
+            serde_json::to_string_pretty(&s).unwrap(),
+        )
+        .unwrap();
+    }
+    let chart = serde_json::json!({
+        "name": "tiny",
+        "out": "out",
+        "mass_budgets": [0.005],
+        "stroke_limits_m": [3.0],
+        "viscoelastic_study": "ve.json",
+        "hysteretic_study": "h.json",
+        "hysteretic_seeds": [{"pre_to_post_frequency_ratio": 2.0, "yield_displacement_m": 0.005}],
+        "evaluation": {
+            "speeds_m_s": [57.0, 65.0],
+            "duration_s": 150.0,
+            "sweep_m_s": [55.0, 65.0, 5.0],
+            "long_run_s": [100.0, 150.0],
+            "robustness": true,
+            "robustness_speed_m_s": 65.0
+        }
+    });
+    let path = dir.join("chart.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&chart).unwrap()).unwrap();
+    path
+}
+
+fn chart_cmd(path: &Path) -> Command {
+    let mut c = Command::new(bin("optimize"));
+    c.current_dir(repo_root())
+        .args(["chart", "--quiet"])
+        .arg(path)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
+    c
+}
+
+fn files(out: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v = Vec::new();
+    for cell in ["ve-0.5pct-3m", "h-0.5pct-3m"] {
+        for f in ["result.json", "best_design.json", "evaluation.json"] {
+            let p = out.join(cell).join(f);
+            v.push((
+                format!("{cell}/{f}"),
+                std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display())),
+            ));
+        }
+    }
+    for f in ["chart.md", "uncontrolled.json"] {
+        v.push((f.into(), std::fs::read(out.join(f)).unwrap()));
+    }
+    v
+}
+
+#[test]
+fn chart_runs_draws_and_resumes_after_a_kill_with_identical_results() {
+    let a = temp_dir("chart-a");
+    let path = write_chart(&a);
+    let status = chart_cmd(&path).status().unwrap();
+    assert!(status.success());
+    let out_a = a.join("out");
+    for f in [
+        "chart.md",
+        "chart.svg",
+        "fig5_0.5pct.svg",
+        "uncontrolled.json",
+    ] {
+        assert!(out_a.join(f).exists(), "{f}");
+    }
+    let md = std::fs::read_to_string(out_a.join("chart.md")).unwrap();
+    assert!(
+        md.contains("## Which absorber?") && md.contains("| 0.5 % |"),
+        "{md}"
+    );
+    assert!(md.contains("ve-0.5pct-3m") && md.contains("h-0.5pct-3m"));
+    assert!(md.contains("cluster 2 out of service") && md.contains("bridge stiffness +10 %"));
+    // The H study was seeded from the VE optimum (the seed is part of its configuration).
+    let h: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out_a.join("h-0.5pct-3m/result.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(
+        h["effective_study"]["seeds"].as_array().map(Vec::len),
+        Some(1)
+    );
+    assert_eq!(h["stroke_limits_m"], serde_json::json!([3.0, 3.0, 3.0]));
+
+    // The same chart again in the same folder (result files name their seed by path), killed
+    // during the H cell (after the VE cell has finished), then rerun.
+    let reference = files(&out_a);
+    std::fs::remove_dir_all(&out_a).unwrap();
+    let mut child = chart_cmd(&path).spawn().unwrap();
+    let started = Instant::now();
+    while !out_a.join("h-0.5pct-3m/checkpoint.json").exists()
+        && started.elapsed() < Duration::from_secs(600)
+    {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    let _ = child.wait();
+    assert!(!out_a.join("chart.md").exists(), "killed before the end");
+    let status = chart_cmd(&path).status().unwrap();
+    assert!(status.success());
+    for ((name, x), (_, y)) in reference.iter().zip(files(&out_a).iter()) {
+        assert!(x == y, "{name} differs after the kill and resume");
+    }
+}
+
+/// Bad chart documents get one line and exit 2.
+#[test]
+fn bad_chart_documents_are_refused() {
+    let d = temp_dir("chart-bad");
+    let path = write_chart(&d);
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    v["mass_budgets"] = serde_json::json!([0.5]);
+    std::fs::write(&path, v.to_string()).unwrap();
+    let out = chart_cmd(&path).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("mass_budgets[0]") && err.contains("0.5"),
+        "{err}"
+    );
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+}
