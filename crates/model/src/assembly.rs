@@ -126,6 +126,8 @@ pub struct AeroelasticSystem {
     kq: Vec<f64>,
     kp: Vec<f64>,
     force: Vec<f64>,
+    /// s_i f_i per device.
+    side_force: Vec<f64>,
     /// Σ_k φ_k(x̂_i) q̈_k and Σ_k φ_k(x̂_i) p̈_k per device (step 4).
     deck_q: Vec<f64>,
     deck_p: Vec<f64>,
@@ -210,6 +212,7 @@ impl AeroelasticSystem {
             kq: vec![0.0; n],
             kp: vec![0.0; n],
             force: vec![0.0; array.len()],
+            side_force: vec![0.0; array.len()],
             deck_q: vec![0.0; array.len()],
             deck_p: vec![0.0; array.len()],
             evaluations: 0,
@@ -280,39 +283,55 @@ impl AeroelasticSystem {
         for k in 0..n {
             p_aero += self.gen_v[k] * qd[k] + self.gen_t[k] * pd[k];
         }
-        // 2. Device forces onto the deck.
+        // 2. Device forces (each cluster's law form chosen once), then onto the deck as two
+        // products with the mode-major shapes: gen_v[k] += Σ_i φ_k(x̂_i) f_i and
+        // gen_t[k] += Σ_i φ_k(x̂_i) s_i f_i.
         let (yi, ydi) = (l.y(), l.y_dot());
         for (c, (law, range)) in self.laws.iter().enumerate() {
             let mut power = 0.0;
+            let linear = law.linear();
             for i in range.clone() {
                 let y = x[yi + i];
                 let yd = x[ydi + i];
                 let dev = &self.devices[i];
-                let (f, zdot) = match dev.z {
-                    Some(j) if self.rate_independent => {
-                        let bw = self.bouc_wen[c].as_ref().expect("hysteretic law");
-                        let (z, dz_dy) = bw.branch_z(&self.branches[j - l.z()], y);
-                        (bw.force(y, yd, z), dz_dy * yd)
+                let f = match (dev.z, linear) {
+                    (None, Some((k, damping))) => damping * yd + k * y,
+                    (None, None) => law.evaluate(y, yd, 0.0).0,
+                    (Some(j), _) => {
+                        let (f, zdot) = if self.rate_independent {
+                            let bw = self.bouc_wen[c].as_ref().expect("hysteretic law");
+                            let (z, dz_dy) = bw.branch_z(&self.branches[j - l.z()], y);
+                            (bw.force(y, yd, z), dz_dy * yd)
+                        } else if self.frozen_regimes {
+                            law.evaluate_in_regime(y, yd, x[j], self.regimes[j - l.z()])
+                        } else {
+                            law.evaluate(y, yd, x[j])
+                        };
+                        dx[j] = zdot;
+                        f
                     }
-                    Some(j) if self.frozen_regimes => {
-                        law.evaluate_in_regime(y, yd, x[j], self.regimes[j - l.z()])
-                    }
-                    Some(j) => law.evaluate(y, yd, x[j]),
-                    None => law.evaluate(y, yd, 0.0),
                 };
-                if let Some(j) = dev.z {
-                    dx[j] = zdot;
-                }
                 self.force[i] = f;
+                self.side_force[i] = dev.side * f;
                 power += f * yd;
-                let row = &self.phi_dev[i * n..(i + 1) * n];
-                let sf = dev.side * f;
-                for k in 0..n {
-                    self.gen_v[k] += row[k] * f;
-                    self.gen_t[k] += row[k] * sf;
-                }
             }
             dx[l.work_device(c)] = power;
+        }
+        if l.devices > 0 {
+            for ((phi, gv), gt) in self
+                .phi_dev_by_mode
+                .chunks_exact(l.devices)
+                .zip(self.gen_v.iter_mut())
+                .zip(self.gen_t.iter_mut())
+            {
+                let (mut a, mut b) = (0.0, 0.0);
+                for ((p, f), sf) in phi.iter().zip(&self.force).zip(&self.side_force) {
+                    a += p * f;
+                    b += p * sf;
+                }
+                *gv += a;
+                *gt += b;
+            }
         }
         // 3. Deck accelerations.
         let g = &self.galerkin;

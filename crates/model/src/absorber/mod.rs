@@ -40,6 +40,11 @@ pub trait RestoringLaw: Debug + Send + Sync {
     fn evaluate_in_regime(&self, y: f64, y_dot: f64, z: f64, _regime: Regime) -> (f64, f64) {
         self.evaluate(y, y_dot, z)
     }
+    /// (k, c) if the law is linear, f = c ẏ + k y, with no state (the assembly then skips the
+    /// dynamic dispatch per device).
+    fn linear(&self) -> Option<(f64, f64)> {
+        None
+    }
     /// The law as a Bouc–Wen law, if it is one (its rate-independent branch form is then
     /// available to the simulator).
     fn as_bouc_wen(&self) -> Option<&BoucWen> {

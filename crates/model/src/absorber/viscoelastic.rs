@@ -33,6 +33,9 @@ impl RestoringLaw for ViscoElastic {
     fn evaluate(&self, y: f64, y_dot: f64, _z: f64) -> (f64, f64) {
         (self.damping * y_dot + self.stiffness * y, 0.0)
     }
+    fn linear(&self) -> Option<(f64, f64)> {
+        Some((self.stiffness, self.damping))
+    }
     fn stored_energy(&self, y: f64, _z: f64) -> f64 {
         0.5 * self.stiffness * y * y
     }
