@@ -28,6 +28,7 @@ use crate::study::{FlutterSettings, Metric, PostFlutterSettings};
 use model::absorber::AbsorberArray;
 use model::config::SimulationSettings;
 use model::flutter::FlutterAnalysis;
+use model::orbits::lco::{stable_lco_amplitudes, LcoOptions};
 use model::simulate::{RunProgress, SimulationSummary, Simulator};
 use model::Bridge;
 use serde::{Deserialize, Serialize};
@@ -296,7 +297,7 @@ impl BridgeObjective {
     fn metric(&self, s: &SimulationSummary) -> Option<f64> {
         (!s.diverged).then(|| match self.post_flutter.metric {
             Metric::TraveledDistance => s.traveled_distance_m,
-            Metric::LcoAmplitude => s.u_amplitude_m.unwrap_or(0.0),
+            Metric::LcoAmplitude | Metric::LcoAmplitudeContinued => s.u_amplitude_m.unwrap_or(0.0),
         })
     }
 
@@ -320,13 +321,62 @@ impl BridgeObjective {
         let Ok(sim) = Simulator::new(bridge, array, &self.simulation) else {
             return Evaluation::penalty(self.worst(), Status::Failed);
         };
-        let limited = self.stroke_limits_m.is_some();
+        let limited = limits.is_some();
         let traveled = self.post_flutter.metric == Metric::TraveledDistance;
+        // Continued amplitudes: solved once for all speeds; a speed without a stable orbit
+        // falls back to the transient below.
+        let speeds = &self.post_flutter.speeds_m_s;
+        let continued: Vec<Option<(f64, Vec<f64>)>> =
+            if self.post_flutter.metric == Metric::LcoAmplitudeContinued {
+                let options = LcoOptions {
+                    from_m_s: self.flutter.from_m_s,
+                    ..LcoOptions::with_simulation(&self.simulation)
+                };
+                match stable_lco_amplitudes(bridge, array, speeds, &options) {
+                    Ok(c) => c
+                        .amplitudes
+                        .iter()
+                        .map(|a| {
+                            a.u_amplitude_m().map(|u| {
+                                let strokes = a
+                                    .stable_cycle
+                                    .as_ref()
+                                    .map(|c| c.max_stroke_m.clone())
+                                    .unwrap_or_default();
+                                (u, strokes)
+                            })
+                        })
+                        .collect(),
+                    Err(_) => vec![None; speeds.len()],
+                }
+            } else {
+                vec![None; speeds.len()]
+            };
         let penalty = self.penalty();
-        let mut values = Vec::new();
+        // The speeds are run from the highest down: the largest contributions to the sum come
+        // first, so that an evaluation that cannot win is abandoned as early as possible. The
+        // sum is taken in the same order, so that every partial bound is below the final cost
+        // in floating point too.
+        let mut order: Vec<usize> = (0..speeds.len()).collect();
+        order.sort_by(|&a, &b| speeds[b].total_cmp(&speeds[a]).then(a.cmp(&b)));
+        let mut values = vec![f64::NAN; speeds.len()];
+        let mut total = 0.0;
         let mut strokes = vec![0.0f64; array.clusters.len()];
-        for &u in &self.post_flutter.speeds_m_s {
-            let so_far: f64 = values.iter().sum();
+        // Per-speed values so far, in the study's order (NaN-free: only the speeds run).
+        let done = |values: &[f64]| -> Vec<f64> {
+            values.iter().copied().filter(|v| !v.is_nan()).collect()
+        };
+        for k in order {
+            let u = speeds[k];
+            if let Some((amplitude, cycle_strokes)) = &continued[k] {
+                for (c, &s) in cycle_strokes.iter().enumerate() {
+                    strokes[c] = strokes[c].max(s);
+                }
+                values[k] = *amplitude;
+                total += *amplitude;
+                continue;
+            }
+            let so_far = total;
             let before = Self::violation(limits, strokes.iter().copied().enumerate());
             let mut bound = 0.0;
             // Lower bound of the final cost from the response so far.
@@ -350,7 +400,7 @@ impl BridgeObjective {
                 return Evaluation {
                     cost: bound,
                     status: Status::Abandoned,
-                    values,
+                    values: done(&values),
                     strokes_m: strokes,
                 };
             }
@@ -358,13 +408,13 @@ impl BridgeObjective {
                 return Evaluation {
                     cost: self.worst(),
                     status: Status::Diverged,
-                    values,
+                    values: done(&values),
                     strokes_m: strokes,
                 };
             };
-            values.push(v);
+            values[k] = v;
+            total += v;
         }
-        let total: f64 = values.iter().sum();
         let v = Self::violation(limits, strokes.iter().copied().enumerate());
         let cost = feasibility_cost(total, v, penalty, limited);
         let status = if v > 0.0 {

@@ -8,10 +8,12 @@ use crate::summary;
 use crate::tuning::tune;
 use anyhow::{Context, Result};
 use model::absorber::AbsorberArray;
+use model::branch_figure::{DiagramCase, SweepPoint};
 use model::design::{DesignConfig, LawConfig};
 use model::fields::Bound;
 use model::flutter::{speed_grid, FlutterAnalysis, FlutterReport};
 use model::io::{prepare_output_dir, write_atomic, write_json};
+use model::orbits::lco::{continue_branches, LcoDiagram, LcoOptions};
 use model::paper_figures::{BifurcationPoint, Case, DampingAxis};
 use model::simulate::{History, SimulationSummary, Simulator};
 use model::{Bridge, BridgeConfig};
@@ -178,7 +180,7 @@ pub fn report_command(
     // Linear analysis (Fig. 4) and time histories at 57 and 65 m/s (Fig. 6), in parallel.
     let sweep_speeds = speed_grid(45.0, 70.0, 1.0);
     let n = configs.len();
-    let total = n * (1 + REPORT_SPEEDS.len() + if sweep { sweep_speeds.len() } else { 0 });
+    let total = n * (1 + REPORT_SPEEDS.len() + if sweep { sweep_speeds.len() + 1 } else { 0 });
     let progress = JobProgress::new("report", total as u64, quiet);
     let grid = speed_grid(0.0, 90.0, 0.5);
     let loci: Vec<FlutterReport> = arrays
@@ -279,6 +281,56 @@ pub fn report_command(
             speeds,
             &cases,
             None,
+        )
+        .map_err(anyhow::Error::msg)?;
+        // The whole diagram with stability: branches continued from every flutter condition
+        // in the sweep's range (stable solid, unstable dashed), over the sweep's points.
+        let (from, to) = (speeds[0], speeds[speeds.len() - 1]);
+        let options = LcoOptions {
+            from_m_s: from,
+            to_m_s: to,
+            ..LcoOptions::with_simulation(&cfg.simulation)
+        };
+        let diagrams: Vec<Option<LcoDiagram>> = arrays
+            .iter()
+            .zip(&configs)
+            .map(|(a, (name, _))| {
+                let d = continue_branches(&bridge, a, &options, None, |_| {}).ok();
+                progress.finished(&format!("continued branches of {name}"));
+                d
+            })
+            .collect();
+        let sweep_points: Vec<Vec<SweepPoint>> = (0..configs.len())
+            .map(|c| {
+                speeds
+                    .iter()
+                    .zip(&pts[c * speeds.len()..(c + 1) * speeds.len()])
+                    .filter_map(|(&v, p)| match *p {
+                        BifurcationPoint::Lco { u_m, theta_deg } => Some(SweepPoint {
+                            speed_m_s: v,
+                            u_amplitude_m: u_m,
+                            theta_amplitude_deg: theta_deg,
+                            settled: true,
+                        }),
+                        _ => None,
+                    })
+                    .collect()
+            })
+            .collect();
+        let diagram_cases: Vec<DiagramCase> = (0..configs.len())
+            .map(|c| DiagramCase {
+                name: names[c],
+                branches: diagrams[c]
+                    .as_ref()
+                    .map(|d| d.branches.iter().map(|b| b.points.as_slice()).collect())
+                    .unwrap_or_default(),
+                sweep: &sweep_points[c],
+            })
+            .collect();
+        model::branch_figure::branch_diagram(
+            &out.join("fig5_continued.svg"),
+            (from, to),
+            &diagram_cases,
         )
         .map_err(anyhow::Error::msg)?;
         let mut csv = model::io::Csv::new(&[
@@ -454,7 +506,15 @@ fn markdown(
     let _ = writeln!(s, "## Figures\n");
     let _ = writeln!(s, "- Fig. 4 (loci): ![](fig4_loci.svg)");
     if sweep {
-        let _ = writeln!(s, "- Fig. 5 (bifurcation): ![](fig5_bifurcation.svg)");
+        let _ = writeln!(
+            s,
+            "- Fig. 5 (bifurcation, 1200-s transients): ![](fig5_bifurcation.svg)"
+        );
+        let _ = writeln!(
+            s,
+            "- Fig. 5 with the continued limit-cycle branches (stable solid, unstable dashed) over \
+             the transients' points: ![](fig5_continued.svg)"
+        );
     }
     let _ = writeln!(s, "- Fig. 6 (57 m/s): ![](fig6_57.svg)");
     let _ = writeln!(s, "- Fig. 6 (65 m/s): ![](fig6_65.svg)");

@@ -133,6 +133,11 @@ pub enum Metric {
     TraveledDistance,
     /// LCO amplitude max |u(l/4)| in metres over the last 25 % of the run.
     LcoAmplitude,
+    /// The stable LCO amplitude max |u(l/4)| in metres from limit-cycle continuation
+    /// (`model::orbits::lco::stable_lco_amplitudes`, the largest stable cycle; the static
+    /// deflection below flutter); where no periodic orbit is stable (past a torus point) the
+    /// transient's amplitude is used instead.
+    LcoAmplitudeContinued,
 }
 
 /// Settings of the post-flutter target.

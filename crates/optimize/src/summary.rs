@@ -52,6 +52,9 @@ pub fn objective_description(r: &StudyResult) -> String {
             let what = match pf.metric {
                 Metric::TraveledDistance => "the traveled distance D = ∫|u̇(l/4)| dt",
                 Metric::LcoAmplitude => "the LCO amplitude max|u(l/4)|",
+                Metric::LcoAmplitudeContinued => {
+                    "the stable LCO amplitude max|u(l/4)| from continuation"
+                }
             };
             format!(
                 "minimize {what} summed over {} ({} s each)",
@@ -84,7 +87,9 @@ fn quantity(r: &StudyResult) -> (&'static str, &'static str) {
     match (r.target, r.effective_study.post_flutter.metric) {
         (Target::Flutter, _) => ("flutter speed", "U_f"),
         (_, Metric::TraveledDistance) => ("traveled distance", "D"),
-        (_, Metric::LcoAmplitude) => ("sum of LCO amplitudes", "Σ max|u|"),
+        (_, Metric::LcoAmplitude | Metric::LcoAmplitudeContinued) => {
+            ("sum of LCO amplitudes", "Σ max|u|")
+        }
     }
 }
 

@@ -7,7 +7,7 @@ use proptest::prelude::*;
 const P: f64 = 1000.0;
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(2000))]
+    #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
 
     /// A design within the limits beats every design over them, whatever their distances.
     #[test]
@@ -21,11 +21,15 @@ proptest! {
         prop_assert!(feasibility_cost(j, v, P, true) < feasibility_cost(k, v + dv * (1.0 + v), P, true));
     }
 
-    /// Among feasible designs the metric ranks them (until the penalty, where divergence sits).
+    /// Among feasible designs the metric ranks them: strictly below the penalty, and never
+    /// reversed above it (where the cost saturates at P, below every infeasible design).
     #[test]
     fn feasible_designs_rank_by_metric(j in 0.0f64..P, dj in 1e-9f64..P) {
-        let (a, b) = (feasibility_cost(j, -0.5, P, true), feasibility_cost((j + dj).min(P * 0.999), -0.1, P, true));
+        let (a, b) = (feasibility_cost(j, -0.5, P, true), feasibility_cost(j + dj, -0.1, P, true));
         prop_assert!(a <= b);
+        if j + dj < P {
+            prop_assert!(a < b);
+        }
     }
 
     /// The cost never decreases as a run goes on (distance and violation only grow): the cost of
