@@ -7,7 +7,9 @@
 //! mass) and `chart.md` (the tables and the verdict per cell).
 //!
 //! The hysteretic study of a cell is seeded with the visco-elastic optimum of the same cell
-//! turned into yielding VEs ([`model::hysteretic_tuning::yielding_ve`]), so it runs second.
+//! turned into yielding VEs ([`model::hysteretic_tuning::yielding_ve`]), so it runs second;
+//! a cell with a stroke limit is also seeded with the optima of the same law and mass under
+//! every looser limit, so the cells of a mass run from the loosest limit down.
 //! Interrupted, the chart resumes where it stopped (finished cells are skipped, a partial one
 //! resumes from its checkpoint, evaluations are kept) and ends with the same files.
 
@@ -182,7 +184,8 @@ impl Chart {
         })
     }
 
-    /// The cells in run order: per mass and stroke limit, the visco-elastic one first.
+    /// The cells in the order of the chart's tables: per mass and stroke limit (as the chart
+    /// document lists them), the visco-elastic one first.
     pub fn cells(&self) -> Vec<Cell> {
         let mut v = Vec::new();
         for &m in &self.config.mass_budgets {
@@ -199,6 +202,34 @@ impl Chart {
         v
     }
 
+    /// The cells in run order: per mass, the loosest stroke limit first (none, then
+    /// decreasing), the visco-elastic cell before the hysteretic one, so that every cell can
+    /// be seeded with the optima of the looser limits.
+    pub fn run_order(&self) -> Vec<Cell> {
+        let mut v = self.cells();
+        let looseness = |s: Option<f64>| s.unwrap_or(f64::INFINITY);
+        v.sort_by(|a, b| {
+            let mass = |c: &Cell| {
+                self.config
+                    .mass_budgets
+                    .iter()
+                    .position(|&m| m == c.mass_budget_fraction)
+            };
+            mass(a)
+                .cmp(&mass(b))
+                .then(looseness(b.stroke_limit_m).total_cmp(&looseness(a.stroke_limit_m)))
+                .then((a.law == Law::Hysteretic).cmp(&(b.law == Law::Hysteretic)))
+        });
+        v
+    }
+
+    /// The `result.json` of a cell, as an absolute path (seeds are otherwise resolved relative
+    /// to the study document).
+    fn result_path(&self, cell: &Cell) -> PathBuf {
+        let dir = self.root.join(cell.name());
+        std::path::absolute(&dir).unwrap_or(dir).join("result.json")
+    }
+
     fn relative(&self, p: &Path) -> PathBuf {
         if p.is_absolute() {
             p.to_path_buf()
@@ -210,16 +241,13 @@ impl Chart {
     /// The study of a cell, with its overrides.
     fn prepare(&self, cell: &Cell) -> Result<PreparedStudy> {
         let c = &self.config;
-        let (template, seeds) = match cell.law {
+        let (template, mut seeds) = match cell.law {
             Law::Viscoelastic => (&c.viscoelastic_study, Vec::new()),
             Law::Hysteretic => {
-                let ve = Cell {
+                let result = self.result_path(&Cell {
                     law: Law::Viscoelastic,
                     ..cell.clone()
-                };
-                // Absolute: seeds are otherwise resolved relative to the study document.
-                let dir = self.root.join(ve.name());
-                let result = std::path::absolute(&dir).unwrap_or(dir).join("result.json");
+                });
                 let seeds = c
                     .hysteretic_seeds
                     .iter()
@@ -231,6 +259,22 @@ impl Chart {
                 (&c.hysteretic_study, seeds)
             }
         };
+        // The optima of the same law and mass under every looser stroke limit: a search that
+        // starts from violations alone can settle on stiff devices that ride with the deck,
+        // while the looser optimum may already be within the limit.
+        if let Some(limit) = cell.stroke_limit_m {
+            for &looser in &c.stroke_limits_m {
+                if looser.is_none_or(|l| l > limit) {
+                    seeds.push(Seed {
+                        design: self.result_path(&Cell {
+                            stroke_limit_m: looser,
+                            ..cell.clone()
+                        }),
+                        as_yielding_ve: None,
+                    });
+                }
+            }
+        }
         let o = Overrides {
             name: Some(cell.name()),
             mass_budget_fraction: Some(cell.mass_budget_fraction),
@@ -249,7 +293,7 @@ impl Chart {
     pub fn run(&self, quiet: bool, stop: &'static AtomicBool) -> Result<Option<Vec<CellOutcome>>> {
         prepare_output_dir(&self.root)?;
         let mut done = Vec::new();
-        for cell in self.cells() {
+        for cell in self.run_order() {
             let p = self.prepare(&cell)?;
             let dir = self.root.join(cell.name());
             let result = match run_study(&p, &dir, false, quiet, stop)? {
@@ -276,6 +320,8 @@ impl Chart {
                 evaluation,
             });
         }
+        let order = self.cells();
+        done.sort_by_key(|x| order.iter().position(|c| *c == x.cell));
         Ok(Some(done))
     }
 
@@ -423,5 +469,57 @@ pub fn chart_command(path: &Path, quiet: bool, stop: &'static AtomicBool) -> Res
             println!("{s}");
             Ok(0)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn chart(stroke_limits_m: Vec<Option<f64>>) -> Chart {
+        Chart {
+            path: PathBuf::from("configs/chart.json"),
+            config: ChartConfig {
+                name: "t".into(),
+                out: None,
+                mass_budgets: vec![0.003, 0.001],
+                stroke_limits_m,
+                viscoelastic_study: "ve.json".into(),
+                hysteretic_study: "h.json".into(),
+                hysteretic_seeds: vec![],
+                particles: None,
+                iterations: None,
+                seed: None,
+                evaluation: EvaluationSettings::default(),
+            },
+            root: PathBuf::from("out/t"),
+        }
+    }
+
+    /// Per mass (in the document's order) the loosest limit runs first, VE before H, so that
+    /// the seeds of every limited cell (the looser optima) exist when it starts.
+    #[test]
+    fn cells_run_from_the_loosest_limit_down() {
+        let c = chart(vec![Some(1.0), None, Some(2.0)]);
+        let names: Vec<String> = c.run_order().iter().map(Cell::name).collect();
+        assert_eq!(
+            names,
+            [
+                "ve-0.3pct-none",
+                "h-0.3pct-none",
+                "ve-0.3pct-2m",
+                "h-0.3pct-2m",
+                "ve-0.3pct-1m",
+                "h-0.3pct-1m",
+                "ve-0.1pct-none",
+                "h-0.1pct-none",
+                "ve-0.1pct-2m",
+                "h-0.1pct-2m",
+                "ve-0.1pct-1m",
+                "h-0.1pct-1m"
+            ]
+        );
+        // The tables keep the document's order.
+        assert_eq!(c.cells()[0].name(), "ve-0.3pct-1m");
     }
 }

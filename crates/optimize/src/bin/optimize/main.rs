@@ -186,9 +186,7 @@ fn install_ctrlc() {
             eprintln!("\nsecond interrupt: exiting now (the last checkpoint is intact)");
             std::process::exit(130);
         }
-        eprintln!(
-            "\ninterrupt: finishing the current iteration, writing a checkpoint, then stopping"
-        );
+        eprintln!("\ninterrupt: stopping after the evaluations in progress, writing a checkpoint");
     });
 }
 
