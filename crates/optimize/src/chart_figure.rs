@@ -6,6 +6,7 @@
 
 use crate::cell_evaluation::DesignEvaluation;
 use crate::chart::{stroke_label, CellOutcome, Chart, Law};
+use crate::objective::Status;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -20,6 +21,8 @@ struct Line {
     /// 0 = solid, 1 = dashed, 2 = dotted, ...
     pattern: usize,
     points: Vec<(f64, f64)>,
+    /// Per point: within the stroke limit (drawn with a filled marker; hollow when over it).
+    feasible: Vec<bool>,
 }
 
 fn color(law: Option<Law>) -> RGBColor {
@@ -59,31 +62,37 @@ pub fn chart_svg(
                 })
             };
             let label = format!("{}, stroke limit {}", law.label(), stroke_label(lim));
+            let ok = |x: &CellOutcome| x.result.best_status == Status::Ok;
+            let (points, feasible) = c
+                .mass_budgets
+                .iter()
+                .filter_map(|&m| {
+                    of(m).and_then(|x| u_at(&x.evaluation, speed).map(|u| ((100.0 * m, u), ok(x))))
+                })
+                .unzip();
             amplitude_lines.push(Line {
                 label: label.clone(),
                 law: Some(law),
                 pattern: k,
-                points: c
-                    .mass_budgets
-                    .iter()
-                    .filter_map(|&m| {
-                        of(m)
-                            .and_then(|x| u_at(&x.evaluation, speed))
-                            .map(|u| (100.0 * m, u))
-                    })
-                    .collect(),
+                points,
+                feasible,
             });
+            let (points, feasible) = c
+                .mass_budgets
+                .iter()
+                .filter_map(|&m| {
+                    of(m).map(|x| {
+                        let f = x.evaluation.flutter_speed_m_s.unwrap_or(100.0);
+                        ((100.0 * m, f), ok(x))
+                    })
+                })
+                .unzip();
             flutter_lines.push(Line {
                 label,
                 law: Some(law),
                 pattern: k,
-                points: c
-                    .mass_budgets
-                    .iter()
-                    .filter_map(|&m| {
-                        of(m).map(|x| (100.0 * m, x.evaluation.flutter_speed_m_s.unwrap_or(100.0)))
-                    })
-                    .collect(),
+                points,
+                feasible,
             });
         }
     }
@@ -97,6 +106,7 @@ pub fn chart_svg(
             law: None,
             pattern: 0,
             points: vec![(m0, u), (m1, u)],
+            feasible: vec![true, true],
         });
     }
     if let Some(f) = uncontrolled.flutter_speed_m_s {
@@ -105,6 +115,7 @@ pub fn chart_svg(
             law: None,
             pattern: 0,
             points: vec![(m0, f), (m1, f)],
+            feasible: vec![true, true],
         });
     }
     draw(path, speed, (m0, m1), &amplitude_lines, &flutter_lines)
@@ -205,6 +216,13 @@ fn draw(
             ("sans-serif", 15),
         ))?;
     }
+    let rows = entries.len().div_ceil(cols) as i32;
+    legend.draw(&Text::new(
+        "filled marker: optimum within its stroke limit; hollow: the best design found is over \
+         the limit (not a valid design)",
+        (40, 25 + rows * 28 - 8),
+        ("sans-serif", 15),
+    ))?;
     root.present()?;
     Ok(())
 }
@@ -228,20 +246,31 @@ where
             chart.draw_series(DashedLineSeries::new(l.points.clone(), 2, 4, style))?;
         }
     }
+    // Filled markers within the stroke limit, hollow (white inside) over it.
+    let fill = |base: RGBColor, ok: bool| {
+        if ok {
+            ShapeStyle::from(base).filled()
+        } else {
+            ShapeStyle::from(base).stroke_width(2)
+        }
+    };
+    let marked = l.points.iter().zip(&l.feasible);
     match l.law {
         Some(Law::Hysteretic) => {
-            chart.draw_series(
-                l.points
-                    .iter()
-                    .map(|&p| TriangleMarker::new(p, 6, ShapeStyle::from(H).filled())),
-            )?;
+            chart.draw_series(marked.flat_map(|(&p, &ok)| {
+                [
+                    TriangleMarker::new(p, 6, ShapeStyle::from(WHITE).filled()),
+                    TriangleMarker::new(p, 6, fill(H, ok)),
+                ]
+            }))?;
         }
         Some(Law::Viscoelastic) => {
-            chart.draw_series(
-                l.points
-                    .iter()
-                    .map(|&p| Circle::new(p, 4, ShapeStyle::from(VE).filled())),
-            )?;
+            chart.draw_series(marked.flat_map(|(&p, &ok)| {
+                [
+                    Circle::new(p, 5, ShapeStyle::from(WHITE).filled()),
+                    Circle::new(p, 5, fill(VE, ok)),
+                ]
+            }))?;
         }
         None => {}
     }

@@ -115,10 +115,15 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
                     format!("{v} (over the limit)")
                 }
             };
+            // What the design within the limit achieves (it may do next to nothing).
+            let versus_bare = |u: Option<f64>| match (u_ref, u) {
+                (Some(a), Some(b)) if a > 0.0 => format!("{:.2} × the uncontrolled u", b / a),
+                _ => "diverged".into(),
+            };
             // Feasibility first (a design within the stroke limit beats one over it), then u.
             let winner = match (uv, uh, fv, fh) {
-                (_, _, true, false) => "VE (H over the limit)".into(),
-                (_, _, false, true) => "H (VE over the limit)".into(),
+                (_, _, true, false) => format!("VE (H over the limit): {}", versus_bare(uv)),
+                (_, _, false, true) => format!("H (VE over the limit): {}", versus_bare(uh)),
                 (_, _, false, false) => "neither within the limit".into(),
                 (Some(a), Some(b), _, _) if a <= b => format!("VE, {:.2}×", b / a.max(1e-12)),
                 (Some(a), Some(b), _, _) => format!("H, {:.2}×", a / b.max(1e-12)),
