@@ -43,6 +43,8 @@ pub enum StudyState {
         best_objective: f64,
         iterations: u64,
         evaluations: u64,
+        /// What the best design is (`None` in result files older than the stroke limits).
+        best_status: Option<crate::objective::Status>,
     },
     /// A file that cannot be read as what it should be.
     Unreadable {
@@ -132,6 +134,7 @@ pub fn study_state(dir: &Path) -> StudyState {
                     best_objective,
                     iterations: r["iterations"].as_u64().unwrap_or(0),
                     evaluations: r["evaluations"].as_u64().unwrap_or(0),
+                    best_status: serde_json::from_value(r["best_status"].clone()).ok(),
                 },
                 None => unreadable("result.json", "no best_objective".into()),
             }
@@ -242,9 +245,20 @@ pub fn render(root: &Path, rows: &[StudyStatus]) -> String {
                 best_objective,
                 iterations,
                 evaluations,
-            } => format!(
-                "best objective {best_objective:.6e} after {iterations} iterations, {evaluations} evaluations"
-            ),
+                best_status,
+            } => {
+                let mut d = format!(
+                    "best objective {best_objective:.6e} after {iterations} iterations, {evaluations} evaluations"
+                );
+                if let Some(st) = best_status.filter(|s| *s != crate::objective::Status::Ok) {
+                    let _ = write!(
+                        d,
+                        "; no acceptable design: the best is {} (its objective is the penalty ranking it)",
+                        crate::summary::status_words(st)
+                    );
+                }
+                d
+            }
             StudyState::Unreadable { file, reason } => format!("{file}: {reason}"),
         };
         let line = format!("  {:<w$}  {:<11}  {detail}", r.name, r.state.label());
@@ -331,9 +345,24 @@ mod tests {
             StudyState::Finished {
                 best_objective: 391.5,
                 iterations: 6,
-                evaluations: 28
+                evaluations: 28,
+                best_status: None,
             }
         );
+        // A study whose best design is over its stroke limit says so.
+        std::fs::write(
+            d.join("result.json"),
+            json!({"best_objective": 3.0e4, "iterations": 6, "evaluations": 28,
+                   "best_status": "stroke_limit"})
+            .to_string(),
+        )
+        .unwrap();
+        let rows = vec![StudyStatus {
+            name: "s".into(),
+            dir: d.clone(),
+            state: study_state(&d),
+        }];
+        assert!(render(&d, &rows).contains("the best is over the stroke limit"));
         let lock = crate::folder_lock::FolderLock::acquire(&d).unwrap();
         assert!(matches!(
             study_state(&d),
