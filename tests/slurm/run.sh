@@ -204,6 +204,10 @@ not_running() { local s; s="$(task_state "$1")"; [ -n "$s" ] && [ "$s" != RUNNIN
 
 pending() { [ "$(task_state "$1")" = PENDING ]; }
 release() { # a requeued task waits Slurm's requeue delay (minutes); start it as soon as possible
+    # ... but not within the second its previous run ended: slurmd revokes a finished job's
+    # credential with a time in whole seconds, and a relaunch stamped in that same second is
+    # refused ("Job credential revoked": the task fails and the report's afterok never holds).
+    sleep 2
     scontrol update JobId="${ARRAY}_$1" StartTime=now
 }
 
