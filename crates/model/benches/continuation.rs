@@ -11,30 +11,14 @@
 //!   transients, uncontrolled and with the paper's VE and H designs; accuracy against 4800-s
 //!   runs.
 
-use model::absorber::AbsorberArray;
 use model::flutter::speed_grid;
 use model::orbits::lco::{continue_branches, stable_lco_amplitudes, LcoOptions};
 use model::simulate::Simulator;
-use model::{Bridge, BridgeConfig, DesignConfig};
 use rayon::prelude::*;
-use std::path::Path;
 use std::time::Instant;
 
-fn setup(n: usize, design: &str) -> (BridgeConfig, Bridge, AbsorberArray) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let mut cfg = BridgeConfig::load(&root.join("configs/runyang.json")).unwrap();
-    cfg.analysis.modes_per_field = n;
-    let bridge = Bridge::new(&cfg).unwrap();
-    let array = if design.is_empty() {
-        AbsorberArray::empty()
-    } else {
-        DesignConfig::load(&root.join(design))
-            .unwrap()
-            .build(&bridge)
-            .unwrap()
-    };
-    (cfg, bridge, array)
-}
+mod common;
+use common::setup_with_modes;
 
 fn pool(threads: usize) -> rayon::ThreadPool {
     rayon::ThreadPoolBuilder::new()
@@ -44,8 +28,8 @@ fn pool(threads: usize) -> rayon::ThreadPool {
 }
 
 fn branch() {
-    let (cfg, bridge, none) = setup(8, "");
-    let mut o = LcoOptions::with_simulation(&cfg.simulation);
+    let (bridge, none, settings) = setup_with_modes("", 8);
+    let mut o = LcoOptions::with_simulation(&settings);
     o.from_m_s = 50.0;
     o.to_m_s = 75.0;
     for threads in [1, 2] {
@@ -74,8 +58,8 @@ fn branch() {
 }
 
 fn sweep() {
-    let (cfg, bridge, none) = setup(8, "");
-    let sim = Simulator::new(&bridge, &none, &cfg.simulation).unwrap();
+    let (bridge, none, settings) = setup_with_modes("", 8);
+    let sim = Simulator::new(&bridge, &none, &settings).unwrap();
     let speeds = speed_grid(50.0, 75.0, 1.0);
     for threads in [1, 2] {
         let t = Instant::now();
@@ -100,14 +84,14 @@ fn amplitudes() {
         ("VE (ve-paper.json)", "configs/designs/ve-paper.json"),
         ("H (h-paper.json)", "configs/designs/h-paper.json"),
     ] {
-        let (cfg, bridge, array) = setup(6, design);
+        let (bridge, array, settings) = setup_with_modes(design, 6);
         let speeds = [57.0, 65.0];
-        let mut o = LcoOptions::with_simulation(&cfg.simulation);
+        let mut o = LcoOptions::with_simulation(&settings);
         o.from_m_s = 45.0;
         let t = Instant::now();
         let c = pool(1).install(|| stable_lco_amplitudes(&bridge, &array, &speeds, &o).unwrap());
         let t_cont = t.elapsed().as_secs_f64();
-        let mut s900 = cfg.simulation.clone();
+        let mut s900 = settings.clone();
         s900.duration_s = 900.0;
         let sim = Simulator::new(&bridge, &array, &s900).unwrap();
         let t = Instant::now();
@@ -116,7 +100,7 @@ fn amplitudes() {
             .map(|&v| sim.run(v, false, None).unwrap().summary)
             .collect();
         let t_tr = t.elapsed().as_secs_f64();
-        let mut s4800 = cfg.simulation.clone();
+        let mut s4800 = settings.clone();
         s4800.duration_s = 4800.0;
         let long = Simulator::new(&bridge, &array, &s4800).unwrap();
         eprintln!(
