@@ -30,6 +30,9 @@ use crate::config::HysteresisForm;
 use crate::galerkin::{basis, Field, Galerkin};
 use std::sync::Arc;
 
+mod deferred_switches;
+use deferred_switches::DeferredSwitches;
+
 /// Index ranges of the state vector.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Layout {
@@ -99,6 +102,8 @@ impl Layout {
 #[derive(Debug, Clone)]
 struct DeviceData {
     mu: f64,
+    /// 1/μ.
+    inv_mu: f64,
     side: f64,
     /// Index of the device's z in the state, if hysteretic.
     z: Option<usize>,
@@ -128,9 +133,6 @@ pub struct AeroelasticSystem {
     force: Vec<f64>,
     /// s_i f_i per device.
     side_force: Vec<f64>,
-    /// Σ_k φ_k(x̂_i) q̈_k and Σ_k φ_k(x̂_i) p̈_k per device (step 4).
-    deck_q: Vec<f64>,
-    deck_p: Vec<f64>,
     evaluations: u64,
     /// Frozen signs per hysteretic device (index j = z index − layout.z()), when
     /// `frozen_regimes`; the device of each j.
@@ -144,6 +146,8 @@ pub struct AeroelasticSystem {
     branches: Vec<BranchState>,
     hysteretic_cluster: Vec<usize>,
     branches_initialized: bool,
+    /// Deferred branch changes ([`deferred_switches`]), when enabled.
+    deferral: Option<DeferredSwitches>,
 }
 
 impl AeroelasticSystem {
@@ -168,6 +172,7 @@ impl AeroelasticSystem {
             .iter()
             .map(|d| DeviceData {
                 mu: d.mu,
+                inv_mu: 1.0 / d.mu,
                 side: d.side,
                 z: None,
             })
@@ -213,8 +218,6 @@ impl AeroelasticSystem {
             kp: vec![0.0; n],
             force: vec![0.0; array.len()],
             side_force: vec![0.0; array.len()],
-            deck_q: vec![0.0; array.len()],
-            deck_p: vec![0.0; array.len()],
             evaluations: 0,
             regimes: vec![[0.0, 0.0]; hysteretic],
             hysteretic_device,
@@ -228,6 +231,7 @@ impl AeroelasticSystem {
             branches: vec![BranchState::at_rest(0.0); hysteretic],
             hysteretic_cluster,
             branches_initialized: false,
+            deferral: None,
             galerkin: g,
         }
     }
@@ -356,29 +360,23 @@ impl AeroelasticSystem {
             p_struct += c_v * v * v + c_t * w * w;
         }
         // 4. Device accelerations ÿ_i = −f_i/μ_i − Σ_k φ_k(x̂_i)(q̈_k + s_i p̈_k): the deck
-        // accelerations at the devices as two products with the mode shapes (mode-major, so that
-        // the loops run over the devices).
+        // accelerations at each device as two dot products with its row of mode shapes.
         let d = l.devices;
         if d > 0 {
-            self.deck_q.fill(0.0);
-            self.deck_p.fill(0.0);
-            for ((phi, &a_q), &a_p) in self
-                .phi_dev_by_mode
-                .chunks_exact(d)
-                .zip(&*q_acc)
-                .zip(&*p_acc)
+            rest[..d].copy_from_slice(&x[ydi..ydi + d]);
+            let y_acc = &mut rest[d..2 * d];
+            for (((acc, dev), row), &f) in y_acc
+                .iter_mut()
+                .zip(&self.devices)
+                .zip(self.phi_dev.chunks_exact(n))
+                .zip(&self.force)
             {
-                for ((s_q, s_p), &f) in self.deck_q.iter_mut().zip(self.deck_p.iter_mut()).zip(phi)
-                {
-                    *s_q += f * a_q;
-                    *s_p += f * a_p;
+                let (mut a_q, mut a_p) = (0.0, 0.0);
+                for ((&phi, &aq), &ap) in row.iter().zip(&*q_acc).zip(&*p_acc) {
+                    a_q += phi * aq;
+                    a_p += phi * ap;
                 }
-            }
-            let (y_rate, rest) = rest.split_at_mut(d);
-            let y_acc = &mut rest[..d];
-            y_rate.copy_from_slice(&x[ydi..ydi + d]);
-            for (i, (acc, dev)) in y_acc.iter_mut().zip(&self.devices).enumerate() {
-                *acc = -self.force[i] / dev.mu - (self.deck_q[i] + dev.side * self.deck_p[i]);
+                *acc = -f * dev.inv_mu - (a_q + dev.side * a_p);
             }
         }
         // Running integrals.
@@ -493,21 +491,33 @@ impl AeroelasticSystem {
     /// Rate-independent form: the earliest velocity reversal (identifier 2j) or zero crossing
     /// of z on an unloading branch (2j + 1) of a hysteretic device inside the trial step.
     fn first_branch_change(&self, step: &crate::integrate::StepView) -> Option<(f64, usize)> {
-        let l = self.layout;
         let mut best: Option<(f64, usize)> = None;
-        let mut consider = |t: f64, code: usize| {
+        self.branch_changes(step, |t, code| {
             if best.is_none_or(|(b, _)| t < b) {
                 best = Some((t, code));
             }
-        };
+        });
+        best
+    }
+
+    /// Rate-independent form: reports each hysteretic device's earliest branch change inside
+    /// the trial step (time, identifier 2j for a velocity reversal, 2j + 1 for a zero crossing
+    /// of z on an unloading branch), in device order.
+    fn branch_changes(
+        &self,
+        step: &crate::integrate::StepView,
+        mut report: impl FnMut(f64, usize),
+    ) {
+        let l = self.layout;
         for (j, &i) in self.hysteretic_device.iter().enumerate() {
             let b = &self.branches[j];
             if b.sigma_y == 0.0 {
                 continue;
             }
+            let mut best: Option<(f64, usize)> = None;
             let yd = l.y_dot() + i;
             if sign(step.y_new[yd]) == -b.sigma_y {
-                consider(bisect(step, |t| b.sigma_y * step.interpolate(yd, t)), 2 * j);
+                best = Some((bisect(step, |t| b.sigma_y * step.interpolate(yd, t)), 2 * j));
             }
             let bw = self.bouc_wen[self.hysteretic_cluster[j]]
                 .as_ref()
@@ -515,14 +525,37 @@ impl AeroelasticSystem {
             if let Some(y0) = bw.zero_crossing_stroke(b) {
                 let yi = l.y() + i;
                 if b.sigma_y * (step.y_new[yi] - y0) > 0.0 {
-                    consider(
-                        bisect(step, |t| b.sigma_y * (y0 - step.interpolate(yi, t))),
-                        2 * j + 1,
-                    );
+                    let t = bisect(step, |t| b.sigma_y * (y0 - step.interpolate(yi, t)));
+                    if best.is_none_or(|(b, _)| t < b) {
+                        best = Some((t, 2 * j + 1));
+                    }
                 }
             }
+            if let Some((t, code)) = best {
+                report(t, code);
+            }
         }
-        best
+    }
+
+    /// The landing of an accepted trial step for an integration that may correct its landing
+    /// states ([`Self::update_regimes_at_landing`]): with deferred switches
+    /// ([`Self::defer_switches`]) the last change of a group, otherwise [`Self::first_switch`].
+    pub fn locate_landing(&mut self, step: &crate::integrate::StepView) -> Option<(f64, usize)> {
+        if self.deferral.is_some() && self.frozen_regimes {
+            self.plan_landing(step)
+        } else {
+            self.first_switch(step)
+        }
+    }
+
+    /// As [`Self::update_regimes`] after a landing found by [`Self::locate_landing`]: with
+    /// deferred switches it applies the whole group and corrects the state `x` for it.
+    pub fn update_regimes_at_landing(&mut self, x: &mut [f64], switched: Option<usize>) -> bool {
+        if switched.is_some() && self.branches_initialized && self.apply_deferred(x) {
+            self.update_branches(x, None);
+            return true;
+        }
+        self.update_regimes(x, switched)
     }
 
     /// Rate-independent form: starts the branches from the initial state on the first call,

@@ -197,6 +197,11 @@ pub struct SimulationSettings {
     /// the stroke between velocity reversals; not stiff for small yield displacements; needs
     /// `switching_events`) or `integrated` (z a state integrated with its rate law).
     pub hysteresis: HysteresisForm,
+    /// Rate-independent form: apply the branch changes of several devices found in one step
+    /// together at the last of them, with a correction of the state whose estimated error is
+    /// held below half the integrator's tolerance (true), or end a step at every change
+    /// (false; slower, the reference).
+    pub defer_switches: bool,
     /// Runge–Kutta pair: `auto` (DOP853 for arrays without switching laws, DOPRI5 with
     /// them), `dopri5` or `dop853`.
     pub integrator: IntegratorChoice,
@@ -219,6 +224,7 @@ impl Default for SimulationSettings {
             min_step_s: 1e-7,
             switching_events: true,
             hysteresis: HysteresisForm::RateIndependent,
+            defer_switches: true,
             integrator: IntegratorChoice::Auto,
             initial_vertical_amplitude_m: 0.01,
             initial_torsional_amplitude_rad: 0.001,

@@ -28,13 +28,16 @@ pub trait OdeSystem {
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]);
     /// For a switched system whose right-hand side is smooth inside a frozen regime: the
     /// earliest time in (t_old, t_new) of an accepted trial step at which a switching function
-    /// changes sign, with an identifier. The integrator then shortens the step to land on it.
-    fn locate_switch(&self, _step: &StepView) -> Option<(f64, usize)> {
+    /// changes sign, with an identifier (or a later switch time up to which the system defers
+    /// the earlier ones, applying them at the landing). The integrator then shortens the step
+    /// to land on it.
+    fn locate_switch(&mut self, _step: &StepView) -> Option<(f64, usize)> {
         None
     }
     /// Called after each accepted step: `switched` is the switch the step landed on (to be
-    /// applied); returns whether the regime changed (the FSAL derivative is then recomputed).
-    fn after_step(&mut self, _y: &[f64], _switched: Option<usize>) -> bool {
+    /// applied; the system may correct the landing state `y` for switches it deferred);
+    /// returns whether the regime changed (the FSAL derivative is then recomputed).
+    fn after_step(&mut self, _y: &mut [f64], _switched: Option<usize>) -> bool {
         false
     }
 }
@@ -308,7 +311,8 @@ fn drive<S: OdeSystem, M: Scheme>(
                 y_new: &y_new,
                 dense: m.dense(),
             };
-            if let Some((ts, which)) = system.locate_switch(&trial) {
+            let switch = system.locate_switch(&trial);
+            if let Some((ts, which)) = switch {
                 if ts > t && ts < t_trial {
                     // A switch inside the step: the frozen regime is right on [t, ts], so the
                     // step's dense output is accurate there. Accept the step up to ts from it,
@@ -347,7 +351,12 @@ fn drive<S: OdeSystem, M: Scheme>(
             t = t_trial;
             y.copy_from_slice(&y_new);
             m.advance();
-            if system.after_step(y, None) {
+            // A switch at the end of the step (a system that deferred its switches there) is
+            // applied now; one outside the step is left to the next.
+            let at_end = switch
+                .filter(|&(ts, _)| ts == t_trial)
+                .map(|(_, which)| which);
+            if system.after_step(y, at_end) {
                 system.rhs(t, y, m.start());
                 stats.rhs_evaluations += 1;
             }
@@ -672,7 +681,7 @@ mod tests {
                 dy[0] = y[1];
                 dy[1] = -self.sign;
             }
-            fn locate_switch(&self, step: &StepView) -> Option<(f64, usize)> {
+            fn locate_switch(&mut self, step: &StepView) -> Option<(f64, usize)> {
                 if step.y_new[0] * self.sign >= 0.0 {
                     return None;
                 }
@@ -687,7 +696,7 @@ mod tests {
                 }
                 Some((b, 0))
             }
-            fn after_step(&mut self, _y: &[f64], switched: Option<usize>) -> bool {
+            fn after_step(&mut self, _y: &mut [f64], switched: Option<usize>) -> bool {
                 if switched.is_some() {
                     self.sign = -self.sign;
                 }

@@ -25,11 +25,11 @@ impl OdeSystem for AeroelasticSystem {
     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
         AeroelasticSystem::rhs(self, y, dy)
     }
-    fn locate_switch(&self, step: &StepView) -> Option<(f64, usize)> {
-        self.first_switch(step)
+    fn locate_switch(&mut self, step: &StepView) -> Option<(f64, usize)> {
+        self.locate_landing(step)
     }
-    fn after_step(&mut self, y: &[f64], switched: Option<usize>) -> bool {
-        self.update_regimes(y, switched)
+    fn after_step(&mut self, y: &mut [f64], switched: Option<usize>) -> bool {
+        self.update_regimes_at_landing(y, switched)
     }
 }
 
@@ -78,6 +78,11 @@ pub struct SimulationSummary {
     pub integrator: Method,
     pub steps: u64,
     pub rejected_steps: u64,
+    /// Steps ended early on a branch change of a hysteretic device.
+    pub switch_landings: u64,
+    /// Branch changes applied at a later landing, with a correction
+    /// (`simulation.defer_switches`).
+    pub deferred_switches: u64,
     pub rhs_evaluations: u64,
     pub wall_time_s: f64,
     pub clusters: Vec<ClusterResponse>,
@@ -259,6 +264,9 @@ impl<'a> Simulator<'a> {
             max_steps: self.settings.max_steps as u64,
             h_initial: 0.0,
         };
+        if self.settings.defer_switches {
+            system.defer_switches(settings.rtol, &settings.atol[..layout.dynamic()]);
+        }
         let n = layout.n;
         let bound = sc.length(self.settings.divergence_bound_m);
         let bound_rad = self.settings.divergence_bound_deg.to_radians();
@@ -547,6 +555,8 @@ impl<'a> Simulator<'a> {
             integrator: self.method(),
             steps: stats.accepted_steps,
             rejected_steps: stats.rejected_steps,
+            switch_landings: stats.switch_landings,
+            deferred_switches: system.deferred_switches(),
             rhs_evaluations: system.evaluations(),
             wall_time_s: started.elapsed().as_secs_f64(),
             clusters,

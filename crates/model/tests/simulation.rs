@@ -449,8 +449,10 @@ fn amplitudes_and_distance_do_not_depend_on_the_integrator() {
 }
 
 /// DOP853 handles the switching events of the H-TMD design (frozen Bouc–Wen signs, steps
-/// landed on their changes) as DOPRI5 does: over 600 s at 65 m/s the amplitudes, D and the
-/// strokes agree within 1e-5 (with live signs the kinks would cost DOP853 millions of
+/// landed on their changes, changes deferred) as DOPRI5 does: over 600 s at 65 m/s the
+/// amplitudes and D agree within 1e-5, the strokes within 2e-5 (a stroke peak at a deferred
+/// reversal is read from the dense output; each method's strokes are within 1e-5 of an rtol
+/// 1e-10 run that lands on every change) (with live signs the kinks would cost DOP853 millions of
 /// evaluations; here it needs fewer than 3 per DOPRI5 evaluation).
 #[test]
 fn dop853_lands_on_the_switches_of_the_h_design() {
@@ -478,7 +480,7 @@ fn dop853_lands_on_the_switches_of_the_h_design() {
     assert!(rel(a.traveled_distance_m, b.traveled_distance_m) < 1e-5);
     for (ca, cb) in a.clusters.iter().zip(&b.clusters) {
         assert!(
-            rel(ca.max_stroke_m, cb.max_stroke_m) < 1e-5,
+            rel(ca.max_stroke_m, cb.max_stroke_m) < 2e-5,
             "{ca:?} vs {cb:?}"
         );
     }
@@ -528,4 +530,79 @@ fn integrator_choice_is_read_and_resolved() {
         err.contains("simulation.integrator") && err.contains("rk4") && err.contains("dop853"),
         "{err}"
     );
+}
+
+/// Deferred branch changes (`simulation.defer_switches`, rate-independent Bouc–Wen): applying
+/// the changes of several devices together at the last of them (or at the step end), with the
+/// Simpson correction of the state, keeps the response within the tolerance-level error of
+/// landing on every change — H paper design (n = 1, y_y = 5 m) and the same design with n = 2,
+/// y_y = 0.5 m (tabulated branch curves), 65 m/s, 300 s, rtol 1e-7, against landing on every
+/// change at rtol 1e-10: u, θ amplitudes, traveled distance and strokes within 1e-5 (relative)
+/// of the reference, or within 3 times the error of landing on every change at rtol 1e-7 where
+/// that is larger; and it needs fewer steps (the point of it).
+#[test]
+fn deferred_switches_agree_with_landing_on_every_change() {
+    let bridge = bridge_with_modes(6);
+    let mut base = design("configs/designs/h-paper.json");
+    for (exponent, yield_m) in [(1.0, 5.0), (2.0, 0.5)] {
+        for c in &mut base.clusters {
+            if let model::design::LawConfig::Hysteretic {
+                exponent: n,
+                yield_displacement_m: y,
+                ..
+            } = &mut c.law
+            {
+                *n = exponent;
+                *y = yield_m;
+            }
+        }
+        let array = base.build(&bridge).unwrap();
+        let run = |defer: bool, rtol: f64| {
+            let mut s = settings(300.0);
+            s.relative_tolerance = rtol;
+            s.defer_switches = defer;
+            Simulator::new(&bridge, &array, &s)
+                .unwrap()
+                .run(65.0, false, None)
+                .unwrap()
+                .summary
+        };
+        let (deferred, every, reference) = (run(true, 1e-7), run(false, 1e-7), run(false, 1e-10));
+        let ctx = format!("n = {exponent}, y_y = {yield_m} m: {deferred:?} vs {reference:?}");
+        assert!(deferred.deferred_switches > 0, "{ctx}");
+        assert_eq!(every.deferred_switches, 0, "{ctx}");
+        let quantities = |s: &model::simulate::SimulationSummary| {
+            let mut v = vec![
+                s.u_amplitude_m.unwrap(),
+                s.theta_amplitude_deg.unwrap(),
+                s.traveled_distance_m,
+            ];
+            v.extend(s.clusters.iter().map(|c| c.max_stroke_m));
+            v
+        };
+        let (d, e, r) = (
+            quantities(&deferred),
+            quantities(&every),
+            quantities(&reference),
+        );
+        for k in 0..r.len() {
+            let error = |x: f64| (x / r[k] - 1.0).abs();
+            let allowed = f64::max(1e-5, 3.0 * error(e[k]));
+            assert!(
+                error(d[k]) <= allowed,
+                "quantity {k}: error {:.2e} > {allowed:.2e} ({ctx})",
+                error(d[k])
+            );
+        }
+        assert!(deferred.steps < every.steps, "{ctx}");
+        eprintln!(
+            "n = {exponent}, y_y = {yield_m} m: steps {} deferred vs {} ({} deferred changes, \
+             {} vs {} landings)",
+            deferred.steps,
+            every.steps,
+            deferred.deferred_switches,
+            deferred.switch_landings,
+            every.switch_landings
+        );
+    }
 }

@@ -47,6 +47,8 @@ pub struct BranchCurves {
     exponent: f64,
     /// a = 2 r_β − 1.
     unloading_rate: f64,
+    /// 1/a (0 for a = 0).
+    inverse_rate: f64,
     tables: Option<(TaylorTable, TaylorTable)>,
 }
 
@@ -62,6 +64,11 @@ impl BranchCurves {
         BranchCurves {
             exponent,
             unloading_rate,
+            inverse_rate: if unloading_rate > 0.0 {
+                1.0 / unloading_rate
+            } else {
+                0.0
+            },
             tables,
         }
     }
@@ -94,9 +101,9 @@ impl BranchCurves {
                 if a == 0.0 {
                     (tau, 1.0)
                 } else if a >= 0.05 {
-                    // U = (e^{aτ} − 1)/a, U' = e^{aτ}; absolute error ≤ 2 ulp/a.
+                    // U = (e^{aτ} − 1)/a, U' = e^{aτ}; absolute error ≤ 3 ulp/a.
                     let e = (a * tau).exp();
-                    ((e - 1.0) / a, e)
+                    ((e - 1.0) * self.inverse_rate, e)
                 } else {
                     let u = (a * tau).exp_m1() / a;
                     (u, 1.0 + a * u)

@@ -73,10 +73,10 @@ impl<F: VectorField> OdeSystem for Plain<'_, F> {
     fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
         self.0.rhs(y, dy)
     }
-    fn locate_switch(&self, step: &StepView) -> Option<(f64, usize)> {
+    fn locate_switch(&mut self, step: &StepView) -> Option<(f64, usize)> {
         self.0.locate_switch(step)
     }
-    fn after_step(&mut self, y: &[f64], switched: Option<usize>) -> bool {
+    fn after_step(&mut self, y: &mut [f64], switched: Option<usize>) -> bool {
         self.0.after_step(y, switched)
     }
 }
@@ -99,10 +99,10 @@ impl<F: VectorField> OdeSystem for Variational<'_, F> {
         self.field.rhs(x, dx);
         self.field.jacobian_product(x, s, ds, &mut self.work);
     }
-    fn locate_switch(&self, step: &StepView) -> Option<(f64, usize)> {
+    fn locate_switch(&mut self, step: &StepView) -> Option<(f64, usize)> {
         self.field.locate_switch(step)
     }
-    fn after_step(&mut self, y: &[f64], switched: Option<usize>) -> bool {
+    fn after_step(&mut self, y: &mut [f64], switched: Option<usize>) -> bool {
         self.field.after_step(&y[..self.n], switched)
     }
 }

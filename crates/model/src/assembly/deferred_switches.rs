@@ -1,0 +1,288 @@
+//! Deferred branch changes of the rate-independent Bouc–Wen devices (MODEL.md §7).
+//!
+//! Every velocity reversal and (for n = 1) every zero crossing of z ends a step: the step is
+//! accepted up to the change from its dense output and the next one starts there. With tens
+//! of devices that reverse a few milliseconds apart (the devices of one cluster move almost
+//! together) nearly every step is cut short by one device, at the cost of a full step each.
+//!
+//! A branch change is a weak discontinuity: at a reversal (ẏ = 0) or a zero crossing of z
+//! both branches pass through the same point (y_s, z_s), so the force difference
+//! Δz(t) = Z_new(y(t)) − Z_old(y(t)) grows from zero like (t − t_s)². Several changes of
+//! *different* devices found in one accepted step are therefore applied together at the last
+//! of them, t_L: the step is still accepted from its dense output up to t_L (where it is
+//! accurate, the regime being frozen), each device gets the branch it would have got at its
+//! own change (anchored at its y(t_s) on the dense output), and the state at t_L is corrected
+//! for the force the device should have felt over [t_s, t_L] by integrating the response of
+//! the accelerations to Δz(t) with Simpson's rule on t_s, the midpoint and t_L:
+//!
+//! ```text
+//! Δv = M ∫Δz dt ≈ M δ/6 (4Δz_m + Δz_L),   Δx = M ∫(t_L − t)Δz dt ≈ M δ²/3 Δz_m,   δ = t_L − t_s,
+//! ```
+//!
+//! with M the (state-independent) map from a device force to the deck and device
+//! accelerations (the right-hand side's steps 2–4). The error of the correction is estimated
+//! like that of an embedded pair: the difference to the quadratic model Δz ∝ (t − t_s)²
+//! fitted at t_L alone, (2δ/3)|Δz_m − Δz_L/4|/μ in the device's velocity and (δ²/3)|…|/μ in
+//! its stroke; a group is accepted while the RMS of these over the controlled states, in
+//! units of the integrator's tolerance atol + rtol|x|, stays below [`ERROR_BUDGET`], and
+//! while every deferred device still moves in its new branch's direction at t_L. A single
+//! change (or the last of a group) is applied exactly as without deferral.
+
+use super::AeroelasticSystem;
+use crate::absorber::BranchState;
+use crate::integrate::StepView;
+
+/// Largest RMS, in units of the integrator's tolerance, of the estimated error of the
+/// corrections of one group.
+pub const ERROR_BUDGET: f64 = 0.5;
+
+/// Tolerances and scratch of the deferral (allocated once per simulation).
+#[derive(Debug, Clone)]
+pub(super) struct DeferredSwitches {
+    rtol: f64,
+    /// Absolute tolerance per controlled state.
+    atol: Vec<f64>,
+    /// Number of controlled states (the RMS runs over them).
+    controlled: usize,
+    /// Branch changes found in the trial step, one per device (the earliest), sorted by time.
+    events: Vec<(f64, usize)>,
+    /// The group to apply at the landing, and a candidate group being tested.
+    pending: Vec<Deferred>,
+    trial: Vec<Deferred>,
+    /// Changes applied at a later landing than their own time, over the run.
+    deferred: u64,
+}
+
+/// One branch change applied at the landing time t_L.
+#[derive(Debug, Clone, Copy)]
+struct Deferred {
+    /// Hysteretic index j of the device.
+    j: usize,
+    /// The branch from the change on.
+    branch: BranchState,
+    /// ∫Δz dt and ∫(t_L − t)Δz dt over [t_s, t_L] (zero for a change at t_L).
+    impulse: f64,
+    moment: f64,
+}
+
+impl DeferredSwitches {
+    pub(super) fn new(rtol: f64, atol: &[f64], hysteretic: usize) -> DeferredSwitches {
+        DeferredSwitches {
+            rtol,
+            atol: atol.to_vec(),
+            controlled: atol.len(),
+            events: Vec::with_capacity(hysteretic),
+            pending: Vec::with_capacity(hysteretic),
+            trial: Vec::with_capacity(hysteretic),
+            deferred: 0,
+        }
+    }
+
+    /// Branch changes applied later than their own time so far.
+    pub(super) fn deferred(&self) -> u64 {
+        self.deferred
+    }
+}
+
+impl AeroelasticSystem {
+    /// Enables deferred branch changes (rate-independent form only) with the integrator's
+    /// relative tolerance and per-state absolute tolerances (the controlled states).
+    pub fn defer_switches(&mut self, rtol: f64, atol: &[f64]) {
+        self.deferral = self
+            .rate_independent
+            .then(|| DeferredSwitches::new(rtol, atol, self.hysteretic_device.len()));
+    }
+
+    /// Branch changes applied at a later landing than their own time so far (0 without
+    /// deferral).
+    pub fn deferred_switches(&self) -> u64 {
+        self.deferral.as_ref().map_or(0, |d| d.deferred())
+    }
+
+    /// With deferral: the landing time of the accepted trial step (the last change of the
+    /// largest acceptable group of the changes inside it, see the module documentation) and
+    /// the identifier of that change; the group is applied by [`Self::apply_deferred`].
+    pub(super) fn plan_landing(&mut self, step: &StepView) -> Option<(f64, usize)> {
+        let mut d = self.deferral.take()?;
+        d.events.clear();
+        self.branch_changes(step, |t, code| d.events.push((t, code)));
+        d.events
+            .sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        d.pending.clear();
+        let landing = d.events.first().copied().map(|first| {
+            d.pending.push(
+                self.deferral_at(step, first, first.0, &d)
+                    .expect("at t_s")
+                    .0,
+            );
+            let mut landing = first;
+            // Candidate landings: each later change, then the end of the step (every change
+            // of the step deferred).
+            for k in 1..=d.events.len() {
+                let t_l = d.events.get(k).map_or(step.t_new, |e| e.0);
+                if !self.plan_group(step, k, t_l, &mut d) {
+                    break;
+                }
+                std::mem::swap(&mut d.pending, &mut d.trial);
+                landing = (t_l, d.events[k.min(d.events.len() - 1)].1);
+            }
+            landing
+        });
+        self.deferral = Some(d);
+        landing
+    }
+
+    /// Plans the changes `events[..k]` deferred to `t_l` and the change `events[k]` (if any)
+    /// applied there, into `trial`; false if a change cannot be deferred or the estimated
+    /// error exceeds the budget.
+    fn plan_group(&self, step: &StepView, k: usize, t_l: f64, d: &mut DeferredSwitches) -> bool {
+        let budget = ERROR_BUDGET * ERROR_BUDGET * d.controlled as f64;
+        let mut sum = 0.0;
+        let mut trial = std::mem::take(&mut d.trial);
+        trial.clear();
+        let mut ok = true;
+        for &event in &d.events[..=k.min(d.events.len() - 1)] {
+            if event.0 > t_l {
+                break;
+            }
+            match self.deferral_at(step, event, t_l, d) {
+                Some((deferred, err2)) if sum + err2 <= budget => {
+                    sum += err2;
+                    trial.push(deferred);
+                }
+                _ => {
+                    ok = false;
+                    break;
+                }
+            }
+        }
+        d.trial = trial;
+        ok
+    }
+
+    /// The change `event` = (t_s, identifier) applied at `t_l` ≥ t_s: the new branch, the
+    /// Simpson integrals of Δz and the squared estimated error of the correction in units of
+    /// the tolerance; `None` if the device no longer moves in the new branch's direction at
+    /// t_l or the new branch would have changed again before t_l.
+    fn deferral_at(
+        &self,
+        step: &StepView,
+        (t_s, code): (f64, usize),
+        t_l: f64,
+        d: &DeferredSwitches,
+    ) -> Option<(Deferred, f64)> {
+        let l = self.layout;
+        let j = code / 2;
+        let device = self.hysteretic_device[j];
+        let bw = self.bouc_wen[self.hysteretic_cluster[j]]
+            .as_ref()
+            .expect("hysteretic law");
+        let old = self.branches[j];
+        let (iy, iyd) = (l.y() + device, l.y_dot() + device);
+        let y_s = step.interpolate(iy, t_s);
+        let branch = if code % 2 == 1 {
+            bw.branch_through(y_s, 0.0, old.sigma_y)
+        } else {
+            bw.branch_through(y_s, bw.branch_z(&old, y_s).0, -old.sigma_y)
+        };
+        let delta = t_l - t_s;
+        if delta <= 0.0 {
+            let at_once = Deferred {
+                j,
+                branch,
+                impulse: 0.0,
+                moment: 0.0,
+            };
+            return Some((at_once, 0.0));
+        }
+        let dz = |y: f64| bw.branch_z(&branch, y).0 - bw.branch_z(&old, y).0;
+        let y_m = step.interpolate(iy, t_s + 0.5 * delta);
+        let y_l = step.interpolate(iy, t_l);
+        let (dz_m, dz_l) = (dz(y_m), dz(y_l));
+        let mu = self.devices[device].mu;
+        let impulse = delta / 6.0 * (4.0 * dz_m + dz_l);
+        let moment = delta * delta / 3.0 * dz_m;
+        // The device's velocity after the correction (ÿ = −f/μ − …) must keep the new
+        // direction, and the new branch must not have reached its own zero crossing yet.
+        let yd_l = step.interpolate(iyd, t_l) - impulse / mu;
+        if branch.sigma_y * yd_l <= 0.0 {
+            return None;
+        }
+        if let Some(y0) = bw.zero_crossing_stroke(&branch) {
+            if branch.sigma_y * (y0 - y_l) <= 0.0 {
+                return None;
+            }
+        }
+        let cubic = (dz_m - 0.25 * dz_l).abs() / mu;
+        let sc_v = d.atol[iyd] + d.rtol * yd_l.abs();
+        let sc_x = d.atol[iy] + d.rtol * y_l.abs();
+        let (e_v, e_x) = (
+            2.0 * delta / 3.0 * cubic / sc_v,
+            delta * delta / 3.0 * cubic / sc_x,
+        );
+        let deferred = Deferred {
+            j,
+            branch,
+            impulse,
+            moment,
+        };
+        Some((deferred, e_v * e_v + e_x * e_x))
+    }
+
+    /// Applies the planned group at the landing state `x`: each device's new branch, the
+    /// corrections of the deck and device positions and velocities, and the z slots of the
+    /// deferred devices (the branch value at the corrected stroke). Returns false if no group
+    /// was planned.
+    pub(super) fn apply_deferred(&mut self, x: &mut [f64]) -> bool {
+        let Some(mut d) = self.deferral.take() else {
+            return false;
+        };
+        let planned = !d.pending.is_empty();
+        let l = self.layout;
+        let n = l.n;
+        let g = &self.galerkin;
+        for p in d.pending.drain(..) {
+            self.branches[p.j] = p.branch;
+            if p.impulse == 0.0 && p.moment == 0.0 {
+                continue;
+            }
+            d.deferred += 1;
+            // Response of the accelerations to a force Δz on device j (right-hand side steps
+            // 2–4): q̈_k += φ_k(x̂_j)Δz/m_v, p̈_k += s_j φ_k(x̂_j)Δz/m_t, ÿ_i −= δ_ij Δz/μ_j +
+            // Σ_k φ_k(x̂_i)(Δq̈_k + s_i Δp̈_k); integrated once (velocities) and twice
+            // (positions) with the group's Simpson weights.
+            let device = self.hysteretic_device[p.j];
+            let dev = &self.devices[device];
+            let row = &self.phi_dev[device * n..(device + 1) * n];
+            for (k, &phi) in row.iter().enumerate() {
+                let (cv, ct) = (phi / g.mass_vertical, dev.side * phi / g.mass_torsional);
+                x[l.q_dot() + k] += cv * p.impulse;
+                x[l.p_dot() + k] += ct * p.impulse;
+                x[l.q() + k] += cv * p.moment;
+                x[l.p() + k] += ct * p.moment;
+            }
+            for (i, other) in self.devices.iter().enumerate() {
+                let phi_i = &self.phi_dev[i * n..(i + 1) * n];
+                let mut a = 0.0;
+                for (pi, pj) in phi_i.iter().zip(row) {
+                    a += pi
+                        * pj
+                        * (1.0 / g.mass_vertical + other.side * dev.side / g.mass_torsional);
+                }
+                if i == device {
+                    a += 1.0 / dev.mu;
+                }
+                x[l.y_dot() + i] -= a * p.impulse;
+                x[l.y() + i] -= a * p.moment;
+            }
+            if let Some(iz) = dev.z {
+                let bw = self.bouc_wen[self.hysteretic_cluster[p.j]]
+                    .as_ref()
+                    .expect("hysteretic law");
+                x[iz] = bw.branch_z(&p.branch, x[l.y() + device]).0;
+            }
+        }
+        self.deferral = Some(d);
+        planned
+    }
+}
