@@ -116,9 +116,16 @@ impl AeroelasticSystem {
                     .0,
             );
             let mut landing = first;
-            // Candidate landings: each later change, then the end of the step (every change
-            // of the step deferred).
-            for k in 1..=d.events.len() {
+            // The usual outcome first: every change of the step deferred to its end.
+            let all = d.events.len();
+            let end_tried = all > 1 || first.0 < step.t_new;
+            if end_tried && self.plan_group(step, all, step.t_new, &mut d) {
+                std::mem::swap(&mut d.pending, &mut d.trial);
+                return (step.t_new, d.events[all - 1].1);
+            }
+            // Otherwise the candidate landings in turn: each later change (then the end of
+            // the step, if not tried yet).
+            for k in 1..=(all - usize::from(end_tried)) {
                 let t_l = d.events.get(k).map_or(step.t_new, |e| e.0);
                 if !self.plan_group(step, k, t_l, &mut d) {
                     break;
