@@ -15,7 +15,7 @@ set -euo pipefail
 
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
 PORT="${SLURM_TEST_PORT:-16817}"
-ITERATIONS=6 # per study: 28 evaluations ≈ 10 s on one core, long enough to be killed mid-run
+ITERATIONS=20 # per study: 84 evaluations ≈ 10 s on one core, long enough to be killed mid-run
 T0=$(date +%s)
 say() { echo "[slurm-test $(($(date +%s) - T0)) s] $*"; }
 
