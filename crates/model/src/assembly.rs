@@ -537,6 +537,13 @@ impl AeroelasticSystem {
         }
     }
 
+    /// After [`Self::update_regimes_at_landing`] applied a deferred group at the end of a step:
+    /// patches the step's end derivative `dx` for it instead of a new evaluation (see
+    /// [`deferred_switches`]); false if there is nothing to patch.
+    pub fn patch_derivative_at_landing(&mut self, x: &[f64], dx: &mut [f64]) -> bool {
+        self.update_derivative(x, dx)
+    }
+
     /// The landing of an accepted trial step for an integration that may correct its landing
     /// states ([`Self::update_regimes_at_landing`]): with deferred switches
     /// ([`Self::defer_switches`]) the last change of a group, otherwise [`Self::first_switch`].
@@ -552,9 +559,11 @@ impl AeroelasticSystem {
     /// deferred switches it applies the whole group and corrects the state `x` for it.
     pub fn update_regimes_at_landing(&mut self, x: &mut [f64], switched: Option<usize>) -> bool {
         if switched.is_some() && self.branches_initialized && self.apply_deferred(x) {
-            self.update_branches(x, None);
+            let fresh = self.update_branches(x, None);
+            self.set_patchable(!fresh);
             return true;
         }
+        self.set_patchable(false);
         self.update_regimes(x, switched)
     }
 

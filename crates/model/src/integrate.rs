@@ -40,6 +40,13 @@ pub trait OdeSystem {
     fn after_step(&mut self, _y: &mut [f64], _switched: Option<usize>) -> bool {
         false
     }
+    /// After `after_step` applied a switch at the end of an accepted step (and returned true):
+    /// updates in place the step's derivative `dy` (f at the step end before the switch) to
+    /// the new regime and state, if the system can do that more cheaply than an evaluation to
+    /// within far less than the tolerance; false (the default) means f is evaluated anew.
+    fn patch_derivative(&mut self, _y: &[f64], _dy: &mut [f64]) -> bool {
+        false
+    }
 }
 
 /// The Runge–Kutta pair.
@@ -356,7 +363,9 @@ fn drive<S: OdeSystem, M: Scheme>(
             let at_end = switch
                 .filter(|&(ts, _)| ts == t_trial)
                 .map(|(_, which)| which);
-            if system.after_step(y, at_end) {
+            if system.after_step(y, at_end)
+                && !(at_end.is_some() && system.patch_derivative(y, m.start()))
+            {
                 system.rhs(t, y, m.start());
                 stats.rhs_evaluations += 1;
             }

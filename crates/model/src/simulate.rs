@@ -31,6 +31,9 @@ impl OdeSystem for AeroelasticSystem {
     fn after_step(&mut self, y: &mut [f64], switched: Option<usize>) -> bool {
         self.update_regimes_at_landing(y, switched)
     }
+    fn patch_derivative(&mut self, y: &[f64], dy: &mut [f64]) -> bool {
+        self.patch_derivative_at_landing(y, dy)
+    }
 }
 
 /// Time history at l/4 (physical units), sampled at a fixed interval.

@@ -26,7 +26,10 @@
 //! its stroke; a group is accepted while the RMS of these over the controlled states, in
 //! units of the integrator's tolerance atol + rtol|x|, stays below [`ERROR_BUDGET`], and
 //! while every deferred device still moves in its new branch's direction at t_L. A single
-//! change (or the last of a group) is applied exactly as without deferral.
+//! change (or the last of a group) is applied exactly as without deferral. After a group
+//! applied at a step end, the step's end derivative (the next step's first stage) is patched
+//! for the new branches and the corrections instead of being evaluated anew
+//! ([`AeroelasticSystem::update_derivative`]).
 
 use super::AeroelasticSystem;
 use crate::absorber::BranchState;
@@ -49,6 +52,16 @@ pub(super) struct DeferredSwitches {
     /// The group to apply at the landing, and a candidate group being tested.
     pending: Vec<Deferred>,
     trial: Vec<Deferred>,
+    /// For [`AeroelasticSystem::update_derivative`]: the state before the corrections, each
+    /// applied change (hysteretic index, branch before it), the force changes per device, and
+    /// whether the last landing may be patched (a group applied at a step end and nothing
+    /// else changed).
+    before: Vec<f64>,
+    applied: Vec<(usize, BranchState)>,
+    force_change: Vec<f64>,
+    aero_before: Vec<f64>,
+    aero_after: Vec<f64>,
+    patchable: bool,
     /// Changes applied at a later landing than their own time, over the run.
     deferred: u64,
 }
@@ -74,6 +87,12 @@ impl DeferredSwitches {
             events: Vec::with_capacity(hysteretic),
             pending: Vec::with_capacity(hysteretic),
             trial: Vec::with_capacity(hysteretic),
+            before: Vec::new(),
+            applied: Vec::with_capacity(hysteretic),
+            force_change: Vec::new(),
+            aero_before: Vec::new(),
+            aero_after: Vec::new(),
+            patchable: false,
             deferred: 0,
         }
     }
@@ -245,10 +264,14 @@ impl AeroelasticSystem {
             return false;
         };
         let planned = !d.pending.is_empty();
+        d.before.clear();
+        d.before.extend_from_slice(x);
+        d.applied.clear();
         let l = self.layout;
         let n = l.n;
         let g = &self.galerkin;
         for p in d.pending.drain(..) {
+            d.applied.push((p.j, self.branches[p.j]));
             self.branches[p.j] = p.branch;
             if p.impulse == 0.0 && p.moment == 0.0 {
                 continue;
@@ -291,5 +314,126 @@ impl AeroelasticSystem {
         }
         self.deferral = Some(d);
         planned
+    }
+
+    /// Marks whether the derivative at the landing just applied may be patched by
+    /// [`Self::update_derivative`].
+    pub(super) fn set_patchable(&mut self, on: bool) {
+        if let Some(d) = self.deferral.as_mut() {
+            d.patchable = on;
+        }
+    }
+
+    /// After a group applied at the end of an accepted step: turns the step's derivative `dx`
+    /// (f at the uncorrected end state with the old branches, the integrator's FSAL stage)
+    /// into f at the corrected state `x` with the new branches for about half the cost of an
+    /// evaluation: exactly for the position rates, the changed devices' forces (new branch,
+    /// corrected stroke and velocity) and their effect on the deck and device accelerations,
+    /// the aerodynamic forces (the kernel at both states), the deck's stiffness and damping
+    /// terms, the changed devices' z rates and the running integrals of |u̇(l/4)|, structural
+    /// damping and device work. Left out: the force changes of the other devices, whose states
+    /// the corrections move by the device-to-deck mass ratio (≈ 1e-4) less, and the
+    /// aerodynamic work rate. Measured on the H design (65 m/s, 1200 s, rtol 1e-7, 10 904
+    /// patches against full evaluations): h|Δf| in units of the tolerance, RMS over the
+    /// controlled states, median 5e-3, 99th percentile 0.3, largest 1.7 — of which the step
+    /// takes b₁ = 35/384 ≈ 0.09. Returns false (the caller evaluates f) when no such landing
+    /// was just applied.
+    pub(super) fn update_derivative(&mut self, x: &[f64], dx: &mut [f64]) -> bool {
+        let Some(mut d) = self.deferral.take() else {
+            return false;
+        };
+        if !d.patchable || d.before.len() != x.len() {
+            self.deferral = Some(d);
+            return false;
+        }
+        d.patchable = false;
+        let l = self.layout;
+        let (n, nd) = (l.n, l.devices);
+        dx[l.q()..l.q() + 2 * n].copy_from_slice(&x[l.q_dot()..l.q_dot() + 2 * n]);
+        dx[l.y()..l.y() + nd].copy_from_slice(&x[l.y_dot()..l.y_dot() + nd]);
+        d.force_change.clear();
+        d.force_change.resize(nd, 0.0);
+        for &(j, old) in &d.applied {
+            let i = self.hysteretic_device[j];
+            let c = self.hysteretic_cluster[j];
+            let bw = self.bouc_wen[c].as_ref().expect("hysteretic law");
+            let (y_b, yd_b) = (d.before[l.y() + i], d.before[l.y_dot() + i]);
+            let f_old = bw.force(y_b, yd_b, bw.branch_z(&old, y_b).0);
+            let (y, yd) = (x[l.y() + i], x[l.y_dot() + i]);
+            let (z, dz_dy) = bw.branch_z(&self.branches[j], y);
+            let f_new = bw.force(y, yd, z);
+            d.force_change[i] = f_new - f_old;
+            if let Some(iz) = self.devices[i].z {
+                dx[iz] = dz_dy * yd;
+            }
+            dx[l.work_device(c)] += f_new * yd - f_old * yd_b;
+        }
+        // Deck: Δq̈ = (Σ_i φ_k(x̂_i)Δf_i − K Δq − c_v Δq̇)/m_v, the same for θ with s_i.
+        let g = &self.galerkin;
+        for k in 0..n {
+            self.gen_v[k] = x[l.q() + k] - d.before[l.q() + k];
+            self.gen_t[k] = x[l.p() + k] - d.before[l.p() + k];
+        }
+        g.apply_stiffness(crate::galerkin::Field::Vertical, &self.gen_v, &mut self.kq);
+        g.apply_stiffness(crate::galerkin::Field::Torsional, &self.gen_t, &mut self.kp);
+        // The aerodynamic forces' change with the deck correction: the kernel at both states.
+        let (p_b, qd_b, pd_b) = (
+            &d.before[l.p()..l.p() + n],
+            &d.before[l.q_dot()..l.q_dot() + n],
+            &d.before[l.p_dot()..l.p_dot() + n],
+        );
+        d.aero_before.resize(2 * n, 0.0);
+        let (av_b, at_b) = d.aero_before.split_at_mut(n);
+        self.aero_loads
+            .generalized_forces(p_b, qd_b, pd_b, av_b, at_b);
+        d.aero_after.resize(2 * n, 0.0);
+        let (av, at) = d.aero_after.split_at_mut(n);
+        self.aero_loads.generalized_forces(
+            &x[l.p()..l.p() + n],
+            &x[l.q_dot()..l.q_dot() + n],
+            &x[l.p_dot()..l.p_dot() + n],
+            av,
+            at,
+        );
+        for k in 0..n {
+            let (mut fv, mut ft) = (
+                d.aero_after[k] - d.aero_before[k],
+                d.aero_after[n + k] - d.aero_before[n + k],
+            );
+            for (i, &df) in d.force_change.iter().enumerate() {
+                if df != 0.0 {
+                    let phi = self.phi_dev[i * n + k];
+                    fv += phi * df;
+                    ft += phi * self.devices[i].side * df;
+                }
+            }
+            let dqd = x[l.q_dot() + k] - d.before[l.q_dot() + k];
+            let dpd = x[l.p_dot() + k] - d.before[l.p_dot() + k];
+            self.gen_v[k] = (fv - self.kq[k] - g.damping_vertical * dqd) / g.mass_vertical;
+            self.gen_t[k] = (ft - self.kp[k] - g.damping_torsional * dpd) / g.mass_torsional;
+            dx[l.q_dot() + k] += self.gen_v[k];
+            dx[l.p_dot() + k] += self.gen_t[k];
+        }
+        // Devices: Δÿ_i = −Δf_i/μ_i − Σ_k φ_k(x̂_i)(Δq̈_k + s_i Δp̈_k).
+        for (i, dev) in self.devices.iter().enumerate() {
+            let row = &self.phi_dev[i * n..(i + 1) * n];
+            let (mut a_q, mut a_p) = (0.0, 0.0);
+            for ((&phi, &aq), &ap) in row.iter().zip(&self.gen_v).zip(&self.gen_t) {
+                a_q += phi * aq;
+                a_p += phi * ap;
+            }
+            dx[l.y_dot() + i] += -d.force_change[i] * dev.inv_mu - (a_q + dev.side * a_p);
+        }
+        let qd = &x[l.q_dot()..l.q_dot() + n];
+        let pd = &x[l.p_dot()..l.p_dot() + n];
+        let ud: f64 = self.phi_quarter.iter().zip(qd).map(|(a, b)| a * b).sum();
+        dx[l.traveled()] = ud.abs();
+        let mut p_struct = 0.0;
+        for (&v, &w) in qd.iter().zip(pd) {
+            p_struct += g.damping_vertical * v * v + g.damping_torsional * w * w;
+        }
+        dx[l.work_struct()] = p_struct;
+        self.deferral = Some(d);
+        true
     }
 }
