@@ -538,8 +538,8 @@ impl AeroelasticSystem {
     }
 
     /// After [`Self::update_regimes_at_landing`] applied a deferred group at the end of a step:
-    /// patches the step's end derivative `dx` for it instead of a new evaluation (see
-    /// [`deferred_switches`]); false if there is nothing to patch.
+    /// patches the step's end derivative `dx` for it instead of a new evaluation (module
+    /// `assembly/deferred_switches.rs`); false if there is nothing to patch.
     pub fn patch_derivative_at_landing(&mut self, x: &[f64], dx: &mut [f64]) -> bool {
         self.update_derivative(x, dx)
     }
