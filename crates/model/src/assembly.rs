@@ -371,12 +371,7 @@ impl AeroelasticSystem {
                 .zip(self.phi_dev.chunks_exact(n))
                 .zip(&self.force)
             {
-                let (mut a_q, mut a_p) = (0.0, 0.0);
-                for ((&phi, &aq), &ap) in row.iter().zip(&*q_acc).zip(&*p_acc) {
-                    a_q += phi * aq;
-                    a_p += phi * ap;
-                }
-                *acc = -f * dev.inv_mu - (a_q + dev.side * a_p);
+                *acc = -f * dev.inv_mu - deck_acceleration_at(row, q_acc, p_acc, dev.side);
             }
         }
         // Running integrals.
@@ -634,6 +629,19 @@ impl AeroelasticSystem {
         }
         e
     }
+}
+
+/// The deck acceleration under a device, Σ_k φ_k(x̂_i)(q̈_k + s_i p̈_k), from its row of mode
+/// shapes `row` = φ_k(x̂_i), the modal accelerations and its side s_i (step 4 of the
+/// right-hand side).
+#[inline]
+fn deck_acceleration_at(row: &[f64], q_acc: &[f64], p_acc: &[f64], side: f64) -> f64 {
+    let (mut a_q, mut a_p) = (0.0, 0.0);
+    for ((&phi, &aq), &ap) in row.iter().zip(q_acc).zip(p_acc) {
+        a_q += phi * aq;
+        a_p += phi * ap;
+    }
+    a_q + side * a_p
 }
 
 /// Earliest time in the step at which `g` (positive at t_old) turns non-positive, on the

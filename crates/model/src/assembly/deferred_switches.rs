@@ -417,12 +417,8 @@ impl AeroelasticSystem {
         // Devices: Δÿ_i = −Δf_i/μ_i − Σ_k φ_k(x̂_i)(Δq̈_k + s_i Δp̈_k).
         for (i, dev) in self.devices.iter().enumerate() {
             let row = &self.phi_dev[i * n..(i + 1) * n];
-            let (mut a_q, mut a_p) = (0.0, 0.0);
-            for ((&phi, &aq), &ap) in row.iter().zip(&self.gen_v).zip(&self.gen_t) {
-                a_q += phi * aq;
-                a_p += phi * ap;
-            }
-            dx[l.y_dot() + i] += -d.force_change[i] * dev.inv_mu - (a_q + dev.side * a_p);
+            dx[l.y_dot() + i] += -d.force_change[i] * dev.inv_mu
+                - super::deck_acceleration_at(row, &self.gen_v, &self.gen_t, dev.side);
         }
         let qd = &x[l.q_dot()..l.q_dot() + n];
         let pd = &x[l.p_dot()..l.p_dot() + n];
