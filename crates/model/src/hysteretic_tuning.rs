@@ -105,6 +105,30 @@ impl Default for YieldingVe {
     }
 }
 
+impl YieldingVe {
+    /// Checks the settings; `path` names them in the message (e.g. `seeds[0].as_yielding_ve`).
+    pub fn validate(&self, path: &str) -> crate::error::Result<()> {
+        use crate::design::spec as d;
+        use crate::fields::{Bound, FieldSpec};
+        const RATIO: FieldSpec = FieldSpec::new(
+            "pre_to_post_frequency_ratio",
+            "-",
+            Bound::LeftOpen(1.0, 100.0),
+        );
+        RATIO.check_at(
+            &format!("{path}.pre_to_post_frequency_ratio"),
+            self.pre_to_post_frequency_ratio,
+        )?;
+        d::YIELD.check_at(
+            &format!("{path}.yield_displacement_m"),
+            self.yield_displacement_m,
+        )?;
+        d::EXPONENT.check_at(&format!("{path}.exponent"), self.exponent)?;
+        d::LOOP.check_at(&format!("{path}.loop_shape"), self.loop_shape)?;
+        Ok(())
+    }
+}
+
 /// The "yielding VE" of a visco-elastic design: every visco-elastic cluster becomes a
 /// hysteretic one that behaves like the VE device after it yields (post-yield frequency and
 /// damping ratio = the VE tuning frequency and damping ratio) and is `r` times stiffer in
@@ -136,6 +160,68 @@ pub fn yielding_ve(design: &DesignConfig, how: &YieldingVe) -> DesignConfig {
             }
             .apply(&mut law);
             c.law = law;
+        }
+    }
+    d
+}
+
+/// The linear equivalent of a design: every hysteretic cluster becomes the visco-elastic device
+/// it is at rest — tuning frequency f_a and damping ratio ζ_t (relative to f_a), the law
+/// linearized about y = z = 0 as the flutter analysis sees it (MODEL.md §6, §7). Visco-elastic
+/// clusters are left as they are.
+pub fn linear_equivalent(design: &DesignConfig) -> DesignConfig {
+    let mut d = design.clone();
+    for c in &mut d.clusters {
+        if let LawConfig::Hysteretic {
+            tuning_frequency_hz,
+            damping_ratio,
+            ..
+        } = c.law
+        {
+            c.law = LawConfig::Viscoelastic {
+                tuning_frequency_hz,
+                damping_ratio,
+            };
+        }
+    }
+    d
+}
+
+/// How a visco-elastic design is written as hysteretic devices that do not yield
+/// ([`linear_hysteretic`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LinearHysteretic {
+    /// k_b/k_a of the devices (what they become if they do yield).
+    pub post_yield_stiffness_ratio: f64,
+    /// Above the strokes, so that the devices stay on their pre-yield branch.
+    pub yield_displacement_m: f64,
+    /// Large: the Bouc–Wen loop stays close to the pre-yield line up to y_y.
+    pub exponent: f64,
+    pub loop_shape: f64,
+}
+
+/// The visco-elastic clusters of a design written as H-TMDs whose pre-yield state is the VE
+/// device (f_t, ζ_t relative to f_t, no hardening) and which yield only above
+/// `how.yield_displacement_m`: while the strokes stay below it, the array is the VE array (the
+/// H design space contains the VE one). Hysteretic clusters are left as they are.
+pub fn linear_hysteretic(design: &DesignConfig, how: &LinearHysteretic) -> DesignConfig {
+    let mut d = design.clone();
+    d.name = format!("{} as non-yielding H", design.name);
+    for c in &mut d.clusters {
+        if let LawConfig::Viscoelastic {
+            tuning_frequency_hz,
+            damping_ratio,
+        } = c.law
+        {
+            c.law = LawConfig::Hysteretic {
+                tuning_frequency_hz,
+                damping_ratio,
+                post_yield_stiffness_ratio: how.post_yield_stiffness_ratio,
+                yield_displacement_m: how.yield_displacement_m,
+                loop_shape: how.loop_shape,
+                hardening_ratio: 0.0,
+                exponent: how.exponent,
+            };
         }
     }
     d

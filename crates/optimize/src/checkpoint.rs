@@ -32,6 +32,20 @@ pub struct PhaseSummary {
     pub best_cost: f64,
     pub iterations: u64,
     pub termination: String,
+    /// The best point of each run of a restarted strategy (CMA-ES): distinct local optima,
+    /// reflected into [0, 1].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub candidates: Vec<Candidate>,
+    /// The costs of the phase's starting designs, in the order the phase was given them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub seed_costs: Vec<f64>,
+}
+
+/// A point with its cost.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Candidate {
+    pub position: Vec<f64>,
+    pub cost: f64,
 }
 
 /// One point of the best-so-far history.
@@ -49,6 +63,10 @@ pub struct RunRecord {
     pub phases_done: Vec<PhaseSummary>,
     pub history: Vec<HistoryPoint>,
     pub ledger: LedgerCounts,
+    /// Evaluations of the staged search's linear stage (eigenvalue problems, counted apart
+    /// from the simulations of `ledger`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub linear_ledger: Option<LedgerCounts>,
 }
 
 /// argmin states keep ±∞ in their cost fields (e.g. `target_cost = −∞`), which JSON cannot
@@ -292,6 +310,30 @@ pub fn remove_stale_temporaries(dir: &Path) {
 pub struct PhaseCheckpoint<S> {
     pub file: JsonCheckpoint,
     pub template: S,
+    /// Write at most this often (after an iteration); `None`: after every iteration. A resumed
+    /// run repeats the iterations since the last write exactly, so the interval changes no
+    /// result, only how much work a `kill -9` loses.
+    pub min_interval: Option<std::time::Duration>,
+    /// When the last write happened.
+    pub last_write: Mutex<Option<std::time::Instant>>,
+}
+
+impl<S> PhaseCheckpoint<S> {
+    /// Writes after every iteration.
+    pub fn new(file: JsonCheckpoint, template: S) -> Self {
+        PhaseCheckpoint {
+            file,
+            template,
+            min_interval: None,
+            last_write: Mutex::new(None),
+        }
+    }
+
+    /// Writes at most every `interval` (iterations of milliseconds: the linear stage).
+    pub fn at_most_every(mut self, interval: std::time::Duration) -> Self {
+        self.min_interval = Some(interval);
+        self
+    }
 }
 
 impl<S, I> Checkpoint<S, I> for PhaseCheckpoint<S>
@@ -334,6 +376,22 @@ where
             }
             _ => Ok(None),
         }
+    }
+
+    fn save_cond(&self, solver: &S, state: &I, _iter: u64) -> Result<(), Error> {
+        let now = std::time::Instant::now();
+        let due = {
+            let last = self.last_write.lock().expect("checkpoint time lock");
+            match (self.min_interval, *last) {
+                (Some(interval), Some(t)) => now.duration_since(t) >= interval,
+                _ => true,
+            }
+        };
+        if due {
+            self.save(solver, state)?;
+            *self.last_write.lock().expect("checkpoint time lock") = Some(now);
+        }
+        Ok(())
     }
 
     fn frequency(&self) -> CheckpointingFrequency {

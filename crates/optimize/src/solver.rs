@@ -49,6 +49,16 @@ impl BestPoint for SwarmState {
     }
 }
 
+/// `inner` guarded by the run's stop flag and the evaluation budget `max` (0: none) of `ledger`.
+pub(crate) fn guard<S>(inner: S, ctx: &RunContext, ledger: &Arc<Ledger>, max: u64) -> Guarded<S> {
+    Guarded {
+        inner,
+        stop: ctx.stop,
+        ledger: ledger.clone(),
+        max_evaluations: max,
+    }
+}
+
 /// A solver with a stop guard (interrupt flag, evaluation budget) checked between iterations.
 pub struct Guarded<S> {
     pub inner: S,
@@ -104,38 +114,58 @@ pub type BestCallback = Arc<dyn Fn(&[f64], f64) + Send + Sync>;
 
 /// Records the best-so-far history, writes `best_so_far.json` through a callback and reports
 /// progress after each iteration.
-struct RunObserver {
-    phase: String,
-    record: Arc<Mutex<RunRecord>>,
-    ledger: Arc<Ledger>,
-    progress: Arc<Progress>,
-    on_best: BestCallback,
-    describe_cost: Arc<dyn Fn(f64) -> String + Send + Sync>,
-    last_best: f64,
+pub(crate) struct RunObserver {
+    pub phase: String,
+    pub record: Arc<Mutex<RunRecord>>,
+    pub ledger: Arc<Ledger>,
+    pub progress: Arc<Progress>,
+    pub on_best: BestCallback,
+    pub describe_cost: Arc<dyn Fn(f64) -> String + Send + Sync>,
+    pub last_best: f64,
+    /// Record every iteration in the history (else only improvements), and report each one
+    /// (else at most every two seconds): the linear stage's iterations take milliseconds.
+    pub every_iteration: bool,
+    /// The staged search's linear stage: its evaluation counts go to `RunRecord::linear_ledger`.
+    pub linear: bool,
+    pub last_report: Option<std::time::Instant>,
 }
 
 impl RunObserver {
     fn note<I: State<Float = f64> + BestPoint>(&mut self, state: &I, iteration: u64) {
         let best = state.get_best_cost();
-        let evaluations = self.ledger.counts().evaluations;
-        self.record
-            .lock()
-            .expect("record lock")
-            .history
-            .push(HistoryPoint {
-                phase: self.phase.clone(),
-                iteration,
-                evaluations,
-                best_cost: best,
-            });
-        if best < self.last_best {
+        let counts = self.ledger.counts();
+        let improved = best < self.last_best;
+        {
+            let mut record = self.record.lock().expect("record lock");
+            if self.linear {
+                record.linear_ledger = Some(counts);
+            }
+            // Nothing evaluated yet (a CMA-ES without seeds at its start): no point to record.
+            if best.is_finite() && (self.every_iteration || improved) {
+                record.history.push(HistoryPoint {
+                    phase: self.phase.clone(),
+                    iteration,
+                    evaluations: counts.evaluations,
+                    best_cost: best,
+                });
+            }
+        }
+        if improved {
             self.last_best = best;
             if let Some(p) = state.best_vector() {
                 (self.on_best)(&p, best);
             }
         }
-        self.progress
-            .iteration(&self.phase, iteration, &(self.describe_cost)(best));
+        let now = std::time::Instant::now();
+        let due = self.every_iteration
+            || self
+                .last_report
+                .is_none_or(|t| now.duration_since(t).as_secs_f64() >= 2.0);
+        if due {
+            self.last_report = Some(now);
+            self.progress
+                .iteration(&self.phase, iteration, &(self.describe_cost)(best));
+        }
     }
 }
 
@@ -190,6 +220,7 @@ pub fn planned_evaluations(settings: &SolverSettings, dim: usize) -> u64 {
     let pso = settings.particles as u64 * (settings.iterations + 1);
     let nm = (dim as u64 + 1) + settings.nm_iterations * 3 / 2;
     let planned = match settings.method {
+        Method::Staged => crate::staged::planned_evaluations(settings),
         Method::Pso => pso,
         Method::NelderMead => nm,
         Method::PsoThenNm => pso + nm,
@@ -319,15 +350,10 @@ pub fn run<O: StudyObjective>(
                 .iter()
                 .map(|p| p.best_cost)
                 .fold(f64::INFINITY, f64::min),
+            every_iteration: true,
+            linear: false,
+            last_report: None,
         };
-        fn guard<S>(inner: S, ctx: &RunContext, ledger: &Arc<Ledger>, max: u64) -> Guarded<S> {
-            Guarded {
-                inner,
-                stop: ctx.stop,
-                ledger: ledger.clone(),
-                max_evaluations: max,
-            }
-        }
         let result = if name == "pso" {
             let swarm = ParticleSwarm::new(
                 bounds.clone(),
@@ -340,10 +366,7 @@ pub fn run<O: StudyObjective>(
             Executor::new(&evaluator, solver)
                 .configure(|s: SwarmState| s.max_iters(settings.iterations))
                 .add_observer(observer, ObserverMode::Always)
-                .checkpointing(PhaseCheckpoint {
-                    file: file.clone(),
-                    template,
-                })
+                .checkpointing(PhaseCheckpoint::new(file.clone(), template))
                 .ctrlc(false)
                 .run()
                 .map(|res| {
@@ -383,10 +406,7 @@ pub fn run<O: StudyObjective>(
             Executor::new(&evaluator, solver)
                 .configure(|s: SimplexState| s.max_iters(remaining))
                 .add_observer(observer, ObserverMode::Always)
-                .checkpointing(PhaseCheckpoint {
-                    file: file.clone(),
-                    template,
-                })
+                .checkpointing(PhaseCheckpoint::new(file.clone(), template))
                 .ctrlc(false)
                 .run()
                 .map(|res| {
@@ -435,7 +455,7 @@ pub fn run<O: StudyObjective>(
     })
 }
 
-fn best_of(phases: &[PhaseSummary]) -> Option<&PhaseSummary> {
+pub(crate) fn best_of(phases: &[PhaseSummary]) -> Option<&PhaseSummary> {
     phases
         .iter()
         .fold(None, |best: Option<&PhaseSummary>, p| match best {
@@ -444,7 +464,7 @@ fn best_of(phases: &[PhaseSummary]) -> Option<&PhaseSummary> {
         })
 }
 
-fn summarize(
+pub(crate) fn summarize(
     name: &str,
     best: Option<Vec<f64>>,
     cost: f64,
@@ -465,5 +485,7 @@ fn summarize(
         best_cost: cost,
         iterations,
         termination,
+        candidates: Vec::new(),
+        seed_costs: Vec::new(),
     }
 }

@@ -293,6 +293,15 @@ impl DesignSpace {
         d
     }
 
+    /// The bounds (physical units) of the variable that sets parameter `p` of cluster `c`, if
+    /// any.
+    pub fn bounds_of(&self, p: Parameter, c: usize) -> Option<(f64, f64)> {
+        self.dims
+            .iter()
+            .find(|d| d.parameter == p && d.clusters.contains(&c))
+            .map(|d| (d.min, d.max))
+    }
+
     /// Labels and physical values, for reports.
     pub fn describe(&self, u: &[f64]) -> Vec<(String, f64)> {
         self.dims

@@ -343,7 +343,10 @@ pub struct Variable {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
+    /// The staged search ([`crate::staged`]): a global CMA-ES on the linear stability analysis,
+    /// then a CMA-ES on the study's objective from the linear optima (post-flutter target).
     #[default]
+    Staged,
     Pso,
     NelderMead,
     PsoThenNm,
@@ -353,11 +356,12 @@ impl std::str::FromStr for Method {
     type Err = String;
     fn from_str(s: &str) -> std::result::Result<Self, String> {
         match s {
+            "staged" => Ok(Method::Staged),
             "pso" => Ok(Method::Pso),
             "nelder-mead" => Ok(Method::NelderMead),
             "pso-then-nm" => Ok(Method::PsoThenNm),
             _ => Err(format!(
-                "'{s}' is not a solver: pso, nelder-mead or pso-then-nm"
+                "'{s}' is not a solver: staged, pso, nelder-mead or pso-then-nm"
             )),
         }
     }
@@ -386,6 +390,60 @@ pub struct SolverSettings {
     /// Stop a simulation as soon as its (monotone) objective can no longer beat what the
     /// solver compares it with (exact: every decision of the solver is unchanged).
     pub early_abandonment: bool,
+    /// Settings of the staged search (`method: "staged"`).
+    pub staged: StagedSettings,
+}
+
+/// Settings of the staged search ([`crate::staged`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StagedSettings {
+    /// What the linear stage of a post-flutter study minimizes (the flutter target always
+    /// maximizes the flutter speed).
+    pub linear_criterion: crate::linear_objective::LinearCriterion,
+    /// Evaluations of the linear stage (IPOP-CMA-ES; the whole search of the flutter target).
+    pub linear_evaluations: u64,
+    /// Evaluations of the flutter target's search (each a flutter-speed search, ≈ 15× the cost
+    /// of a growth-rate evaluation).
+    pub flutter_evaluations: u64,
+    /// Distinct linear optima (IPOP runs) that seed the nonlinear stage.
+    pub diverse_designs: usize,
+    /// Two linear optima closer than this RMS distance in the normalized coordinates count as
+    /// one.
+    pub diversity: f64,
+    /// How each linear optimum is also written as yielding VEs in a hysteretic design space
+    /// (besides its non-yielding form).
+    pub yielding_seeds: Vec<model::hysteretic_tuning::YieldingVe>,
+    /// Nonlinear-stage evaluations when the best linear design holds every post-flutter speed
+    /// stable (a refinement).
+    pub refine_evaluations: u64,
+    /// Nonlinear-stage evaluations when it does not (the limit cycles themselves decide).
+    pub explore_evaluations: u64,
+    /// Initial CMA-ES step of the nonlinear stage (fraction of each variable's range).
+    pub refine_step: f64,
+}
+
+impl Default for StagedSettings {
+    fn default() -> Self {
+        use model::hysteretic_tuning::YieldingVe;
+        let y = |r, y_y, n| YieldingVe {
+            pre_to_post_frequency_ratio: r,
+            yield_displacement_m: y_y,
+            exponent: n,
+            loop_shape: 0.75,
+        };
+        StagedSettings {
+            linear_criterion: crate::linear_objective::LinearCriterion::GrowthRate,
+            linear_evaluations: 10_000,
+            flutter_evaluations: 4_000,
+            diverse_designs: 4,
+            diversity: 0.05,
+            yielding_seeds: vec![y(2.0, 0.005, 1.0), y(1.5, 0.002, 1.0), y(3.0, 0.02, 2.0)],
+            refine_evaluations: 300,
+            explore_evaluations: 600,
+            refine_step: 0.01,
+        }
+    }
 }
 
 impl Default for SolverSettings {
@@ -400,6 +458,7 @@ impl Default for SolverSettings {
             nm_collapse_tolerance: 1e-6,
             max_evaluations: 0,
             early_abandonment: true,
+            staged: StagedSettings::default(),
         }
     }
 }
@@ -448,6 +507,38 @@ pub mod spec {
     );
     pub const STROKE_LIMIT: FieldSpec =
         FieldSpec::new("stroke_limit_m", "m", Bound::LeftOpen(0.0, 1e4));
+    pub const LINEAR_EVALUATIONS: FieldSpec = FieldSpec::new(
+        "solver.staged.linear_evaluations",
+        "-",
+        Bound::Count(0, 10_000_000),
+    );
+    pub const FLUTTER_EVALUATIONS: FieldSpec = FieldSpec::new(
+        "solver.staged.flutter_evaluations",
+        "-",
+        Bound::Count(0, 10_000_000),
+    );
+    pub const DIVERSE: FieldSpec =
+        FieldSpec::new("solver.staged.diverse_designs", "-", Bound::Count(1, 100));
+    pub const DIVERSITY: FieldSpec = FieldSpec::new(
+        "solver.staged.diversity",
+        "fraction of range",
+        Bound::Closed(0.0, 1.0),
+    );
+    pub const REFINE_EVALUATIONS: FieldSpec = FieldSpec::new(
+        "solver.staged.refine_evaluations",
+        "-",
+        Bound::Count(0, 1_000_000),
+    );
+    pub const EXPLORE_EVALUATIONS: FieldSpec = FieldSpec::new(
+        "solver.staged.explore_evaluations",
+        "-",
+        Bound::Count(0, 1_000_000),
+    );
+    pub const REFINE_STEP: FieldSpec = FieldSpec::new(
+        "solver.staged.refine_step",
+        "fraction of range",
+        Bound::LeftOpen(0.0, 1.0),
+    );
 
     pub fn all() -> Vec<FieldSpec> {
         vec![
@@ -464,6 +555,13 @@ pub mod spec {
             FLUTTER_STEP,
             STROKE_LIMIT,
             ROBUST_DELTA,
+            LINEAR_EVALUATIONS,
+            FLUTTER_EVALUATIONS,
+            DIVERSE,
+            DIVERSITY,
+            REFINE_EVALUATIONS,
+            EXPLORE_EVALUATIONS,
+            REFINE_STEP,
             FieldSpec::new("stroke_limit_m[]", "m", Bound::LeftOpen(0.0, 1e4)),
             FieldSpec::new(
                 "variables[].min",
@@ -537,6 +635,17 @@ impl StudyConfig {
         NM_ITERATIONS.check_at(NM_ITERATIONS.path, s.nm_iterations as f64)?;
         NM_STEP.check(s.nm_initial_step)?;
         NM_COLLAPSE.check(s.nm_collapse_tolerance)?;
+        let g = &s.staged;
+        LINEAR_EVALUATIONS.check_at(LINEAR_EVALUATIONS.path, g.linear_evaluations as f64)?;
+        FLUTTER_EVALUATIONS.check_at(FLUTTER_EVALUATIONS.path, g.flutter_evaluations as f64)?;
+        DIVERSE.check_count_at(DIVERSE.path, g.diverse_designs)?;
+        DIVERSITY.check(g.diversity)?;
+        REFINE_EVALUATIONS.check_at(REFINE_EVALUATIONS.path, g.refine_evaluations as f64)?;
+        EXPLORE_EVALUATIONS.check_at(EXPLORE_EVALUATIONS.path, g.explore_evaluations as f64)?;
+        REFINE_STEP.check(g.refine_step)?;
+        for (i, y) in g.yielding_seeds.iter().enumerate() {
+            y.validate(&format!("solver.staged.yielding_seeds[{i}]"))?;
+        }
         if let Some(n) = self.modes_per_field {
             model::config::spec::MODES.check_count_at("modes_per_field", n)?;
         }

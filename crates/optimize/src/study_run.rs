@@ -317,7 +317,11 @@ pub fn run_study(
         .first()
         .cloned()
         .unwrap_or_else(|| objective.space.start_point());
-    let outcome = run(&objective, s, &start, &ctx).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let outcome = match s.method {
+        Method::Staged => crate::staged::run_staged(&objective, s, &ctx),
+        _ => run(&objective, s, &start, &ctx),
+    }
+    .map_err(|e| anyhow::anyhow!("{e}"))?;
     if let Some(kept) = outcome.interrupted {
         return Ok(Outcome::Interrupted {
             kept_evaluations: kept,

@@ -92,6 +92,7 @@ fn settings(method: Method) -> SolverSettings {
         nm_collapse_tolerance: 1e-12,
         max_evaluations: 0,
         early_abandonment: true,
+        staged: Default::default(),
     }
 }
 

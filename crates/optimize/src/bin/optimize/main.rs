@@ -88,6 +88,7 @@ struct RunArgs {
     out: Option<PathBuf>,
     /// Solver (overrides solver.method).
     #[arg(long, value_parser = choices::<Method>(&[
+        ("staged", "CMA-ES on the linear stability analysis, then CMA-ES on the simulations from its optima (the default)"),
         ("pso", "particle swarm (argmin), seeded, particles evaluated in parallel"),
         ("nelder-mead", "Nelder–Mead simplex (argmin) from the base design"),
         ("pso-then-nm", "particle swarm, then Nelder–Mead from its best point"),
