@@ -694,6 +694,9 @@ def main(argv=None):
     ap.add_argument("--modes", type=int, default=None, help="Galerkin modes per field")
     ap.add_argument("--duration", type=float, default=None, help="simulated time [s]")
     ap.add_argument("--rtol", type=float, default=None, help="relative tolerance")
+    ap.add_argument("--sample-interval", type=float, default=None,
+                    help="sampling interval of the dense output [s] (overrides "
+                         "simulation.sample_interval_s; amplitudes are taken from the samples)")
     ap.add_argument("--no-norm-compensation", action="store_true",
                     help="use scipy's RMS over all states without the sqrt(m/n) rescaling")
     ap.add_argument("--switching-events", action="store_true",
@@ -703,6 +706,8 @@ def main(argv=None):
     a = ap.parse_args(argv)
     with open(a.config) as fh:
         cfg = json.load(fh)
+    if a.sample_interval is not None:
+        cfg.setdefault("simulation", {})["sample_interval_s"] = a.sample_interval
     design = None
     if a.design:
         with open(a.design) as fh:

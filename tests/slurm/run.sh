@@ -145,7 +145,7 @@ done
 has "$(sinfo -h -o %T)" '^idle' || fail "the node did not become idle: $(sinfo 2>&1)"
 
 # ---------------------------------------------------------------- the batch
-STUDY="$ROOT/configs/optimize/h-quick.json"
+STUDY="$ROOT/tests/fixtures/h-quick.json"
 write_batch() { # $1 file, $2 output folder
     cat >"$1" <<EOF
 {

@@ -1,15 +1,16 @@
-//! `optimize chart` (issue 8, item 4) as a user runs it: a small chart (one mass budget, one
-//! stroke limit, VE and H, a tiny swarm and short runs) writes every cell's study folder and
-//! evaluation, `chart.md`, `chart.svg` and the per-mass branch figure; killed with SIGKILL in
-//! the middle and rerun, it ends with byte-identical results and chart.
+//! `optimize chart` (issues 8 and 16) as a user runs it: a small chart (one mass budget, one
+//! stroke limit, VE and H, a tiny staged search and short runs, two seeds per cell) writes every
+//! cell's runs, answer and evaluation, `chart.md`, `chart.svg` and the per-mass branch figure;
+//! killed with SIGKILL in the middle and rerun, it ends with byte-identical results and chart.
 
 use e2e::{bin, repo_root, temp_dir};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// Writes a study template (Runyang, N = 4, 150 s at 57 and 65 m/s, 3 particles × 2
-/// iterations) derived from a bundled chart study, and a chart document using them.
+/// Writes a study template (Runyang, N = 4, 150 s at 57 and 65 m/s, a staged search of 300
+/// linear and 6 nonlinear evaluations) derived from a bundled chart study, and a chart document
+/// using them.
 fn write_chart(dir: &Path) -> PathBuf {
     let root = repo_root();
     for (law, file) in [("ve", "chart-ve.json"), ("h", "chart-h.json")] {
@@ -30,8 +31,10 @@ fn write_chart(dir: &Path) -> PathBuf {
         s["base_design"] = root.join("configs").join(base).display().to_string().into();
         s["modes_per_field"] = 4.into();
         s["post_flutter"]["duration_s"] = 150.0.into();
-        s["solver"]["particles"] = 3.into();
-        s["solver"]["iterations"] = 2.into();
+        s["solver"]["staged"] = serde_json::json!({
+            "linear_evaluations": 300, "refine_evaluations": 6, "explore_evaluations": 6,
+            "diverse_designs": 1
+        });
         std::fs::write(
             dir.join(format!("{law}.json")),
             serde_json::to_string_pretty(&s).unwrap(),
@@ -109,16 +112,36 @@ fn chart_runs_draws_and_resumes_after_a_kill_with_identical_results() {
     );
     assert!(md.contains("ve-0.5pct-3m") && md.contains("h-0.5pct-3m"));
     assert!(md.contains("cluster 2 out of service") && md.contains("bridge stiffness +10 %"));
-    // The H study was seeded from the VE optimum (the seed is part of its configuration).
+    // The H study was seeded from the VE optimum, as non-yielding H-TMDs and as one kind of
+    // yielding VE (the seeds are part of its configuration).
     let h: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(out_a.join("h-0.5pct-3m/result.json")).unwrap(),
     )
     .unwrap();
-    assert_eq!(
-        h["effective_study"]["seeds"].as_array().map(Vec::len),
-        Some(1)
-    );
+    let seeds = h["effective_study"]["seeds"].as_array().unwrap();
+    assert_eq!(seeds.len(), 2);
+    assert_eq!(seeds[0]["as_non_yielding"], true);
+    assert!(seeds[1]["as_yielding_ve"].is_object());
     assert_eq!(h["stroke_limits_m"], serde_json::json!([3.0, 3.0, 3.0]));
+    // Both seeds ran, the answer is the better one, and the chart says how far apart they are.
+    for law in ["ve", "h"] {
+        let run = |s: u32| -> f64 {
+            let p = out_a.join(format!("{law}-0.5pct-3m/seed-{s}/result.json"));
+            let v: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap();
+            v["best_objective"].as_f64().unwrap()
+        };
+        let cell: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out_a.join(format!("{law}-0.5pct-3m/result.json"))).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(cell["best_objective"].as_f64().unwrap(), run(1).min(run(2)));
+    }
+    assert!(
+        md.contains("## Convergence") && md.contains("## Invariants"),
+        "{md}"
+    );
+    assert!(md.contains("## Does H buy anything?"), "{md}");
 
     // The same chart again in the same folder (result files name their seed by path), killed
     // during the H cell (after the VE cell has finished), then rerun.
@@ -126,7 +149,7 @@ fn chart_runs_draws_and_resumes_after_a_kill_with_identical_results() {
     std::fs::remove_dir_all(&out_a).unwrap();
     let mut child = chart_cmd(&path).spawn().unwrap();
     let started = Instant::now();
-    while !out_a.join("h-0.5pct-3m/checkpoint.json").exists()
+    while !out_a.join("h-0.5pct-3m/seed-1/checkpoint.json").exists()
         && started.elapsed() < Duration::from_secs(600)
     {
         std::thread::sleep(Duration::from_millis(20));

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-const STUDY: &str = "configs/optimize/h-quick.json";
+const STUDY: &str = "tests/fixtures/h-quick.json";
 
 /// Exit code of a study stopped by SIGTERM or SIGUSR1 after its checkpoint (README, exit codes).
 const EXIT_STOPPED: i32 = 75;

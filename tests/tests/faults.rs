@@ -10,7 +10,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-const STUDY: &str = "configs/optimize/h-quick.json";
+const STUDY: &str = "tests/fixtures/h-quick.json";
 
 /// `optimize` on the quick study for `iterations` PSO iterations into `out`.
 fn optimize_cmd(out: &Path, iterations: u32) -> Command {

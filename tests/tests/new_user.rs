@@ -93,17 +93,17 @@ fn negative_numbers_reach_the_range_check() {
         ),
         (
             "optimize",
-            &["configs/optimize/h-quick.json", "--particles", "-4"],
+            &["tests/fixtures/h-quick.json", "--particles", "-4"],
             &["--particles = -4", "integer 2 ≤ n ≤ 10000"],
         ),
         (
             "optimize",
-            &["configs/optimize/h-quick.json", "--mass-fraction", "-0.1"],
+            &["tests/fixtures/h-quick.json", "--mass-fraction", "-0.1"],
             &["--mass-fraction = -0.1", "valid range 0 < x ≤ 0.1"],
         ),
         (
             "optimize",
-            &["configs/optimize/h-quick.json", "--seed", "-1"],
+            &["tests/fixtures/h-quick.json", "--seed", "-1"],
             &["--seed = -1", "integer ≥ 0"],
         ),
         (
@@ -172,7 +172,9 @@ fn tune_prints_speeds_and_positions_in_physical_units() {
 
 /// Defects 4 and 2: the flutter target prints the flutter speed in m/s, not a negated cost;
 /// `report.md` names the target as on the command line; `optimize report` reports one plain
-/// progress line per finished job when stderr is not a terminal.
+/// progress line per finished job when stderr is not a terminal. Issue 17: its result is the
+/// flutter speed `bridge flutter` finds for its best design (to the search's 0.01 m/s), and no
+/// lower than the uncontrolled bridge's (53.13 m/s at N = 6, README).
 #[test]
 fn flutter_target_speaks_in_metres_per_second_and_report_shows_progress() {
     let out = temp_dir("flutter-target");
@@ -182,10 +184,8 @@ fn flutter_target_speaks_in_metres_per_second_and_report_shows_progress() {
             "--target",
             "flutter",
             "configs/optimize/ve-paper.json",
-            "--particles",
-            "4",
-            "--iterations",
-            "1",
+            "--linear-evaluations",
+            "60",
             "--out",
             out.to_str().unwrap(),
             "--quiet",
@@ -194,7 +194,27 @@ fn flutter_target_speaks_in_metres_per_second_and_report_shows_progress() {
     let r = read_json(&out.join("result.json"));
     let best = -r["best_objective"].as_f64().unwrap();
     let unc = -r["uncontrolled_objective"].as_f64().unwrap();
-    assert!((40.0..100.0).contains(&best) && (40.0..100.0).contains(&unc));
+    assert!((unc - 53.13).abs() < 0.011, "uncontrolled {unc} m/s");
+    assert!(best >= unc, "{best} < uncontrolled {unc}");
+    let v = stdout_json(&run(
+        "bridge",
+        &[
+            "flutter",
+            "configs/runyang.json",
+            "--design",
+            out.join("best_design.json").to_str().unwrap(),
+            "--modes",
+            "6",
+            "--out",
+            out.join("check").to_str().unwrap(),
+            "--json",
+        ],
+    ));
+    let checked = v["flutter_speed_m_s"].as_f64().unwrap();
+    assert!(
+        (checked - best).abs() <= 0.011,
+        "bridge flutter {checked} vs optimize {best}"
+    );
     assert!(text.contains(&format!("U_f = {best:.2} m/s")), "{text}");
     assert!(
         text.contains(&format!("uncontrolled {unc:.2} m/s")),
@@ -236,7 +256,7 @@ fn flutter_target_speaks_in_metres_per_second_and_report_shows_progress() {
 fn finished_study_says_already_finished_and_writes_nothing() {
     let out = temp_dir("finished");
     let args = [
-        "configs/optimize/h-quick.json",
+        "tests/fixtures/h-quick.json",
         "--particles",
         "2",
         "--iterations",
@@ -341,7 +361,7 @@ fn error_messages_say_what_is_wrong() {
     );
     refused(
         "optimize",
-        &["--batch", "configs/optimize/h-quick.json"],
+        &["--batch", "tests/fixtures/h-quick.json"],
         &[
             "this is an optimization study, not a batch",
             "without --batch",
@@ -372,7 +392,7 @@ fn error_messages_say_what_is_wrong() {
 #[test]
 fn batch_output_defaults_to_out_and_is_overridable() {
     let dir = temp_dir("batch-out");
-    let study = repo_root().join("configs/optimize/h-quick.json");
+    let study = repo_root().join("tests/fixtures/h-quick.json");
     let batch = json!({
         "report": false,
         "studies": [{"name": "q", "study": study, "iterations": 0, "particles": 2}]

@@ -1,8 +1,91 @@
-//! `optimize` run as a user would (issue: optimize, item 10): the small h-quick study end to
-//! end, resuming and refusing foreign checkpoints, a batch with its report, and the LP tuning.
+//! `optimize` run as a user would (issue: optimize, item 10; issue 17): the README's quick
+//! start improves on every design it started from and suppresses the 65 m/s limit cycle; the
+//! small h-quick study end to end, resuming and refusing foreign checkpoints, a batch with its
+//! report, and the LP tuning.
 
 use e2e::{read_json, repo_root, run, stdout_json, temp_dir};
 use serde_json::json;
+
+/// The README's quick start (`configs/optimize/quick-start.json`: three VE clusters, 0.3 % of
+/// the deck mass, the staged search) as a user runs it. What it must show (README, Quick
+/// start): the nonlinear stage improves on the best of its starting designs by more than 5 %
+/// and on the base design by far; the optimum leaves less than 2 % of the uncontrolled deck's
+/// traveled distance (the linear stage holds 57 and 65 m/s stable: only the initial
+/// perturbation of MODEL.md §8 decays); `bridge simulate` with the study's settings gives the
+/// objective to 1e-9 and u(l/4) ≤ 0.05 m at 65 m/s (uncontrolled: 3.65 m; the chart's
+/// acceptance for this cell: ≤ 0.045 m over 1200 s).
+#[test]
+fn quick_start_improves_on_its_seeds_and_suppresses_the_lco() {
+    let out = temp_dir("quick-start");
+    let o = run(
+        "optimize",
+        &[
+            "configs/optimize/quick-start.json",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = read_json(&out.join("result.json"));
+    let best = r["best_objective"].as_f64().unwrap();
+    let uncontrolled = r["uncontrolled_objective"].as_f64().unwrap();
+    let phases = r["record"]["phases_done"].as_array().unwrap();
+    assert_eq!(phases[0]["name"], "linear");
+    assert!(
+        phases[0]["best_cost"].as_f64().unwrap() < 0.0,
+        "the linear stage holds 57 and 65 m/s stable"
+    );
+    let seeds: Vec<f64> = phases[1]["seed_costs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_f64().unwrap())
+        .collect();
+    let best_seed = seeds.iter().copied().fold(f64::INFINITY, f64::min);
+    let base = *seeds.last().unwrap();
+    assert!(best < 0.95 * best_seed, "{best} vs best seed {best_seed}");
+    assert!(best < 0.01 * base, "{best} vs the base design {base}");
+    assert!(
+        best < 0.02 * uncontrolled,
+        "{best} vs uncontrolled {uncontrolled}"
+    );
+    let design = out.join("best_design.json");
+    let mut total = 0.0;
+    for speed in ["57", "65"] {
+        let v = stdout_json(&run(
+            "bridge",
+            &[
+                "simulate",
+                "configs/runyang.json",
+                "--design",
+                design.to_str().unwrap(),
+                "--no-uncontrolled",
+                "--speed",
+                speed,
+                "--modes",
+                "6",
+                "--duration",
+                "900",
+                "--rtol",
+                "1e-6",
+                "--out",
+                out.join(format!("sim{speed}")).to_str().unwrap(),
+                "--json",
+            ],
+        ));
+        let case = &v["cases"][0];
+        total += case["traveled_distance_m"].as_f64().unwrap();
+        if speed == "65" {
+            let u = case["u_amplitude_m"].as_f64().unwrap();
+            assert!(u <= 0.05, "u(65) = {u} m");
+        }
+    }
+    assert!(
+        (total / best - 1.0).abs() < 1e-9,
+        "bridge {total} vs optimize {best}"
+    );
+}
 
 /// h-quick.json runs end to end; its best design is a design `bridge` accepts, and the
 /// reported objective is exactly the sum of the traveled distances `bridge simulate` gives for
@@ -15,7 +98,7 @@ fn h_quick_study_end_to_end() {
         &[
             "--target",
             "post-flutter",
-            "configs/optimize/h-quick.json",
+            "tests/fixtures/h-quick.json",
             "--out",
             out.to_str().unwrap(),
             "--quiet",
@@ -74,7 +157,7 @@ fn h_quick_study_end_to_end() {
     let o = run(
         "optimize",
         &[
-            "configs/optimize/h-quick.json",
+            "tests/fixtures/h-quick.json",
             "--out",
             out.to_str().unwrap(),
             "--quiet",
@@ -92,7 +175,7 @@ fn h_quick_study_end_to_end() {
     let o = run(
         "optimize",
         &[
-            "configs/optimize/h-quick.json",
+            "tests/fixtures/h-quick.json",
             "--seed",
             "8",
             "--out",
@@ -114,7 +197,7 @@ fn h_quick_study_end_to_end() {
 #[test]
 fn batch_runs_skips_and_reports() {
     let dir = temp_dir("batch");
-    let study = repo_root().join("configs/optimize/h-quick.json");
+    let study = repo_root().join("tests/fixtures/h-quick.json");
     let batch = json!({
         "out": dir.join("results"),
         "report_sweep": false,

@@ -74,11 +74,11 @@ pub fn mismatch(found: DocumentKind, expected: DocumentKind) -> String {
     let advice = match (found, expected) {
         (Bridge, Study) => {
             "; a study names its bridge configuration in its `bridge` field: give a study \
-             such as configs/optimize/h-quick.json"
+             such as configs/optimize/quick-start.json"
         }
         (Design, Study) => {
             "; a study names its starting design in `base_design`: give a study such as \
-             configs/optimize/h-quick.json"
+             configs/optimize/quick-start.json"
         }
         (Batch, Study) => "; run a batch with --batch FILE",
         (Study, Batch) => "; run a single study without --batch",

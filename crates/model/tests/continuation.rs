@@ -698,14 +698,14 @@ fn h_design_subcritical_branch_with_fold_and_bistability() {
         .stable_cycle
         .as_ref()
         .expect("stable at 56 m/s");
-    if s56.settled {
-        let u = s56.u_amplitude_m.unwrap();
-        assert!(
-            (u / cycle.u_amplitude_m - 1.0).abs() < 0.01,
-            "56 m/s: {u} vs {}",
-            cycle.u_amplitude_m
-        );
-    }
+    // The comparison must run: the transient has to settle for it to mean anything.
+    assert!(s56.settled, "the 56 m/s run has not settled");
+    let u = s56.u_amplitude_m.unwrap();
+    assert!(
+        (u / cycle.u_amplitude_m - 1.0).abs() < 0.01,
+        "56 m/s: {u} vs {}",
+        cycle.u_amplitude_m
+    );
 }
 
 /// Identity saltation, checked: the monodromy of an H-TMD orbit segment (N = 4, 56 m/s, one

@@ -77,9 +77,23 @@ fn uncontrolled_flutter_conditions() {
         .unwrap();
     let c = &report.conditions;
     assert!(c.len() >= 2);
-    for f in &c[..2] {
-        assert!((50.0..57.0).contains(&f.speed_m_s), "{}", f.speed_m_s);
-        assert!((0.16..0.32).contains(&f.frequency_hz), "{}", f.frequency_hz);
+    // Independent reference: the Python peer's linear analysis (benches/peer/reference.json,
+    // numpy eigenvalues of its own §6 matrix, bisected to 1e-6 m/s) at N = 8: 53.2132092 m/s,
+    // 0.2592038 Hz, symmetric; 54.1465916 m/s, 0.2120331 Hz, skew. Speeds to the search's
+    // 0.01 m/s; frequencies to 5e-5 (read at the end of the 0.01 m/s bracket, not at the
+    // interpolated crossing: benches/peer/README.md).
+    let reference = [(53.2132092, 0.2592038), (54.1465916, 0.2120331)];
+    for (f, (u, hz)) in c[..2].iter().zip(reference) {
+        assert!(
+            (f.speed_m_s - u).abs() <= 0.01,
+            "{} vs {u} m/s",
+            f.speed_m_s
+        );
+        assert!(
+            (f.frequency_hz / hz - 1.0).abs() <= 5e-5,
+            "{} vs {hz} Hz",
+            f.frequency_hz
+        );
     }
     assert!(c[1].speed_m_s - c[0].speed_m_s < 3.0);
     assert_ne!(c[0].symmetry, c[1].symmetry);
@@ -109,7 +123,9 @@ fn flipped_pitch_rate_sign_gives_low_torsional_flutter() {
 }
 
 /// MODEL.md §7: the default VE array (0.1 % of the deck mass) raises the flutter speed by
-/// 5–12 % (paper: "up to 10 %").
+/// about 8 % (paper: "up to 10 %"); independent reference (the Python peer's linear analysis,
+/// benches/peer/reference.json, N = 8): 57.521762 / 53.213209 m/s = 1.080964, to the two
+/// searches' 0.01 m/s.
 #[test]
 fn ve_design_raises_flutter_speed() {
     let bridge = runyang();
@@ -119,8 +135,13 @@ fn ve_design_raises_flutter_speed() {
     assert_eq!(array.len(), 30);
     let total = array.total_mass_ratio();
     assert!((total - 1e-3).abs() < 1e-9, "Σμ = {total}");
-    let ratio = flutter_speed(&bridge, &array) / flutter_speed(&bridge, &AbsorberArray::empty());
-    assert!((1.05..1.12).contains(&ratio), "ratio {ratio}");
+    let (with, without) = (
+        flutter_speed(&bridge, &array),
+        flutter_speed(&bridge, &AbsorberArray::empty()),
+    );
+    assert!((with - 57.521762).abs() <= 0.01, "{with} m/s");
+    let ratio = with / without;
+    assert!((ratio - 1.080964).abs() < 4e-4, "ratio {ratio}");
 }
 
 /// A coefficient table sampled from the Runyang polynomials (MODEL.md §5) is fitted back and

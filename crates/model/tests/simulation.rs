@@ -144,7 +144,7 @@ fn decay_rate_matches_eigen_analysis_below_flutter() {
 }
 
 /// MODEL.md §8 / paper Fig. 5: the uncontrolled Runyang bridge at 65 m/s settles on an LCO
-/// with max |u(l/4)| between 2 and 6 m.
+/// whose amplitude at l/4 is the independent peer's, and converges in N.
 #[test]
 fn uncontrolled_lco_amplitude_at_65() {
     let bridge = bridge_with_modes(8);
@@ -155,9 +155,28 @@ fn uncontrolled_lco_amplitude_at_65() {
         .unwrap();
     let s = r.summary;
     assert!(!s.diverged);
+    // Paper Fig. 5: 2–6 m at 65 m/s. Independent reference: the Python peer (numpy + scipy
+    // DOP853, same equations, benches/peer/reference.json, peaks sampled every 0.005 s):
+    // 3.7313901 m and 13.939762° at N = 8 — to 1e-4 here (the turning points of the dense
+    // output against 0.005-s samples).
     let u = s.u_amplitude_m.unwrap();
-    assert!((2.0..6.0).contains(&u), "u = {u} m");
-    assert!(s.theta_amplitude_deg.unwrap() > 5.0);
+    assert!((u / 3.7313901 - 1.0).abs() < 1e-4, "u = {u} m");
+    let theta = s.theta_amplitude_deg.unwrap();
+    assert!((theta / 13.939762 - 1.0).abs() < 1e-4, "θ = {theta}°");
+    // Convergence in N (MODEL.md §8: within about 2 % from N = 8): the peer gives 3.6512181 m
+    // at N = 6, 2.2 % below N = 8.
+    let six = Simulator::new(&bridge_with_modes(6), &none, &settings(1200.0))
+        .unwrap()
+        .run(65.0, false, None)
+        .unwrap()
+        .summary
+        .u_amplitude_m
+        .unwrap();
+    assert!((six / 3.6512181 - 1.0).abs() < 1e-4, "N = 6: u = {six} m");
+    assert!(
+        (0.01..0.03).contains(&(u / six - 1.0)),
+        "N = 6 → 8: {six} → {u} m"
+    );
     assert!(s.traveled_distance_m > 100.0);
 }
 

@@ -1,10 +1,17 @@
-//! What a design chart knows about one optimized design (issue 8, items 4–7): its linear
-//! flutter speed, its responses at the report speeds, its whole branch (a sweep of wind
-//! speeds, Fig. 5), its long-run behaviour (a short optimization horizon must not flatter it)
-//! and its robustness to the perturbations of [`crate::robustness`].
+//! What a design chart knows about one optimized design (issues 8 and 16): its linear flutter
+//! speed, its responses at the report speeds, its whole branch (a sweep of wind speeds, Fig. 5),
+//! its long-run behaviour (a short optimization horizon must not flatter it), its robustness to
+//! the perturbations of [`crate::robustness`], and whether its onset is hard: below the linear
+//! flutter speed U_f the deck at rest is stable, but a subcritical (hard) onset leaves a large
+//! limit cycle beside it that a strong enough disturbance reaches. So the design is also
+//! simulated at U_f − δ from the perturbation of MODEL.md §8 scaled up to
+//! `bistability_amplitude_m` at l/4 (both fields by the same factor), over the longest of the
+//! long runs: a run that settles on an oscillation of more than [`COEXISTING_CYCLE`] of that
+//! amplitude over its last quarter has found a coexisting cycle ([`Onset`]); one still above it
+//! but not settled is reported as undecided (a slow decay near U_f, or a beating).
 //!
-//! Every simulation starts from the perturbation of MODEL.md §8; they run in parallel and the
-//! results are collected in order, so they do not depend on the number of threads.
+//! Every other simulation starts from the perturbation of MODEL.md §8; they run in parallel and
+//! the results are collected in order, so they do not depend on the number of threads.
 
 use crate::robustness::Perturbation;
 use model::absorber::AbsorberArray;
@@ -32,7 +39,80 @@ pub struct EvaluationSettings {
     pub robustness: bool,
     /// Speed of the robustness table's response (m/s).
     pub robustness_speed_m_s: f64,
+    /// Hard-onset check: speeds δ below the linear flutter speed (m/s) simulated from a large
+    /// disturbance (empty: no check).
+    pub bistability_offsets_m_s: Vec<f64>,
+    /// The vertical amplitude of that disturbance (m; the torsional one scaled alike).
+    pub bistability_amplitude_m: f64,
 }
+
+impl EvaluationSettings {
+    /// Checks every field; `path` names the settings in messages (e.g. `chart.json: evaluation`).
+    pub fn validate(&self, path: &str) -> model::Result<()> {
+        use model::config::spec::DURATION;
+        use model::error::invalid;
+        use model::fields::{Bound, FieldSpec};
+        const SPEED: FieldSpec = FieldSpec::new("speed", "m/s", Bound::LeftOpen(0.0, 300.0));
+        const OFFSET: FieldSpec = FieldSpec::new("offset", "m/s", Bound::LeftOpen(0.0, 50.0));
+        const AMPLITUDE: FieldSpec = FieldSpec::new("amplitude", "m", Bound::LeftOpen(0.0, 10.0));
+        let at = |f: &str| format!("{path}.{f}");
+        if self.speeds_m_s.is_empty() || self.speeds_m_s.len() > 20 {
+            return Err(invalid(
+                at("speeds_m_s"),
+                format!("{} speeds", self.speeds_m_s.len()),
+                "m/s",
+                "1 to 20 wind speeds",
+            ));
+        }
+        for (i, &u) in self.speeds_m_s.iter().enumerate() {
+            SPEED.check_at(&at(&format!("speeds_m_s[{i}]")), u)?;
+        }
+        DURATION.check_at(&at("duration_s"), self.duration_s)?;
+        if let Some([a, b, h]) = self.sweep_m_s {
+            model::flutter::check_speed_grid(&at("sweep_m_s"), a, b, h)?;
+            if (b - a) / h > 1000.0 {
+                return Err(invalid(
+                    at("sweep_m_s.step_m_s"),
+                    h,
+                    "m/s",
+                    format!(
+                        "≥ (to − from)/1000 = {} (at most 1000 simulations)",
+                        (b - a) / 1000.0
+                    ),
+                ));
+            }
+        }
+        if self.long_run_s.len() > 10 {
+            return Err(invalid(
+                at("long_run_s"),
+                format!("{} durations", self.long_run_s.len()),
+                "s",
+                "at most 10 durations",
+            ));
+        }
+        for (i, &d) in self.long_run_s.iter().enumerate() {
+            DURATION.check_at(&at(&format!("long_run_s[{i}]")), d)?;
+        }
+        SPEED.check_at(&at("robustness_speed_m_s"), self.robustness_speed_m_s)?;
+        if self.bistability_offsets_m_s.len() > 10 {
+            return Err(invalid(
+                at("bistability_offsets_m_s"),
+                format!("{} offsets", self.bistability_offsets_m_s.len()),
+                "m/s",
+                "at most 10 offsets",
+            ));
+        }
+        for (i, &d) in self.bistability_offsets_m_s.iter().enumerate() {
+            OFFSET.check_at(&at(&format!("bistability_offsets_m_s[{i}]")), d)?;
+        }
+        AMPLITUDE.check_at(&at("bistability_amplitude_m"), self.bistability_amplitude_m)?;
+        Ok(())
+    }
+}
+
+/// A run of the hard-onset check that still oscillates with more than this fraction of the
+/// disturbance's amplitude over its last quarter has found a cycle beside the deck at rest.
+pub const COEXISTING_CYCLE: f64 = 0.1;
 
 impl Default for EvaluationSettings {
     fn default() -> Self {
@@ -43,6 +123,8 @@ impl Default for EvaluationSettings {
             long_run_s: vec![1200.0, 2400.0],
             robustness: true,
             robustness_speed_m_s: 65.0,
+            bistability_offsets_m_s: vec![1.0, 2.0, 4.0],
+            bistability_amplitude_m: 1.0,
         }
     }
 }
@@ -119,6 +201,59 @@ pub struct DesignEvaluation {
     pub sweep: Vec<(f64, Option<f64>, Option<f64>)>,
     pub long_run: Vec<LongRun>,
     pub robustness: Vec<RobustnessRow>,
+    /// The hard-onset check's runs (below the flutter speed, from a large disturbance).
+    #[serde(default)]
+    pub bistability: Vec<Response>,
+}
+
+/// What the hard-onset check found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Onset {
+    /// Every disturbance died out: no large cycle beside the stable deck below U_f.
+    Soft,
+    /// A settled cycle (or a divergence) at this speed (m/s), the lowest such.
+    Hard { from_m_s: f64 },
+    /// No settled cycle, but at this speed (m/s) the response was still above the threshold at
+    /// the end of the run: a slow decay or an unsettled (beating) motion.
+    Undecided { at_m_s: f64, u_m: f64 },
+}
+
+impl DesignEvaluation {
+    /// The hard-onset check's verdict (`amplitude_m` is the disturbance's); `None` if it was not
+    /// run. A run counts as a cycle when it keeps more than [`COEXISTING_CYCLE`] of the
+    /// disturbance and has settled (its amplitude steady over its last quarter), or diverged.
+    pub fn onset(&self, amplitude_m: f64) -> Option<Onset> {
+        if self.bistability.is_empty() {
+            return None;
+        }
+        let big = |r: &&Response| {
+            r.u_amplitude_m
+                .is_none_or(|u| u > COEXISTING_CYCLE * amplitude_m)
+        };
+        fn lowest(rs: Vec<&Response>) -> Option<&Response> {
+            rs.into_iter()
+                .min_by(|a, b| a.speed_m_s.total_cmp(&b.speed_m_s))
+        }
+        let cycles: Vec<&Response> = self
+            .bistability
+            .iter()
+            .filter(big)
+            .filter(|r| r.settled || r.u_amplitude_m.is_none())
+            .collect();
+        if let Some(r) = lowest(cycles) {
+            return Some(Onset::Hard {
+                from_m_s: r.speed_m_s,
+            });
+        }
+        let open: Vec<&Response> = self.bistability.iter().filter(big).collect();
+        Some(match lowest(open) {
+            Some(r) => Onset::Undecided {
+                at_m_s: r.speed_m_s,
+                u_m: r.u_amplitude_m.unwrap_or(f64::INFINITY),
+            },
+            None => Onset::Soft,
+        })
+    }
 }
 
 /// Linear flutter speed on [0, 100] m/s (`None` if stable there).
@@ -126,12 +261,14 @@ fn flutter_speed(bridge: &Bridge, array: &AbsorberArray) -> model::Result<Option
     FlutterAnalysis::new(bridge, array).lowest_flutter_speed(0.0, 100.0, 1.0)
 }
 
-/// A simulation job: which bridge/array, speed, duration.
+/// A simulation job: which bridge/array, speed, duration, and a scale of the initial
+/// perturbation.
 struct Job<'a> {
     bridge: &'a Bridge,
     array: &'a AbsorberArray,
     speed_m_s: f64,
     duration_s: f64,
+    disturbance: f64,
 }
 
 fn run_jobs(jobs: &[Job], settings: &SimulationSettings) -> model::Result<Vec<Response>> {
@@ -139,6 +276,8 @@ fn run_jobs(jobs: &[Job], settings: &SimulationSettings) -> model::Result<Vec<Re
         .map(|j| {
             let mut s = settings.clone();
             s.duration_s = j.duration_s;
+            s.initial_vertical_amplitude_m *= j.disturbance;
+            s.initial_torsional_amplitude_rad *= j.disturbance;
             let r = Simulator::new(j.bridge, j.array, &s)?.run(j.speed_m_s, false, None)?;
             Ok(Response::from(&r.summary))
         })
@@ -172,6 +311,7 @@ pub fn evaluate_design(
         array: &array,
         speed_m_s,
         duration_s,
+        disturbance: 1.0,
     };
     jobs.extend(e.speeds_m_s.iter().map(|&u| job(u, e.duration_s)));
     jobs.extend(sweep_speeds.iter().map(|&u| job(u, e.duration_s)));
@@ -197,6 +337,22 @@ pub fn evaluate_design(
         array: a,
         speed_m_s: e.robustness_speed_m_s,
         duration_s: e.duration_s,
+        disturbance: 1.0,
+    }));
+    let below: Vec<f64> = match flutter {
+        Some(f) if !design.clusters.is_empty() => e
+            .bistability_offsets_m_s
+            .iter()
+            .map(|d| f - d)
+            .filter(|&u| u > 0.0)
+            .collect(),
+        _ => Vec::new(),
+    };
+    let scale = e.bistability_amplitude_m / config.simulation.initial_vertical_amplitude_m;
+    let long = e.long_run_s.iter().copied().fold(e.duration_s, f64::max);
+    jobs.extend(below.iter().map(|&u| Job {
+        disturbance: scale,
+        ..job(u, long)
     }));
     let mut out = run_jobs(&jobs, &config.simulation)?.into_iter();
     let responses: Vec<Response> = out.by_ref().take(e.speeds_m_s.len()).collect();
@@ -229,10 +385,10 @@ pub fn evaluate_design(
         .par_iter()
         .map(|(b, a)| flutter_speed(b, a))
         .collect::<model::Result<_>>()?;
-    let robustness = perturbations
+    let robustness: Vec<RobustnessRow> = perturbations
         .iter()
         .zip(flutters)
-        .zip(out)
+        .zip(out.by_ref())
         .map(|((p, f), r)| RobustnessRow {
             perturbation: *p,
             description: p.to_string(),
@@ -247,5 +403,6 @@ pub fn evaluate_design(
         sweep,
         long_run,
         robustness,
+        bistability: out.collect(),
     })
 }

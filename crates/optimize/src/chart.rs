@@ -1,20 +1,32 @@
-//! The VE-vs-H design chart (`optimize chart CHART.json`, issue 8): optimized visco-elastic and
-//! hysteretic arrays on a grid of mass budgets × stroke limits, each cell a resumable study
-//! folder `OUT/<law>-<mass>-<stroke>/`; then every optimum evaluated
-//! ([`crate::cell_evaluation`]: flutter speed, responses, whole branch, long run, robustness)
-//! into `OUT/<cell>/evaluation.json`, and the chart drawn: `chart.svg` (u(l/4) at 65 m/s and
-//! the flutter speed against the mass), `fig5_<mass>.svg` (the branches of every optimum of a
-//! mass) and `chart.md` (the tables and the verdict per cell).
+//! The VE-vs-H design chart (`optimize chart CHART.json`, issues 8 and 16): optimized
+//! visco-elastic and hysteretic arrays on a grid of mass budgets × stroke limits; then every
+//! optimum evaluated ([`crate::cell_evaluation`]: flutter speed, responses, whole branch by
+//! transients and by continuation, long run, robustness) into `OUT/<cell>/evaluation.json`, and
+//! the chart drawn: `chart.svg` (u(l/4) at 65 m/s and the flutter speed against the mass),
+//! `fig5_<mass>.svg` (the branches of every optimum of a mass) and `chart.md` (the tables, the
+//! verdict per cell, the invariants and the convergence evidence).
 //!
-//! The hysteretic study of a cell is seeded with the visco-elastic optimum of the same cell
-//! turned into yielding VEs ([`model::hysteretic_tuning::yielding_ve`]), so it runs second;
-//! a cell with a stroke limit is also seeded with the optima of the same law and mass under
-//! every looser limit, so the cells of a mass run from the loosest limit down.
-//! Interrupted, the chart resumes where it stopped (finished cells are skipped, a partial one
+//! Each cell `OUT/<law>-<mass>-<stroke>/` is optimized once per solver seed of the chart
+//! (`seeds`, default 1 and 2), each run a resumable study folder `seed-<s>/`; the cell's answer
+//! is the best of its runs (`best_design.json`, `result.json`), and the spread between the
+//! seeds is its evidence of convergence. The runs of one law and mass differ only in their
+//! stroke limits and starting designs, which the staged search's linear stage does not see, so
+//! they adopt the linear stage of the loosest limit's run of the same seed.
+//!
+//! Starting designs: the hysteretic study of a cell is seeded with the visco-elastic optimum
+//! of the same cell as non-yielding H-TMDs (the VE design inside the H space) and turned into
+//! yielding VEs ([`model::hysteretic_tuning::yielding_ve`]), so it runs second; a cell with a
+//! stroke limit is also seeded with the optima of the same law and mass under every looser
+//! limit, so the cells of a mass run from the loosest limit down. After all cells, the
+//! invariants of [`crate::chart_invariants`] are checked; a violated one reruns the cell from
+//! the better design (`repair-<k>/`, up to three passes) and is reported in `chart.md`.
+//! Interrupted, the chart resumes where it stopped (finished runs are skipped, a partial one
 //! resumes from its checkpoint, evaluations are kept) and ends with the same files.
 
 use crate::cell_evaluation::{evaluate_design, DesignEvaluation, EvaluationSettings};
+use crate::chart_invariants::{violations, CellRow};
 use crate::objective::Target;
+use crate::study::Parameter;
 use crate::study::{Seed, StrokeLimit};
 use crate::study_run::{run_study, Outcome, Overrides, PreparedStudy, StudyResult};
 use anyhow::{Context, Result};
@@ -47,17 +59,29 @@ pub struct ChartConfig {
     /// with these settings (one particle each).
     #[serde(default)]
     pub hysteretic_seeds: Vec<YieldingVe>,
-    /// Solver overrides for every cell.
+    /// Solver overrides for every cell (particle-swarm studies).
     #[serde(default)]
     pub particles: Option<usize>,
     #[serde(default)]
     pub iterations: Option<u64>,
-    #[serde(default)]
-    pub seed: Option<u64>,
+    /// Solver seeds: every cell is optimized once per seed (its evidence of convergence).
+    #[serde(default = "default_seeds")]
+    pub seeds: Vec<u64>,
     /// What each optimum is evaluated for.
     #[serde(default)]
     pub evaluation: EvaluationSettings,
 }
+
+fn default_seeds() -> Vec<u64> {
+    vec![1, 2]
+}
+
+/// A cell whose runs differ by more than this (relative spread of their best objectives) is
+/// flagged "not converged".
+pub const CONVERGENCE_SPREAD: f64 = 0.05;
+
+/// Rerun passes for violated invariants.
+const REPAIR_PASSES: usize = 3;
 
 /// The two laws of a cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -126,11 +150,108 @@ pub struct Chart {
     pub root: PathBuf,
 }
 
-/// A finished cell: its study result and its evaluation.
+/// One optimization of a cell.
+#[derive(Debug, Clone)]
+pub struct CellRun {
+    /// `seed 1`, `repair 1`, ...
+    pub label: String,
+    /// Whether it is one of the chart's independent seeds (not a repair).
+    pub independent: bool,
+    pub result: StudyResult,
+}
+
+/// A finished cell: its runs, the best of them, and the evaluation of that optimum.
 pub struct CellOutcome {
     pub cell: Cell,
-    pub result: StudyResult,
+    pub runs: Vec<CellRun>,
+    /// Index of the best run.
+    pub best: usize,
     pub evaluation: DesignEvaluation,
+    /// Invariant violations that made the chart rerun this cell, in words.
+    pub repairs: Vec<String>,
+}
+
+impl CellOutcome {
+    /// The result of the best run.
+    pub fn result(&self) -> &StudyResult {
+        &self.runs[self.best].result
+    }
+
+    /// Relative spread (max − min)/|min| of the independent runs' best objectives.
+    pub fn spread(&self) -> f64 {
+        let v: Vec<f64> = self
+            .runs
+            .iter()
+            .filter(|r| r.independent)
+            .map(|r| r.result.best_objective)
+            .collect();
+        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if v.len() < 2 {
+            0.0
+        } else {
+            (hi - lo) / lo.abs().max(1e-300)
+        }
+    }
+}
+
+/// The largest yield displacement of a study's design space (m): the top of its
+/// `yield_displacement_m` variable, else the base design's largest y_y (as in its optimum).
+pub fn largest_yield_m(r: &StudyResult) -> f64 {
+    r.effective_study
+        .variables
+        .iter()
+        .filter(|v| v.parameter == Parameter::YieldDisplacementM)
+        .map(|v| v.max)
+        .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))))
+        .unwrap_or_else(|| {
+            r.best_design
+                .clusters
+                .iter()
+                .filter_map(|c| match c.law {
+                    model::design::LawConfig::Hysteretic {
+                        yield_displacement_m,
+                        ..
+                    } => Some(yield_displacement_m),
+                    _ => None,
+                })
+                .fold(0.0, f64::max)
+        })
+}
+
+/// The invariants' view of cells and their runs ([`crate::chart_invariants`]).
+pub fn invariant_rows<'a>(cells: impl Iterator<Item = (&'a Cell, &'a [CellRun])>) -> Vec<CellRow> {
+    cells
+        .map(|(cell, runs)| {
+            let best = &runs[best_run(runs)].result;
+            let seed_cost = best
+                .record
+                .phases_done
+                .iter()
+                .flat_map(|p| p.seed_costs.iter().copied())
+                .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.min(x))));
+            CellRow {
+                name: cell.name(),
+                law: cell.law,
+                mass_budget_fraction: cell.mass_budget_fraction,
+                stroke_limit_m: cell.stroke_limit_m,
+                objective: best.best_objective,
+                largest_stroke_m: best.best_strokes_m.iter().copied().fold(0.0, f64::max),
+                best_seed_cost: seed_cost,
+            }
+        })
+        .collect()
+}
+
+/// The index of the best of `runs` (lowest objective, the first on ties).
+fn best_run(runs: &[CellRun]) -> usize {
+    runs.iter().enumerate().fold(0, |b, (i, r)| {
+        if r.result.best_objective < runs[b].result.best_objective {
+            i
+        } else {
+            b
+        }
+    })
 }
 
 /// `evaluation.json`: the evaluation of a study's optimum, valid for one study configuration and
@@ -172,6 +293,27 @@ impl Chart {
                 crate::study::spec::STROKE_LIMIT
                     .check_at(&format!("{}: stroke_limits_m[{i}]", path.display()), *s)?;
             }
+        }
+        config
+            .evaluation
+            .validate(&format!("{}: evaluation", path.display()))?;
+        if config.seeds.is_empty() || config.seeds.len() > 10 {
+            return Err(bad(
+                "seeds",
+                format!("{} seeds", config.seeds.len()),
+                "1 to 10 solver seeds",
+            ));
+        }
+        for (i, y) in config.hysteretic_seeds.iter().enumerate() {
+            y.validate(&format!("{}: hysteretic_seeds[{i}]", path.display()))?;
+        }
+        if let Some(p) = config.particles {
+            crate::study::spec::PARTICLES
+                .check_count_at(&format!("{}: particles", path.display()), p)?;
+        }
+        if let Some(i) = config.iterations {
+            crate::study::spec::ITERATIONS
+                .check_at(&format!("{}: iterations", path.display()), i as f64)?;
         }
         let root = match &config.out {
             Some(o) => path.parent().unwrap_or(Path::new(".")).join(o),
@@ -223,11 +365,18 @@ impl Chart {
         v
     }
 
-    /// The `result.json` of a cell, as an absolute path (seeds are otherwise resolved relative
-    /// to the study document).
-    fn result_path(&self, cell: &Cell) -> PathBuf {
+    /// The folder of a cell.
+    fn cell_dir(&self, cell: &Cell) -> PathBuf {
         let dir = self.root.join(cell.name());
-        std::path::absolute(&dir).unwrap_or(dir).join("result.json")
+        std::path::absolute(&dir).unwrap_or(dir)
+    }
+
+    /// The answer of a cell after `stage` (`seeds`: its independent runs; `pass-<k>`: the k-th
+    /// rerun pass), as an absolute path (seeds are otherwise resolved relative to the study
+    /// document). A later cell's starting designs refer to a fixed stage, so that its
+    /// configuration (and its checkpoints) do not change when a rerun improves the cell.
+    fn answer_path(&self, cell: &Cell, stage: &str) -> PathBuf {
+        self.cell_dir(cell).join(format!("answer-{stage}.json"))
     }
 
     fn relative(&self, p: &Path) -> PathBuf {
@@ -238,86 +387,348 @@ impl Chart {
         }
     }
 
-    /// The study of a cell, with its overrides.
-    fn prepare(&self, cell: &Cell) -> Result<PreparedStudy> {
+    /// The loosest stroke limit of the chart (the first cell of a mass in run order).
+    fn loosest_limit(&self) -> Option<f64> {
+        self.config
+            .stroke_limits_m
+            .iter()
+            .copied()
+            .max_by(|a, b| {
+                a.unwrap_or(f64::INFINITY)
+                    .total_cmp(&b.unwrap_or(f64::INFINITY))
+            })
+            .flatten()
+    }
+
+    /// The starting designs of a cell (module documentation), plus `extra`.
+    fn seeds(&self, cell: &Cell, extra: &[Seed]) -> Vec<Seed> {
         let c = &self.config;
-        let (template, mut seeds) = match cell.law {
-            Law::Viscoelastic => (&c.viscoelastic_study, Vec::new()),
-            Law::Hysteretic => {
-                let result = self.result_path(&Cell {
+        let mut seeds = Vec::new();
+        let seed = |design: PathBuf| Seed {
+            design,
+            as_yielding_ve: None,
+            as_non_yielding: false,
+        };
+        if cell.law == Law::Hysteretic {
+            let ve = self.answer_path(
+                &Cell {
                     law: Law::Viscoelastic,
                     ..cell.clone()
-                });
-                let seeds = c
-                    .hysteretic_seeds
-                    .iter()
-                    .map(|how| Seed {
-                        design: result.clone(),
-                        as_yielding_ve: Some(*how),
-                    })
-                    .collect();
-                (&c.hysteretic_study, seeds)
-            }
-        };
+                },
+                "seeds",
+            );
+            seeds.push(Seed {
+                as_non_yielding: true,
+                ..seed(ve.clone())
+            });
+            seeds.extend(c.hysteretic_seeds.iter().map(|how| Seed {
+                as_yielding_ve: Some(*how),
+                ..seed(ve.clone())
+            }));
+        }
         // The optima of the same law and mass under every looser stroke limit: a search that
         // starts from violations alone can settle on stiff devices that ride with the deck,
         // while the looser optimum may already be within the limit.
         if let Some(limit) = cell.stroke_limit_m {
             for &looser in &c.stroke_limits_m {
                 if looser.is_none_or(|l| l > limit) {
-                    seeds.push(Seed {
-                        design: self.result_path(&Cell {
+                    seeds.push(seed(self.answer_path(
+                        &Cell {
                             stroke_limit_m: looser,
                             ..cell.clone()
-                        }),
-                        as_yielding_ve: None,
-                    });
+                        },
+                        "seeds",
+                    )));
                 }
             }
         }
+        seeds.extend(extra.iter().cloned());
+        seeds
+    }
+
+    /// The study of one run of a cell: solver seed `seed`, starting designs `seeds`; `search`
+    /// false evaluates the starting designs only.
+    fn prepare(
+        &self,
+        cell: &Cell,
+        run: &str,
+        seed: u64,
+        seeds: Vec<Seed>,
+        search: bool,
+    ) -> Result<PreparedStudy> {
+        let c = &self.config;
+        let template = match cell.law {
+            Law::Viscoelastic => &c.viscoelastic_study,
+            Law::Hysteretic => &c.hysteretic_study,
+        };
+        let loosest = Cell {
+            stroke_limit_m: self.loosest_limit(),
+            ..cell.clone()
+        };
+        let linear_from = (loosest != *cell || run.starts_with("repair")).then(|| {
+            self.cell_dir(&loosest)
+                .join(format!("seed-{seed}"))
+                .join("result.json")
+        });
         let o = Overrides {
-            name: Some(cell.name()),
+            name: Some(format!("{} {run}", cell.name())),
             mass_budget_fraction: Some(cell.mass_budget_fraction),
             stroke_limit_m: Some(cell.stroke_limit_m.map(StrokeLimit::All)),
             seeds: Some(seeds),
             particles: c.particles,
             iterations: c.iterations,
-            seed: c.seed,
+            seed: Some(seed),
+            linear_stage_from: linear_from,
+            nonlinear_evaluations: (!search).then_some(0),
             ..Overrides::default()
         };
         PreparedStudy::load(&self.relative(template), Target::PostFlutter, &o)
-            .with_context(|| format!("chart cell {}", cell.name()))
+            .with_context(|| format!("chart cell {} ({run})", cell.name()))
     }
 
-    /// Runs (or resumes) every cell and evaluates its optimum; `None` if interrupted.
+    /// Runs (or resumes, or reads) one run of a cell into `OUT/<cell>/<folder>/`; `None` if
+    /// interrupted.
+    #[allow(clippy::too_many_arguments)]
+    fn run_one(
+        &self,
+        cell: &Cell,
+        folder: &str,
+        label: &str,
+        seed: u64,
+        seeds: Vec<Seed>,
+        search: bool,
+        quiet: bool,
+        stop: &'static AtomicBool,
+    ) -> Result<Option<StudyResult>> {
+        let p = self.prepare(cell, label, seed, seeds, search)?;
+        let dir = self.root.join(cell.name()).join(folder);
+        Ok(match run_study(&p, &dir, false, quiet, stop)? {
+            Outcome::Finished { result, seconds } => {
+                if !quiet {
+                    crate::summary::print_result(
+                        &result,
+                        &dir,
+                        crate::summary::Completion::Now { seconds },
+                    );
+                }
+                Some(*result)
+            }
+            Outcome::AlreadyFinished(result) => Some(*result),
+            Outcome::Interrupted { kept_evaluations } => {
+                crate::summary::print_interrupted(&p.study.name, &dir, kept_evaluations);
+                None
+            }
+        })
+    }
+
+    /// Writes a cell's answer after `stage` (the best run's design), and as the cell's
+    /// current answer `best_design.json` and `result.json`.
+    fn write_answer(&self, cell: &Cell, runs: &[CellRun], stage: &str) -> Result<()> {
+        let best = &runs[best_run(runs)].result;
+        let dir = self.root.join(cell.name());
+        write_json(&self.answer_path(cell, stage), &best.best_design)?;
+        write_json(&dir.join("best_design.json"), &best.best_design)?;
+        write_json(&dir.join("result.json"), best)?;
+        Ok(())
+    }
+
+    /// The loosest cell of the same law and mass whose answer is already within `cell`'s stroke
+    /// limit (with the studies' stroke margin), if any.
+    fn binding_free<'a>(&self, cell: &Cell, done: &'a [(Cell, Vec<CellRun>)]) -> Option<&'a Cell> {
+        let limit = cell.stroke_limit_m?;
+        done.iter()
+            .filter(|(c, _)| {
+                c.law == cell.law
+                    && c.mass_budget_fraction == cell.mass_budget_fraction
+                    && c.stroke_limit_m.is_none_or(|l| l > limit)
+            })
+            .filter(|(_, runs)| {
+                let r = &runs[best_run(runs)].result;
+                let margin = r.effective_study.stroke_limit_margin;
+                r.best_status == crate::objective::Status::Ok
+                    && r.best_strokes_m
+                        .iter()
+                        .all(|&s| s <= limit * (1.0 - margin))
+            })
+            .map(|(c, _)| c)
+            .max_by(|a, b| {
+                a.stroke_limit_m
+                    .unwrap_or(f64::INFINITY)
+                    .total_cmp(&b.stroke_limit_m.unwrap_or(f64::INFINITY))
+            })
+    }
+
+    /// The largest yield displacement of the hysteretic design space (m).
+    fn largest_yield_m(&self, cells: &[(Cell, Vec<CellRun>)]) -> f64 {
+        cells
+            .iter()
+            .find(|(c, _)| c.law == Law::Hysteretic)
+            .map(|(_, runs)| largest_yield_m(&runs[0].result))
+            .unwrap_or(0.0)
+    }
+
+    /// The invariants' view of the cells.
+    fn rows(cells: &[(Cell, Vec<CellRun>)]) -> Vec<CellRow> {
+        invariant_rows(cells.iter().map(|(c, r)| (c, r.as_slice())))
+    }
+
+    /// Runs (or resumes) every cell, checks the invariants (rerunning violating cells) and
+    /// evaluates every optimum; `None` if interrupted.
     pub fn run(&self, quiet: bool, stop: &'static AtomicBool) -> Result<Option<Vec<CellOutcome>>> {
         prepare_output_dir(&self.root)?;
-        let mut done = Vec::new();
+        if self.config.seeds.is_empty() {
+            return Err(model::error::invalid(
+                format!("{}: seeds", self.path.display()),
+                "[]",
+                "-",
+                "at least one solver seed",
+            )
+            .into());
+        }
+        let mut cells: Vec<(Cell, Vec<CellRun>)> = Vec::new();
         for cell in self.run_order() {
-            let p = self.prepare(&cell)?;
-            let dir = self.root.join(cell.name());
-            let result = match run_study(&p, &dir, false, quiet, stop)? {
-                Outcome::Finished { result, seconds } => {
-                    if !quiet {
-                        crate::summary::print_result(
-                            &result,
-                            &dir,
-                            crate::summary::Completion::Now { seconds },
-                        );
-                    }
-                    *result
-                }
-                Outcome::AlreadyFinished(result) => *result,
-                Outcome::Interrupted { kept_evaluations } => {
-                    crate::summary::print_interrupted(&cell.name(), &dir, kept_evaluations);
+            let mut runs = Vec::new();
+            // A looser limit's optimum already within this limit is this limit's optimum too
+            // (every design within the tighter limit is within the looser one): its starting
+            // designs are evaluated under this limit, without a search.
+            if let Some(looser) = self.binding_free(&cell, &cells) {
+                let label = format!("as {}", looser.name());
+                let seeds = self.seeds(&cell, &[]);
+                let seed = self.config.seeds[0];
+                let Some(result) =
+                    self.run_one(&cell, "looser", &label, seed, seeds, false, quiet, stop)?
+                else {
                     return Ok(None);
-                }
+                };
+                runs.push(CellRun {
+                    label,
+                    independent: false,
+                    result,
+                });
+                self.write_answer(&cell, &runs, "seeds")?;
+                cells.push((cell, runs));
+                continue;
+            }
+            for &seed in &self.config.seeds {
+                let label = format!("seed {seed}");
+                let seeds = self.seeds(&cell, &[]);
+                let Some(result) = self.run_one(
+                    &cell,
+                    &format!("seed-{seed}"),
+                    &label,
+                    seed,
+                    seeds,
+                    true,
+                    quiet,
+                    stop,
+                )?
+                else {
+                    return Ok(None);
+                };
+                runs.push(CellRun {
+                    label,
+                    independent: true,
+                    result,
+                });
+            }
+            self.write_answer(&cell, &runs, "seeds")?;
+            cells.push((cell, runs));
+        }
+        let mut repairs: Vec<Vec<String>> = vec![Vec::new(); cells.len()];
+        let largest_yield = self.largest_yield_m(&cells);
+        for pass in 1..=REPAIR_PASSES {
+            let previous = if pass == 1 {
+                "seeds".to_string()
+            } else {
+                format!("pass-{}", pass - 1)
             };
-            let evaluation = self.evaluate(&cell, &result, &dir, quiet)?;
+            let rows = Self::rows(&cells);
+            let found = violations(&rows, largest_yield);
+            if found.is_empty() {
+                break;
+            }
+            // One rerun per cell and pass, from the better designs of all its violations.
+            let mut plan: Vec<(usize, Vec<Seed>, Vec<String>)> = Vec::new();
+            for v in &found {
+                let (target, from) = v.repair();
+                let entry = match plan.iter_mut().find(|(t, _, _)| *t == target) {
+                    Some(e) => e,
+                    None => {
+                        plan.push((target, Vec::new(), Vec::new()));
+                        plan.last_mut().expect("just pushed")
+                    }
+                };
+                entry.2.push(v.describe(&rows));
+                if let Some(f) = from {
+                    let (to, other) = (&cells[target].0, &cells[f].0);
+                    entry.1.push(Seed {
+                        design: self.answer_path(other, &previous),
+                        as_yielding_ve: None,
+                        as_non_yielding: to.law == Law::Hysteretic
+                            && other.law == Law::Viscoelastic,
+                    });
+                }
+            }
+            for (target, extra, why) in plan {
+                let cell = cells[target].0.clone();
+                let label = format!("repair {pass}");
+                let seed = 100 + pass as u64;
+                let seeds = self.seeds(&cell, &extra);
+                let Some(result) = self.run_one(
+                    &cell,
+                    &format!("repair-{pass}"),
+                    &label,
+                    seed,
+                    seeds,
+                    true,
+                    quiet,
+                    stop,
+                )?
+                else {
+                    return Ok(None);
+                };
+                let runs = &mut cells[target].1;
+                runs.push(CellRun {
+                    label: label.clone(),
+                    independent: false,
+                    result,
+                });
+                let improved = best_run(runs) == runs.len() - 1;
+                for w in why {
+                    repairs[target].push(format!(
+                        "{w}: rerun ({label}) from the better design{}",
+                        if improved {
+                            ", which gave the cell's new optimum"
+                        } else {
+                            ", which found nothing better"
+                        }
+                    ));
+                }
+            }
+            for (cell, runs) in &cells {
+                self.write_answer(cell, runs, &format!("pass-{pass}"))?;
+            }
+        }
+        let remaining = violations(&Self::rows(&cells), largest_yield);
+        let rows = Self::rows(&cells);
+        for v in &remaining {
+            let (target, _) = v.repair();
+            repairs[target].push(format!(
+                "still violated after {REPAIR_PASSES} reruns: {}",
+                v.describe(&rows)
+            ));
+        }
+        let mut done = Vec::new();
+        for ((cell, runs), repairs) in cells.into_iter().zip(repairs) {
+            let best = best_run(&runs);
+            let dir = self.root.join(cell.name());
+            let evaluation = self.evaluate(&cell, &runs[best].result, &dir, quiet)?;
             done.push(CellOutcome {
                 cell,
-                result,
+                runs,
+                best,
                 evaluation,
+                repairs,
             });
         }
         let order = self.cells();
@@ -400,7 +811,7 @@ impl Chart {
         let Some(first) = cells.first() else {
             return Ok(());
         };
-        let uncontrolled = self.uncontrolled(&first.result)?;
+        let uncontrolled = self.uncontrolled(first.result())?;
         crate::chart_figure::chart_svg(&self.root.join("chart.svg"), self, cells, &uncontrolled)
             .map_err(anyhow::Error::msg)?;
         let points = |e: &DesignEvaluation| -> Vec<BifurcationPoint> {
@@ -427,7 +838,7 @@ impl Chart {
                     stroke_label(c.cell.stroke_limit_m)
                 ));
                 data.push(points(&c.evaluation));
-                designs.push(Some(&c.result.best_design));
+                designs.push(Some(&c.result().best_design));
             }
             let cases: Vec<Case<&[BifurcationPoint]>> = names
                 .iter()
@@ -489,7 +900,7 @@ mod tests {
                 hysteretic_seeds: vec![],
                 particles: None,
                 iterations: None,
-                seed: None,
+                seeds: vec![1, 2],
                 evaluation: EvaluationSettings::default(),
             },
             root: PathBuf::from("out/t"),

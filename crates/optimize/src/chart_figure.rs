@@ -6,7 +6,6 @@
 
 use crate::cell_evaluation::DesignEvaluation;
 use crate::chart::{stroke_label, CellOutcome, Chart, Law};
-use crate::objective::Status;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -62,7 +61,7 @@ pub fn chart_svg(
                 })
             };
             let label = format!("{}, stroke limit {}", law.label(), stroke_label(lim));
-            let ok = |x: &CellOutcome| x.result.best_status == Status::Ok;
+            let ok = crate::chart_report::feasible;
             let (points, feasible) = c
                 .mass_budgets
                 .iter()

@@ -1,11 +1,19 @@
 //! `chart.md` of a design chart ([`crate::chart`]): per mass budget and stroke limit, which law
 //! wins at the report speeds and by how much, and per cell its flutter speed, responses,
-//! strokes beside the limit, long-run check and worst case under the robustness perturbations.
-//! Deterministic: no timings, no machine paths.
+//! strokes beside the limit (judged on the verification runs), long-run check and worst case
+//! under the robustness perturbations; the convergence evidence (every independent run and the
+//! spread), the invariants and the reruns they caused, and what the hysteresis buys (does the H
+//! optimum yield, its strokes and onset beside the VE optimum's). Deterministic: no timings, no
+//! machine paths.
 
-use crate::cell_evaluation::{DesignEvaluation, Response};
-use crate::chart::{mass_label, stroke_label, CellOutcome, Chart, Law};
+use crate::cell_evaluation::{DesignEvaluation, Onset, Response};
+use crate::chart::{
+    invariant_rows, largest_yield_m, mass_label, stroke_label, CellOutcome, Chart, Law,
+    CONVERGENCE_SPREAD,
+};
+use crate::chart_invariants::{violations, H_VERSUS_VE_TOLERANCE};
 use crate::objective::Status;
+use model::design::LawConfig;
 use std::fmt::Write as _;
 
 fn amplitude(r: Option<&Response>) -> String {
@@ -38,6 +46,28 @@ fn u_at(e: &DesignEvaluation, speed_m_s: f64) -> Option<f64> {
     at(e, speed_m_s).and_then(|r| r.u_amplitude_m)
 }
 
+/// Relative excess over the stroke limit tolerated on the verification runs.
+pub const VERIFICATION_STROKE_TOLERANCE: f64 = 0.01;
+
+/// The largest stroke of a cell's optimum over its verification runs (the report speeds over
+/// the evaluation's duration and the long runs), m.
+pub fn verified_stroke_m(e: &DesignEvaluation) -> f64 {
+    e.responses
+        .iter()
+        .chain(e.long_run.iter().flat_map(|l| l.runs.iter()))
+        .map(Response::largest_stroke_m)
+        .fold(0.0, f64::max)
+}
+
+/// Whether a cell's optimum is within its stroke limit: found so by its study and not more
+/// than [`VERIFICATION_STROKE_TOLERANCE`] over it on any verification run.
+pub fn feasible(x: &CellOutcome) -> bool {
+    x.result().best_status == Status::Ok
+        && x.cell.stroke_limit_m.is_none_or(|l| {
+            verified_stroke_m(&x.evaluation) <= l * (1.0 + VERIFICATION_STROKE_TOLERANCE)
+        })
+}
+
 /// The chart's markdown.
 pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvaluation) -> String {
     let c = &chart.config;
@@ -46,22 +76,48 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
     let reference = e.speeds_m_s.last().copied().unwrap_or(65.0);
     let _ = writeln!(s, "# Design chart — {}\n", c.name);
     if let Some(first) = cells.first() {
-        let r = &first.result;
+        let r = first.result();
+        let st = &r.effective_study.solver;
+        let g = &st.staged;
+        let search = match st.method {
+            crate::study::Method::Staged => format!(
+                "the staged search (linear stage: IPOP-CMA-ES, {} evaluations of the {} at {:?} \
+                 m/s; nonlinear stage: CMA-ES on the simulations from the {} best distinct \
+                 linear optima — in the H space as non-yielding H-TMDs and as {} kinds of \
+                 yielding VE — {} evaluations where the linear optimum holds every speed \
+                 stable, {} where it does not)",
+                g.linear_evaluations,
+                match g.linear_criterion {
+                    crate::linear_objective::LinearCriterion::GrowthRate => "growth rates",
+                    crate::linear_objective::LinearCriterion::FlutterSpeed => "flutter speed",
+                },
+                r.effective_study.post_flutter.speeds_m_s,
+                g.diverse_designs,
+                g.yielding_seeds.len(),
+                g.refine_evaluations,
+                g.explore_evaluations
+            ),
+            m => format!(
+                "{m:?} ({} particles × {} iterations)",
+                st.particles, st.iterations
+            ),
+        };
         let _ = writeln!(
             s,
             "Bridge `{}`, N = {} modes per field. Each cell: a post-flutter optimization (the study \
-             documents `{}` and `{}`: {} particles × {} iterations, {} s at {:?} m/s, objective = \
-             traveled distance at l/4, MODEL.md §8), then its optimum re-simulated over {} s from \
-             the perturbation of MODEL.md §8. The hysteretic swarm starts from the visco-elastic \
-             optimum of the same cell turned into yielding VEs ({} seed{}).\n",
+             documents `{}` and `{}`, {} s at {:?} m/s, objective = traveled distance at l/4, \
+             MODEL.md §8) by {search}, run once per solver seed {:?}; the cell's optimum is the \
+             best of its runs, re-simulated over {} s from the perturbation of MODEL.md §8. The \
+             hysteretic search also starts from the visco-elastic optimum of the same cell as \
+             non-yielding H-TMDs and turned into yielding VEs ({} setting{}), every limited cell \
+             from the optima of its looser limits.\n",
             r.bridge_config.name,
             r.bridge_config.analysis.modes_per_field,
             c.viscoelastic_study.display(),
             c.hysteretic_study.display(),
-            r.effective_study.solver.particles,
-            r.effective_study.solver.iterations,
             r.bridge_config.simulation.duration_s,
             r.effective_study.post_flutter.speeds_m_s,
+            c.seeds,
             e.duration_s,
             c.hysteretic_seeds.len(),
             if c.hysteretic_seeds.len() == 1 { "" } else { "s" },
@@ -104,8 +160,7 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
             let (ve, h) = (find(Law::Viscoelastic), find(Law::Hysteretic));
             let uv = ve.and_then(|x| u_at(&x.evaluation, reference));
             let uh = h.and_then(|x| u_at(&x.evaluation, reference));
-            let ok =
-                |x: Option<&CellOutcome>| x.is_some_and(|x| x.result.best_status == Status::Ok);
+            let ok = |x: Option<&CellOutcome>| x.is_some_and(feasible);
             let (fv, fh) = (ok(ve), ok(h));
             let fmt = |u: Option<f64>, feasible: bool| {
                 let v = u.map(|u| format!("{u:.3}")).unwrap_or("–".into());
@@ -159,14 +214,20 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
     );
     for x in cells {
         let ev = &x.evaluation;
-        let name = if x.result.best_status == Status::Ok {
-            x.cell.name()
-        } else {
+        let name = if x.result().best_status != Status::Ok {
             format!(
                 "{} ({})",
                 x.cell.name(),
-                crate::summary::status_words(x.result.best_status)
+                crate::summary::status_words(x.result().best_status)
             )
+        } else if !feasible(x) {
+            format!(
+                "{} (over the stroke limit on the verification runs: {:.3} m)",
+                x.cell.name(),
+                verified_stroke_m(&x.evaluation)
+            )
+        } else {
+            x.cell.name()
         };
         let mut row = format!("| {name} | {} |", speed(ev.flutter_speed_m_s));
         for &v in &e.speeds_m_s {
@@ -302,7 +363,7 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
     for x in cells {
-        let r = &x.result;
+        let r = x.result();
         let params: Vec<String> = r
             .best_parameters
             .iter()
@@ -321,6 +382,9 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
             params.join(", ")
         );
     }
+    convergence(&mut s, cells);
+    invariants(&mut s, cells);
+    hysteresis(&mut s, chart, cells, reference);
     let _ = writeln!(
         s,
         "\nFigures: [chart.svg](chart.svg); branches per mass: {}.",
@@ -331,4 +395,241 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
             .join(", ")
     );
     s
+}
+
+/// Every independent run of each cell, the spread, and the reruns.
+fn convergence(s: &mut String, cells: &[CellOutcome]) {
+    let _ = writeln!(s, "\n## Convergence: every run of each cell\n");
+    let _ = writeln!(
+        s,
+        "Best objective of each run (the cell's optimum in bold); a cell whose independent runs \
+         differ by more than {:.0} % is flagged not converged.\n",
+        100.0 * CONVERGENCE_SPREAD
+    );
+    let _ = writeln!(s, "| cell | runs | spread | verdict |");
+    let _ = writeln!(s, "|---|---|---|---|");
+    let mut flagged = 0;
+    for x in cells {
+        let runs: Vec<String> = x
+            .runs
+            .iter()
+            .enumerate()
+            .map(|(i, r)| {
+                let v = format!("{}: {:.4e}", r.label, r.result.best_objective);
+                if i == x.best {
+                    format!("**{v}**")
+                } else {
+                    v
+                }
+            })
+            .collect();
+        let spread = x.spread();
+        let independent = x.runs.iter().filter(|r| r.independent).count();
+        let verdict = if independent == 0 {
+            "the looser limit's optimum is within this limit: no search needed"
+        } else if spread > CONVERGENCE_SPREAD {
+            flagged += 1;
+            "not converged"
+        } else {
+            "converged"
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.1} % | {verdict} |",
+            x.cell.name(),
+            runs.join(", "),
+            100.0 * spread
+        );
+    }
+    let _ = writeln!(s, "\n{flagged} of {} cells not converged.", cells.len());
+}
+
+/// The invariants of [`crate::chart_invariants`] on the final optima, and the reruns.
+fn invariants(s: &mut String, cells: &[CellOutcome]) {
+    let _ = writeln!(s, "\n## Invariants\n");
+    let rows = invariant_rows(cells.iter().map(|x| (&x.cell, x.runs.as_slice())));
+    let yield_m = cells
+        .iter()
+        .find(|x| x.cell.law == Law::Hysteretic)
+        .map(|x| largest_yield_m(x.result()))
+        .unwrap_or(0.0);
+    let pairs = |f: &dyn Fn(&CellOutcome, &CellOutcome) -> bool| {
+        cells
+            .iter()
+            .flat_map(|a| cells.iter().map(move |b| (a, b)))
+            .filter(|(a, b)| f(a, b))
+            .count()
+    };
+    let h_ve = pairs(&|a, b| {
+        a.cell.law == Law::Hysteretic
+            && b.cell.law == Law::Viscoelastic
+            && a.cell.mass_budget_fraction == b.cell.mass_budget_fraction
+            && a.cell.stroke_limit_m == b.cell.stroke_limit_m
+            && b.result()
+                .best_strokes_m
+                .iter()
+                .copied()
+                .fold(0.0, f64::max)
+                < yield_m
+    });
+    let loose = pairs(&|a, b| {
+        a.cell.law == b.cell.law
+            && a.cell.mass_budget_fraction == b.cell.mass_budget_fraction
+            && a.cell.stroke_limit_m.unwrap_or(f64::INFINITY)
+                > b.cell.stroke_limit_m.unwrap_or(f64::INFINITY)
+    });
+    let found = violations(&rows, yield_m);
+    let _ = writeln!(
+        s,
+        "- H ≤ VE within {:.0} % (the H space contains the VE one: checked where the VE optimum's \
+         strokes stay below the H space's largest yield displacement, {yield_m} m): {h_ve} cell \
+         pairs;",
+        100.0 * H_VERSUS_VE_TOLERANCE
+    );
+    let _ = writeln!(
+        s,
+        "- a looser stroke limit is never worse: {loose} cell pairs;"
+    );
+    let _ = writeln!(
+        s,
+        "- no optimum worse than its best starting design: {} cells.",
+        rows.iter().filter(|r| r.best_seed_cost.is_some()).count()
+    );
+    if found.is_empty() {
+        let _ = writeln!(s, "\nAll hold in the final optima.");
+    } else {
+        let _ = writeln!(s, "\n**Violated in the final optima:**\n");
+        for v in &found {
+            let _ = writeln!(s, "- {}", v.describe(&rows));
+        }
+    }
+    let reruns: Vec<String> = cells
+        .iter()
+        .flat_map(|x| {
+            x.repairs
+                .iter()
+                .map(move |r| format!("- {}: {r}", x.cell.name()))
+        })
+        .collect();
+    if reruns.is_empty() {
+        let _ = writeln!(s, "\nNo cell had to be rerun.");
+    } else {
+        let _ = writeln!(s, "\nReruns:\n\n{}", reruns.join("\n"));
+    }
+}
+
+/// Largest yield displacement of a design's hysteretic clusters (m).
+fn yield_of(x: &CellOutcome) -> Option<f64> {
+    x.result()
+        .best_design
+        .clusters
+        .iter()
+        .filter_map(|c| match c.law {
+            LawConfig::Hysteretic {
+                yield_displacement_m,
+                ..
+            } => Some(yield_displacement_m),
+            _ => None,
+        })
+        .fold(None, |m: Option<f64>, y| Some(m.map_or(y, |m| m.min(y))))
+}
+
+/// Whether each H optimum yields, and VE beside H where an engineer looks: strokes, onset, the
+/// branch.
+fn hysteresis(s: &mut String, chart: &Chart, cells: &[CellOutcome], reference: f64) {
+    let e = &chart.config.evaluation;
+    let _ = writeln!(s, "\n## Does H buy anything?\n");
+    let _ = writeln!(
+        s,
+        "An H optimum whose strokes stay below its yield displacement never yields: it is a VE \
+         at its pre-yield tuning. Stroke/y_y is the largest stroke at {reference:.0} m/s over \
+         the smallest y_y of its clusters. Onset: a run at U_f − δ (δ = {:?} m/s) from a \
+         disturbance of {} m at l/4 that settles on an oscillation of more than {:.0} % of it \
+         has found a large cycle beside the stable deck (a hard onset); one still above that \
+         but not settled at the end of the run is undecided (a slow decay or a beating). Sweep: \
+         the speeds of {:?} m/s at which H has the smaller u(l/4).\n",
+        e.bistability_offsets_m_s,
+        e.bistability_amplitude_m,
+        100.0 * crate::cell_evaluation::COEXISTING_CYCLE,
+        e.sweep_m_s.map(|[a, b, _]| (a, b)).unwrap_or((0.0, 0.0))
+    );
+    let _ = writeln!(
+        s,
+        "| mass, limit | H: stroke / y_y | yields? | u({reference:.0}) VE / H [m] | largest stroke VE / H [m] | flutter speed VE / H [m/s] | onset VE / H | sweep: H smaller at |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|");
+    let onset = |x: &CellOutcome| match x.evaluation.onset(e.bistability_amplitude_m) {
+        Some(Onset::Hard { from_m_s }) => format!("hard (cycle at {from_m_s:.1} m/s)"),
+        Some(Onset::Undecided { at_m_s, u_m }) => {
+            format!("undecided ({u_m:.2} m left at {at_m_s:.1} m/s)")
+        }
+        Some(Onset::Soft) => "soft".into(),
+        None => "–".into(),
+    };
+    for h in cells.iter().filter(|x| x.cell.law == Law::Hysteretic) {
+        let Some(ve) = cells.iter().find(|x| {
+            x.cell.law == Law::Viscoelastic
+                && x.cell.mass_budget_fraction == h.cell.mass_budget_fraction
+                && x.cell.stroke_limit_m == h.cell.stroke_limit_m
+        }) else {
+            continue;
+        };
+        let stroke_h = at(&h.evaluation, reference).map(Response::largest_stroke_m);
+        let ratio = match (stroke_h, yield_of(h)) {
+            (Some(a), Some(y)) if y > 0.0 => Some(a / y),
+            _ => None,
+        };
+        let yields = match ratio {
+            Some(r) if r > 1.0 => "yes",
+            Some(_) => "no (a VE)",
+            None => "–",
+        };
+        let u = |x: &CellOutcome| {
+            u_at(&x.evaluation, reference)
+                .map(|u| format!("{u:.3}"))
+                .unwrap_or("diverged".into())
+        };
+        let largest = |x: &CellOutcome| {
+            format!(
+                "{:.2}",
+                x.evaluation
+                    .responses
+                    .iter()
+                    .map(Response::largest_stroke_m)
+                    .fold(0.0, f64::max)
+            )
+        };
+        let better: Vec<String> = h
+            .evaluation
+            .sweep
+            .iter()
+            .zip(&ve.evaluation.sweep)
+            .filter(|((_, uh, _), (_, uv, _))| match (uh, uv) {
+                (Some(a), Some(b)) => a < b,
+                (Some(_), None) => true,
+                _ => false,
+            })
+            .map(|((v, _, _), _)| format!("{v:.0}"))
+            .collect();
+        let _ = writeln!(
+            s,
+            "| {} %, {} | {} | {yields} | {} / {} | {} / {} | {} / {} | {} / {} | {} |",
+            100.0 * h.cell.mass_budget_fraction,
+            stroke_label(h.cell.stroke_limit_m),
+            ratio.map(|r| format!("{r:.2}")).unwrap_or("–".into()),
+            u(ve),
+            u(h),
+            largest(ve),
+            largest(h),
+            speed(ve.evaluation.flutter_speed_m_s),
+            speed(h.evaluation.flutter_speed_m_s),
+            onset(ve),
+            onset(h),
+            if better.is_empty() {
+                "none".to_string()
+            } else {
+                better.join(", ")
+            }
+        );
+    }
 }

@@ -67,6 +67,12 @@ pub struct RunRecord {
     /// from the simulations of `ledger`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub linear_ledger: Option<LedgerCounts>,
+    /// Hash of everything the staged search's linear stage depends on.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub linear_key: Option<String>,
+    /// The study whose identical linear stage was adopted, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub linear_adopted_from: Option<String>,
 }
 
 /// argmin states keep ±∞ in their cost fields (e.g. `target_cost = −∞`), which JSON cannot

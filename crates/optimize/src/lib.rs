@@ -20,6 +20,7 @@ pub mod batch;
 pub mod cell_evaluation;
 pub mod chart;
 pub mod chart_figure;
+pub mod chart_invariants;
 pub mod chart_report;
 pub mod checkpoint;
 pub mod cmaes;

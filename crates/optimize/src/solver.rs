@@ -195,6 +195,10 @@ pub struct RunContext {
     pub name: String,
     /// Formats a cost for the progress lines (unit of the objective).
     pub describe_cost: Arc<dyn Fn(f64) -> String + Send + Sync>,
+    /// The staged search: the key of its linear stage (recorded in the run record), and a
+    /// finished linear stage with the same key to adopt instead of running one.
+    pub linear_key: Option<String>,
+    pub linear_stage: Option<crate::staged::AdoptedLinearStage>,
 }
 
 /// The outcome of a (possibly resumed) run.

@@ -48,6 +48,15 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+/// A finished linear stage of another study with the same linear-stage key, adopted instead of
+/// run (the chart's cells of one law and mass differ only in their stroke limits and seeds).
+#[derive(Debug, Clone)]
+pub struct AdoptedLinearStage {
+    /// The study it comes from.
+    pub from: String,
+    pub summary: PhaseSummary,
+}
+
 /// The phases of the staged search.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StagedPhase {
@@ -321,6 +330,16 @@ pub fn run_staged(
         LinearCriterion::FlutterSpeed => Arc::new(|c| format!("flutter speed {:.2} m/s", -c)),
     };
     let speeds = objective.post_flutter.speeds_m_s.clone();
+    {
+        let mut r = record.lock().expect("record lock");
+        r.linear_key = ctx.linear_key.clone();
+        if let (Some(adopted), true) = (&ctx.linear_stage, r.phases_done.is_empty()) {
+            if objective.target == Target::PostFlutter {
+                r.phases_done.push(adopted.summary.clone());
+                r.linear_adopted_from = Some(adopted.from.clone());
+            }
+        }
+    }
     let mut interrupted = None;
     for (index, &phase) in StagedPhase::plan(objective.target).iter().enumerate() {
         let done: Vec<PhaseSummary> = record.lock().expect("record lock").phases_done.clone();

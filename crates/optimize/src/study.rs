@@ -51,6 +51,16 @@ pub struct StudyConfig {
     /// (ranked behind every feasible design, infeasible ones by their violation).
     #[serde(default)]
     pub stroke_limit_m: Option<StrokeLimit>,
+    /// The search counts a design within its stroke limit only if its strokes over the
+    /// objective's runs stay below limit × (1 − margin): a stroke that still grows past the
+    /// objective's horizon must not carry a design over the limit on the longer verification
+    /// runs (issue 18).
+    #[serde(default = "default_stroke_margin")]
+    pub stroke_limit_margin: f64,
+}
+
+fn default_stroke_margin() -> f64 {
+    0.03
 }
 
 /// The perturbations of a robust study.
@@ -102,6 +112,11 @@ pub struct Seed {
     /// ([`model::hysteretic_tuning::yielding_ve`]).
     #[serde(default)]
     pub as_yielding_ve: Option<model::hysteretic_tuning::YieldingVe>,
+    /// Write its clusters as H-TMDs that do not yield ([`crate::seed_designs::non_yielding`]:
+    /// pre-yield = the linear device, y_y and n at the top of the study's ranges), so that a
+    /// hysteretic study starts from what a visco-elastic design achieves.
+    #[serde(default)]
+    pub as_non_yielding: bool,
 }
 
 /// The stroke limit of a study.
@@ -507,6 +522,11 @@ pub mod spec {
     );
     pub const STROKE_LIMIT: FieldSpec =
         FieldSpec::new("stroke_limit_m", "m", Bound::LeftOpen(0.0, 1e4));
+    pub const STROKE_MARGIN: FieldSpec = FieldSpec::new(
+        "stroke_limit_margin",
+        "fraction of the limit",
+        Bound::RightOpen(0.0, 0.5),
+    );
     pub const LINEAR_EVALUATIONS: FieldSpec = FieldSpec::new(
         "solver.staged.linear_evaluations",
         "-",
@@ -554,6 +574,7 @@ pub mod spec {
             FLUTTER_TO,
             FLUTTER_STEP,
             STROKE_LIMIT,
+            STROKE_MARGIN,
             ROBUST_DELTA,
             LINEAR_EVALUATIONS,
             FLUTTER_EVALUATIONS,
@@ -629,6 +650,12 @@ impl StudyConfig {
             ));
         }
         FLUTTER_STEP.check(self.flutter.step_m_s)?;
+        model::flutter::check_speed_grid(
+            "flutter",
+            self.flutter.from_m_s,
+            self.flutter.to_m_s,
+            self.flutter.step_m_s,
+        )?;
         let s = &self.solver;
         PARTICLES.check_count_at(PARTICLES.path, s.particles)?;
         ITERATIONS.check_at(ITERATIONS.path, s.iterations as f64)?;
@@ -665,6 +692,19 @@ impl StudyConfig {
                 return Err(spec.reject_at(&p("min"), v.min, "> 0 for a log-scale variable"));
             }
         }
+        for (i, seed) in self.seeds.iter().enumerate() {
+            if let Some(y) = &seed.as_yielding_ve {
+                y.validate(&format!("seeds[{i}].as_yielding_ve"))?;
+                if seed.as_non_yielding {
+                    return Err(invalid(
+                        format!("seeds[{i}].as_non_yielding"),
+                        "true",
+                        "-",
+                        "false when as_yielding_ve is set (a seed is turned into one form)",
+                    ));
+                }
+            }
+        }
         if let Some(r) = &self.robust {
             for (i, &d) in r.stiffness.iter().enumerate() {
                 ROBUST_DELTA.check_at(&format!("robust.stiffness[{i}]"), d)?;
@@ -673,6 +713,7 @@ impl StudyConfig {
                 ROBUST_DELTA.check_at(&format!("robust.tuning[{i}]"), d)?;
             }
         }
+        STROKE_MARGIN.check(self.stroke_limit_margin)?;
         match &self.stroke_limit_m {
             Some(StrokeLimit::All(x)) => {
                 STROKE_LIMIT.check(*x)?;

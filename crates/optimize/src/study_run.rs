@@ -35,6 +35,16 @@ pub struct Overrides {
     pub stroke_limit_m: Option<Option<StrokeLimit>>,
     /// Replaces the study's seeds.
     pub seeds: Option<Vec<Seed>>,
+    /// A study `result.json` whose staged linear stage this study may adopt instead of running
+    /// its own, if its linear-stage key is this study's (same bridge, space, mass, criterion,
+    /// budget and seed: the stroke limit and the seeds do not enter the linear stage).
+    pub linear_stage_from: Option<PathBuf>,
+    /// Replaces the staged search's nonlinear budgets (refine and explore): 0 evaluates the
+    /// starting designs only.
+    pub nonlinear_evaluations: Option<u64>,
+    /// Replaces the staged search's linear budgets (the linear stage and the flutter target's
+    /// search).
+    pub linear_evaluations: Option<u64>,
 }
 
 /// A loaded study, ready to run.
@@ -47,28 +57,35 @@ pub struct PreparedStudy {
     /// The seed designs, loaded and transformed as the study asks.
     pub seeds: Vec<DesignConfig>,
     pub config_hash: String,
+    /// Hash of everything the staged search's linear stage depends on.
+    pub linear_key: String,
+    /// The linear stage of `Overrides::linear_stage_from`, if its key matches.
+    pub linear_stage: Option<crate::staged::AdoptedLinearStage>,
 }
 
-/// Loads a seed design: a design document, or a study's `result.json` (its best design).
-fn load_seed(study_path: &Path, seed: &Seed) -> Result<DesignConfig> {
-    let path = StudyConfig::resolve(study_path, &seed.design);
-    let design = match DesignConfig::load(&path) {
-        Ok(d) => d,
+/// Reads a design document, or a study's `result.json` (its best design).
+fn read_design(path: &Path) -> Result<DesignConfig> {
+    match DesignConfig::load(path) {
+        Ok(d) => Ok(d),
         Err(design_error) => {
-            let text = std::fs::read_to_string(&path).map_err(|_| design_error)?;
+            let text = std::fs::read_to_string(path).map_err(|_| design_error)?;
             match serde_json::from_str::<StudyResult>(&text) {
-                Ok(r) => r.best_design,
-                Err(_) => {
-                    return Err(anyhow::anyhow!(
-                        "{}: seeds[].design is neither a design document nor a study result.json",
-                        path.display()
-                    ))
-                }
+                Ok(r) => Ok(r.best_design),
+                Err(_) => Err(anyhow::anyhow!(
+                    "{}: seeds[].design is neither a design document nor a study result.json",
+                    path.display()
+                )),
             }
         }
-    };
+    }
+}
+
+/// Loads a seed design and turns it into the form the seed asks for.
+fn load_seed(study_path: &Path, seed: &Seed, space: &DesignSpace) -> Result<DesignConfig> {
+    let design = read_design(&StudyConfig::resolve(study_path, &seed.design))?;
     Ok(match &seed.as_yielding_ve {
         Some(how) => model::hysteretic_tuning::yielding_ve(&design, how),
+        None if seed.as_non_yielding => crate::seed_designs::non_yielding(space, &design),
         None => design,
     })
 }
@@ -144,6 +161,14 @@ impl PreparedStudy {
         if let Some(v) = &o.seeds {
             study.seeds = v.clone();
         }
+        if let Some(v) = o.linear_evaluations {
+            study.solver.staged.linear_evaluations = v;
+            study.solver.staged.flutter_evaluations = v;
+        }
+        if let Some(v) = o.nonlinear_evaluations {
+            study.solver.staged.refine_evaluations = v;
+            study.solver.staged.explore_evaluations = v;
+        }
         study.validate()?;
         let bridge_path = StudyConfig::resolve(path, &study.bridge);
         let mut bridge_config = BridgeConfig::load(&bridge_path)?;
@@ -162,12 +187,11 @@ impl PreparedStudy {
         let base = DesignConfig::load(&base_path)?;
         base.validate(&bridge)
             .map_err(|e| e.in_document(&base_path.display().to_string()))?;
-        let seeds = study
-            .seeds
-            .iter()
-            .map(|s| load_seed(path, s))
-            .collect::<Result<Vec<_>>>()?;
-        for (i, d) in seeds.iter().enumerate() {
+        let space = DesignSpace::new(&study, base.clone(), &bridge)
+            .map_err(|e| e.in_document(&path.display().to_string()))?;
+        let mut seeds = Vec::new();
+        for (i, seed) in study.seeds.iter().enumerate() {
+            let d = read_design(&StudyConfig::resolve(path, &seed.design))?;
             if d.clusters.len() != base.clusters.len() {
                 return Err(model::error::invalid(
                     format!("{}: seeds[{i}].design", path.display()),
@@ -177,13 +201,28 @@ impl PreparedStudy {
                 )
                 .into());
             }
+            seeds.push(load_seed(path, seed, &space)?);
         }
         let hashed = serde_json::json!({
             "study": study, "target": target, "bridge": bridge_config, "base_design": base,
             "seeds": seeds, "program": env!("CARGO_PKG_VERSION"),
         });
-        let digest = Sha256::digest(serde_json::to_vec(&hashed)?);
-        let config_hash = digest.iter().take(12).map(|b| format!("{b:02x}")).collect();
+        let config_hash = hash_of(&hashed)?;
+        // The linear stage sees neither the stroke limit, the seeds, the nonlinear settings nor
+        // the metric (only the speeds).
+        let g = &study.solver.staged;
+        let linear_key = hash_of(&serde_json::json!({
+            "target": target, "bridge": bridge_config, "base_design": base,
+            "variables": study.variables, "mirror": study.mirror,
+            "mass_budget_fraction": study.mass_budget_fraction, "robust": study.robust,
+            "speeds": study.post_flutter.speeds_m_s, "flutter": study.flutter,
+            "criterion": g.linear_criterion, "linear_evaluations": g.linear_evaluations,
+            "seed": study.solver.seed, "program": env!("CARGO_PKG_VERSION"),
+        }))?;
+        let linear_stage = match &o.linear_stage_from {
+            Some(p) => adopt_linear_stage(p, &linear_key),
+            None => None,
+        };
         Ok(PreparedStudy {
             study,
             target,
@@ -192,6 +231,8 @@ impl PreparedStudy {
             base,
             seeds,
             config_hash,
+            linear_key,
+            linear_stage,
         })
     }
 
@@ -211,7 +252,11 @@ impl PreparedStudy {
                 )
                 .into())
             }
-            Some(l) => Some((0..clusters).map(|c| l.of(c)).collect()),
+            Some(l) => Some(
+                (0..clusters)
+                    .map(|c| l.of(c) * (1.0 - self.study.stroke_limit_margin))
+                    .collect(),
+            ),
         };
         let variants = match &self.study.robust {
             None => Vec::new(),
@@ -232,6 +277,30 @@ impl PreparedStudy {
             variants,
         })?)
     }
+}
+
+/// The linear stage of the study whose `result.json` is `path`, if it ran one with key `key`.
+fn adopt_linear_stage(path: &Path, key: &str) -> Option<crate::staged::AdoptedLinearStage> {
+    let r: StudyResult = serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()?;
+    if r.record.linear_key.as_deref() != Some(key) {
+        return None;
+    }
+    let summary = r
+        .record
+        .phases_done
+        .iter()
+        .find(|p| p.name == crate::staged::StagedPhase::Linear.name())?
+        .clone();
+    Some(crate::staged::AdoptedLinearStage {
+        from: r.study,
+        summary,
+    })
+}
+
+/// The first 12 bytes of the SHA-256 of a JSON value, in hex.
+fn hash_of(value: &serde_json::Value) -> Result<String> {
+    let digest = Sha256::digest(serde_json::to_vec(value)?);
+    Ok(digest.iter().take(12).map(|b| format!("{b:02x}")).collect())
 }
 
 /// How a study run ended.
@@ -311,6 +380,8 @@ pub fn run_study(
         quiet,
         name: p.study.name.clone(),
         describe_cost: Arc::new(move |c| describe_cost(target, c)),
+        linear_key: Some(p.linear_key.clone()),
+        linear_stage: p.linear_stage.clone(),
     };
     let start = ctx
         .seeds
@@ -335,7 +406,12 @@ pub fn run_study(
     let counts_before: LedgerCounts = objective.ledger().counts();
     let e: Evaluation = objective.evaluate(&best_u);
     objective.ledger().restore(counts_before);
-    let stroke_limits_m = objective.stroke_limits_m.clone();
+    // The user's limits (the objective's are lower by the stroke margin).
+    let stroke_limits_m = p
+        .study
+        .stroke_limit_m
+        .as_ref()
+        .map(|l| (0..p.base.clusters.len()).map(|c| l.of(c)).collect());
     let c = outcome.record.ledger;
     let result = StudyResult {
         study: p.study.name.clone(),

@@ -125,6 +125,8 @@ fn solve_with(
         quiet: true,
         name: "bowl".into(),
         describe_cost: Arc::new(|c| format!("{c}")),
+        linear_key: None,
+        linear_stage: None,
     };
     run(&bowl, settings, &[0.5, 0.5, 0.5], &ctx).unwrap()
 }
@@ -147,6 +149,89 @@ fn particle_swarm_finds_known_optimum() {
     assert!(distance(&o) < 2e-2, "{:?}", o.best_param);
     assert!(o.best_cost - 1.0 < 1e-3);
     assert_eq!(o.record.ledger.evaluations, 16 * 61);
+}
+
+/// A seeded swarm starts its first particle at the seed: with the optimum as a seed, the best
+/// after the initial evaluations is the optimum's cost, and a far seed changes only the first
+/// particle (the other random draws are unchanged).
+#[test]
+fn seeded_particles_start_at_their_seeds() {
+    let d = dir("seeded");
+    let mut s = settings(Method::Pso);
+    s.iterations = 0;
+    let seeded = |seeds: Vec<Vec<f64>>, tag: &str| {
+        let ctx = RunContext {
+            checkpoint_path: d.join(format!("{tag}.json")),
+            config_hash: "test".into(),
+            stop: &NEVER,
+            on_best: Arc::new(|_: &[f64], _: f64| {}),
+            seeds,
+            quiet: true,
+            name: "bowl".into(),
+            describe_cost: Arc::new(|c| format!("{c}")),
+            linear_key: None,
+            linear_stage: None,
+        };
+        run(&Bowl::new(0, &NEVER), &s, &[0.5, 0.5, 0.5], &ctx).unwrap()
+    };
+    let at_optimum = seeded(vec![CENTRE.to_vec()], "at");
+    assert_eq!(at_optimum.best_cost, 1.0);
+    assert_eq!(at_optimum.best_param, CENTRE.to_vec());
+    let unseeded = seeded(vec![], "none");
+    assert!(
+        unseeded.best_cost > 1.0 + 1e-6,
+        "a random swarm hit the optimum"
+    );
+    // A poor seed leaves the others' draws alone: the same best as unseeded unless the replaced
+    // particle was the best.
+    let poor = seeded(vec![vec![0.0, 0.0, 0.0]], "poor");
+    assert!(poor.best_cost >= unseeded.best_cost);
+}
+
+/// A particle that leaves the box is put back on the bound with its outward velocity reversed
+/// and halved (argmin's swarm keeps the velocity, so particles stick to the bounds): with the
+/// optimum on a corner of the box, the swarm still converges onto it.
+#[test]
+fn reflected_particles_converge_onto_a_bound() {
+    struct Corner(Arc<Ledger>);
+    impl StudyObjective for Corner {
+        fn ledger(&self) -> &Arc<Ledger> {
+            &self.0
+        }
+        fn evaluate_below(&self, u: &[f64], _t: f64) -> Evaluation {
+            // Minimum 0 at (1, 0, 1), a corner: every coordinate pulls to a bound.
+            let r: Vec<f64> = u.iter().map(|&x| reflect(x)).collect();
+            let f = (1.0 - r[0]) + r[1] + (1.0 - r[2]);
+            self.0.record(Status::Ok);
+            Evaluation {
+                cost: f,
+                status: Status::Ok,
+                values: vec![f],
+                strokes_m: vec![],
+            }
+        }
+    }
+    let d = dir("corner");
+    let ctx = RunContext {
+        checkpoint_path: d.join("checkpoint.json"),
+        config_hash: "test".into(),
+        stop: &NEVER,
+        on_best: Arc::new(|_: &[f64], _: f64| {}),
+        seeds: Vec::new(),
+        quiet: true,
+        name: "corner".into(),
+        describe_cost: Arc::new(|c| format!("{c}")),
+        linear_key: None,
+        linear_stage: None,
+    };
+    let o = run(
+        &Corner(Arc::new(Ledger::default())),
+        &settings(Method::Pso),
+        &[0.5, 0.5, 0.5],
+        &ctx,
+    )
+    .unwrap();
+    assert!(o.best_cost < 1e-3, "{} at {:?}", o.best_cost, o.best_param);
 }
 
 /// Nelder–Mead (bounds by reflection, restarts on collapse) finds it to 1e-4.

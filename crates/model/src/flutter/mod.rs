@@ -258,9 +258,46 @@ impl<'a> FlutterAnalysis<'a> {
     }
 }
 
-/// Evenly spaced speeds from `from` to `to` inclusive.
+/// Most points of a wind-speed grid ([`check_speed_grid`]).
+pub const MAX_GRID_POINTS: f64 = 100_000.0;
+
+/// Checks a wind-speed grid `from..=to` by `step` (m/s) given by a user, `path` naming its
+/// fields (e.g. `flutter` for `flutter.from_m_s`, ...): 0 ≤ from < to ≤ 300 and at most
+/// [`MAX_GRID_POINTS`] points, so that no grid is allocated beyond that.
+pub fn check_speed_grid(path: &str, from: f64, to: f64, step: f64) -> Result<()> {
+    use crate::error::invalid;
+    let field = |f: &str| format!("{path}.{f}");
+    if !(from.is_finite() && (0.0..300.0).contains(&from)) {
+        return Err(invalid(field("from_m_s"), from, "m/s", "0 ≤ x < 300"));
+    }
+    if !(to.is_finite() && to <= 300.0 && to > from) {
+        return Err(invalid(
+            field("to_m_s"),
+            to,
+            "m/s",
+            format!("from ({from}) < x ≤ 300"),
+        ));
+    }
+    if !(step.is_finite() && step > 0.0) || (to - from) / step > MAX_GRID_POINTS {
+        return Err(invalid(
+            field("step_m_s"),
+            step,
+            "m/s",
+            format!(
+                "> 0 and ≥ (to − from)/{MAX_GRID_POINTS} = {} (at most {MAX_GRID_POINTS} speeds)",
+                (to - from) / MAX_GRID_POINTS
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Evenly spaced speeds from `from` to `to` inclusive (at most [`MAX_GRID_POINTS`] + 1 of them:
+/// a finer step is cut short; user input is checked by [`check_speed_grid`] first).
 pub fn speed_grid(from: f64, to: f64, step: f64) -> Vec<f64> {
-    let n = ((to - from) / step + 1e-9).floor() as usize;
+    let n = ((to - from) / step + 1e-9)
+        .floor()
+        .clamp(0.0, MAX_GRID_POINTS) as usize;
     let mut v: Vec<f64> = (0..=n).map(|i| from + i as f64 * step).collect();
     if (v.last().copied().unwrap_or(from) - to).abs() > 1e-9 {
         v.push(to);

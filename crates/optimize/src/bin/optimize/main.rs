@@ -109,6 +109,15 @@ struct RunArgs {
     /// Evaluation budget (overrides solver.max_evaluations).
     #[arg(long, allow_negative_numbers = true)]
     max_evaluations: Option<i64>,
+    /// Staged search: evaluations of the linear stage, and of the flutter target's search
+    /// (overrides solver.staged.linear_evaluations and .flutter_evaluations).
+    #[arg(long, allow_negative_numbers = true)]
+    linear_evaluations: Option<i64>,
+    /// Staged search: evaluations of the nonlinear stage beyond its starting designs
+    /// (overrides solver.staged.refine_evaluations and .explore_evaluations; 0 evaluates the
+    /// starting designs only).
+    #[arg(long, allow_negative_numbers = true)]
+    nonlinear_evaluations: Option<i64>,
     /// Total device mass as a fraction of m_d·l (overrides mass_budget_fraction).
     #[arg(long, allow_negative_numbers = true)]
     mass_fraction: Option<f64>,
@@ -236,6 +245,16 @@ fn run_command(a: RunArgs) -> Result<u8> {
         iterations: whole("--iterations", a.iterations, Some(ITERATIONS))?,
         nm_iterations: whole("--nm-iterations", a.nm_iterations, Some(NM_ITERATIONS))?,
         max_evaluations: whole("--max-evaluations", a.max_evaluations, None)?,
+        linear_evaluations: whole(
+            "--linear-evaluations",
+            a.linear_evaluations,
+            Some(optimize::study::spec::LINEAR_EVALUATIONS),
+        )?,
+        nonlinear_evaluations: whole(
+            "--nonlinear-evaluations",
+            a.nonlinear_evaluations,
+            Some(optimize::study::spec::REFINE_EVALUATIONS),
+        )?,
         mass_budget_fraction: a.mass_fraction,
         ..Overrides::default()
     };
@@ -261,7 +280,7 @@ fn run_command(a: RunArgs) -> Result<u8> {
     }
     let Some(study) = &a.study else {
         return Err(model::ModelError::Usage(
-            "no study given: run `optimize STUDY.json` (e.g. configs/optimize/h-quick.json), \
+            "no study given: run `optimize STUDY.json` (e.g. configs/optimize/quick-start.json), \
              `optimize --batch BATCH.json`, `optimize tune CONFIG` or `optimize report DIR...`; \
              see `optimize --help`"
                 .into(),
