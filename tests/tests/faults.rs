@@ -114,6 +114,71 @@ fn kill_9_at_random_moments_then_resume_is_bit_identical() {
     );
 }
 
+/// The staged search (the default of every study): the quick start with small budgets, killed
+/// with SIGKILL at pseudo-random moments in its linear and nonlinear stages, then resumed, ends
+/// with the uninterrupted run's result.json byte for byte.
+#[test]
+fn staged_search_killed_and_resumed_is_bit_identical() {
+    let cmd = |out: &Path| {
+        let mut c = Command::new(bin("optimize"));
+        c.current_dir(repo_root())
+            .args([
+                "configs/optimize/quick-start.json",
+                "--linear-evaluations",
+                "3000",
+                "--nonlinear-evaluations",
+                "30",
+                "--quiet",
+                "--out",
+            ])
+            .arg(out)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null());
+        c
+    };
+    let reference = temp_dir("staged-kill-ref");
+    let _ = bin("optimize"); // built before the clock starts
+    let started = Instant::now();
+    assert!(cmd(&reference).status().unwrap().success());
+    let whole = started.elapsed().as_secs_f64();
+    let expected = std::fs::read(reference.join("result.json")).unwrap();
+    let dir = temp_dir("staged-kill");
+    let mut rng = Lcg(0x2545_F491_4F6C_DD1D);
+    let mut kills = 0;
+    for _ in 0..8 {
+        let mut child = cmd(&dir).spawn().unwrap();
+        let deadline = Instant::now() + Duration::from_secs_f64(whole * (0.05 + 0.25 * rng.next()));
+        let mut finished = false;
+        loop {
+            if let Some(status) = child.try_wait().unwrap() {
+                assert!(status.success(), "optimize failed: {status:?}");
+                finished = true;
+                break;
+            }
+            if Instant::now() >= deadline {
+                child.kill().unwrap();
+                child.wait().unwrap();
+                kills += 1;
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        assert_checkpoint_readable(&dir);
+        if finished {
+            break;
+        }
+    }
+    assert!(kills >= 3, "only {kills} kills before the run finished");
+    if !dir.join("result.json").exists() {
+        assert!(cmd(&dir).status().unwrap().success());
+    }
+    assert_eq!(
+        std::fs::read(dir.join("result.json")).unwrap(),
+        expected,
+        "resumed staged result differs ({kills} kills)"
+    );
+}
+
 fn refused_untouched(dir: &Path, content: &[u8], what: &str) {
     let p = dir.join("checkpoint.json");
     std::fs::write(&p, content).unwrap();

@@ -333,7 +333,7 @@ impl CmaEs {
         let e = SymmetricEigen::new(c);
         let min = e.eigenvalues.iter().copied().fold(f64::INFINITY, f64::min);
         let max = e.eigenvalues.iter().copied().fold(0.0, f64::max);
-        if !(min > 0.0) || !max.is_finite() || max > 1e14 * min {
+        if min.is_nan() || min <= 0.0 || !max.is_finite() || max > 1e14 * min {
             return false;
         }
         for i in 0..n {
@@ -538,14 +538,14 @@ impl<O: BatchCost> Solver<O, CmaesState> for CmaEs {
                 y_w[i] += w * ys[k][i];
             }
         }
-        for i in 0..n {
-            self.mean[i] += self.sigma * y_w[i];
+        for (m, y) in self.mean.iter_mut().zip(&y_w) {
+            *m += self.sigma * y;
         }
         // Step-size path and step size.
         let white = self.whiten(&y_w);
         let a = (st.c_sigma * (2.0 - st.c_sigma) * st.mu_eff).sqrt();
-        for i in 0..n {
-            self.p_sigma[i] = (1.0 - st.c_sigma) * self.p_sigma[i] + a * white[i];
+        for (p, w) in self.p_sigma.iter_mut().zip(&white) {
+            *p = (1.0 - st.c_sigma) * *p + a * w;
         }
         let ps_norm = self.p_sigma.iter().map(|x| x * x).sum::<f64>().sqrt();
         self.sigma *= ((st.c_sigma / st.d_sigma) * (ps_norm / st.chi_n - 1.0)).exp();
@@ -558,8 +558,8 @@ impl<O: BatchCost> Solver<O, CmaesState> for CmaEs {
         } else {
             0.0
         };
-        for i in 0..n {
-            self.p_c[i] = (1.0 - st.c_c) * self.p_c[i] + b * y_w[i];
+        for (p, y) in self.p_c.iter_mut().zip(&y_w) {
+            *p = (1.0 - st.c_c) * *p + b * y;
         }
         let delta = if h_sigma {
             0.0

@@ -163,8 +163,12 @@ impl RunObserver {
                 .is_none_or(|t| now.duration_since(t).as_secs_f64() >= 2.0);
         if due {
             self.last_report = Some(now);
-            self.progress
-                .iteration(&self.phase, iteration, &(self.describe_cost)(best));
+            let best = if best.is_finite() {
+                (self.describe_cost)(best)
+            } else {
+                "–".to_string()
+            };
+            self.progress.iteration(&self.phase, iteration, &best);
         }
     }
 }

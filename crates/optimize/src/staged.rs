@@ -237,7 +237,16 @@ impl Run<'_> {
             progress: progress.clone(),
             on_best: spec.on_best.clone(),
             describe_cost: spec.describe_cost.clone(),
-            last_best: f64::INFINITY,
+            // The best so far of this phase (a resumed phase records improvements on it).
+            last_best: self
+                .record
+                .lock()
+                .expect("record lock")
+                .history
+                .iter()
+                .filter(|h| h.phase == spec.phase.name())
+                .map(|h| h.best_cost)
+                .fold(f64::INFINITY, f64::min),
             every_iteration: !linear,
             linear,
             last_report: None,
