@@ -66,7 +66,8 @@ fn small_ve(dir: &Path, staged: Value) -> PathBuf {
 
 /// At 0.3 % the linear stage holds 57 and 65 m/s stable, so the staged optimum must beat both
 /// the design of the flutter target (which maximizes the flutter speed, not the decay at the
-/// study's speeds) and each of its own starting designs, and leave less than 5 % of the
+/// study's speeds) and the best of its own starting designs by more than 5 %, and leave less
+/// than 5 % of the
 /// uncontrolled deck's traveled distance (a stabilized bridge only decays from the initial
 /// perturbation of MODEL.md §8).
 #[test]
@@ -100,9 +101,10 @@ fn staged_search_beats_the_flutter_target_and_its_seeds() {
         staged.best_objective <= j_flutter,
         "the flutter target's design wins"
     );
+    // By a real margin (measured 14.70 → 11.45): a stage that does not move fails.
     assert!(
-        staged.best_objective < best_seed,
-        "the nonlinear stage did not improve on its best seed"
+        staged.best_objective < 0.95 * best_seed,
+        "the nonlinear stage did not improve on its best seed by 5 %"
     );
     assert!(staged.best_objective < 0.05 * staged.uncontrolled_objective);
     // The flutter target beats the uncontrolled bridge's flutter speed by far at 0.3 %.

@@ -269,6 +269,51 @@ mod tests {
         })
     }
 
+    /// The exponent shapes the virgin loading curve (MODEL.md §7): with ds/dτ = 1 − sⁿ from
+    /// s = 0, n = 1 gives s = 1 − e^{−τ} and n = 2 gives s = tanh τ (closed forms); at one
+    /// yield displacement (τ = 1) z/z_max = 0.63212 and 0.76159, on the branch and as the
+    /// integrated rate law gives it.
+    #[test]
+    fn exponent_shapes_the_loading_curve() {
+        for (n, expected) in [(1.0, 1.0 - (-1.0f64).exp()), (2.0, 1.0f64.tanh())] {
+            let law = BoucWen::new(BoucWenParameters {
+                mu: 3.3e-5,
+                omega_t: 615.0,
+                damping_ratio: 0.0,
+                post_yield_stiffness_ratio: 0.1,
+                yield_displacement: 0.2 / 1490.0,
+                loop_shape: 0.75,
+                hardening_ratio: 0.0,
+                exponent: n,
+            });
+            let yy = law.yield_displacement();
+            let b = law.branch_through(0.0, 0.0, 1.0);
+            let (z, _) = law.branch_z(&b, yy);
+            assert!(
+                (z / law.z_max - expected).abs() < 1e-9,
+                "n = {n}: {}",
+                z / law.z_max
+            );
+            // The same from the rate law, integrated along y by RK4 (ẏ = 1).
+            let (steps, mut zi) = (20_000, 0.0);
+            let h = yy / steps as f64;
+            let rate = |y: f64, z: f64| law.evaluate(y, 1.0, z).1;
+            for k in 0..steps {
+                let y = k as f64 * h;
+                let k1 = rate(y, zi);
+                let k2 = rate(y + h / 2.0, zi + h / 2.0 * k1);
+                let k3 = rate(y + h / 2.0, zi + h / 2.0 * k2);
+                let k4 = rate(y + h, zi + h * k3);
+                zi += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            }
+            assert!(
+                (zi / law.z_max - expected).abs() < 1e-6,
+                "n = {n}: {}",
+                zi / law.z_max
+            );
+        }
+    }
+
     /// Integrates z under an imposed stroke y = A sin(t) with small RK4 steps; returns
     /// (max |z|, ∮ z dy over the last cycle).
     fn drive(law: &BoucWen, amplitude: f64) -> (f64, f64, f64) {
