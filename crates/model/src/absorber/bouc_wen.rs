@@ -257,6 +257,10 @@ mod tests {
     use super::*;
 
     fn law() -> BoucWen {
+        law_with_exponent(2.0)
+    }
+
+    fn law_with_exponent(exponent: f64) -> BoucWen {
         BoucWen::new(BoucWenParameters {
             mu: 3.3e-5,
             omega_t: 615.0,
@@ -265,7 +269,7 @@ mod tests {
             yield_displacement: 0.2 / 1490.0,
             loop_shape: 0.75,
             hardening_ratio: 0.0,
-            exponent: 2.0,
+            exponent,
         })
     }
 
@@ -276,16 +280,7 @@ mod tests {
     #[test]
     fn exponent_shapes_the_loading_curve() {
         for (n, expected) in [(1.0, 1.0 - (-1.0f64).exp()), (2.0, 1.0f64.tanh())] {
-            let law = BoucWen::new(BoucWenParameters {
-                mu: 3.3e-5,
-                omega_t: 615.0,
-                damping_ratio: 0.0,
-                post_yield_stiffness_ratio: 0.1,
-                yield_displacement: 0.2 / 1490.0,
-                loop_shape: 0.75,
-                hardening_ratio: 0.0,
-                exponent: n,
-            });
+            let law = law_with_exponent(n);
             let yy = law.yield_displacement();
             let b = law.branch_through(0.0, 0.0, 1.0);
             let (z, _) = law.branch_z(&b, yy);
