@@ -1,6 +1,8 @@
 //! Helpers for the end-to-end tests: locate (building if needed) the workspace binaries and run
 //! them as a user would, with the repository root as the working directory.
 
+pub mod mutation;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::Once;

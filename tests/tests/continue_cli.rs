@@ -200,3 +200,58 @@ fn continue_interrupted_keeps_the_branches_so_far() {
     );
     assert!(out.join("branch.csv").exists() && out.join("branch.svg").exists());
 }
+
+/// The chart's H optimum at 1 % of the deck mass without a stroke limit (issue 18, item 3):
+/// its Hopf branch at 67.45 m/s bends back at once (a fold at the Hopf speed: a hard onset),
+/// so no orbit is found from the Hopf predictor; the branch is reported as not started, and
+/// the branch through the orbit a 1200-s simulation settles on 2 m/s higher is continued
+/// instead — stable limit cycles between the Hopf speed and 70 m/s, every number finite.
+#[test]
+fn continue_finds_the_branches_of_the_chart_h_optimum() {
+    let out = temp_dir("continue-chart-h");
+    let v = stdout_json(&run(
+        "bridge",
+        &[
+            "continue",
+            "configs/runyang.json",
+            "--design",
+            "results/chart/h-1pct-none/best_design.json",
+            "--modes",
+            "6",
+            "--from",
+            "60",
+            "--to",
+            "70",
+            "--quiet",
+            "--json",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    ));
+    let case = &v["cases"][1];
+    let branches = case["branches"].as_array().unwrap();
+    let hopf = branches
+        .iter()
+        .find(|b| b["origin"]["kind"] == "hopf")
+        .expect("a Hopf branch");
+    let u_hopf = hopf["origin"]["speed_m_s"].as_f64().unwrap();
+    // The design's flutter speed (results/chart/chart.md: 67.35 m/s by the linear analysis).
+    assert!((u_hopf - 67.45).abs() < 0.1, "Hopf at {u_hopf} m/s");
+    let transient = branches
+        .iter()
+        .find(|b| b["origin"]["kind"] == "transient")
+        .expect("a branch from the fallback transient");
+    assert_eq!(transient["end"]["reason"], "parameter-range");
+    let points = transient["points"].as_array().unwrap();
+    assert!(points.len() >= 10, "{} points", points.len());
+    let stable_above: Vec<f64> = points
+        .iter()
+        .filter(|p| p["stable"] == true && p["speed_m_s"].as_f64().unwrap() > u_hopf + 0.5)
+        .map(|p| p["u_amplitude_m"].as_f64().unwrap())
+        .collect();
+    assert!(!stable_above.is_empty(), "no stable cycle above the onset");
+    assert!(
+        stable_above.iter().all(|u| u.is_finite() && *u > 0.1),
+        "{stable_above:?}"
+    );
+}

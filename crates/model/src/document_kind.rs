@@ -1,5 +1,5 @@
 //! Which of the project's JSON documents a file is — a bridge configuration, an absorber
-//! design, an optimization study, a batch, a study result or a checkpoint — recognized from its
+//! design, an optimization study, a batch, a design chart, a study result or a checkpoint — recognized from its
 //! top-level fields, so that a file given in the wrong place (a bridge configuration passed as
 //! a study, a `result.json` passed as a design) is named for what it is, with what to do.
 
@@ -12,6 +12,7 @@ pub enum DocumentKind {
     Design,
     Study,
     Batch,
+    Chart,
     StudyResult,
     Checkpoint,
 }
@@ -24,6 +25,7 @@ impl DocumentKind {
             DocumentKind::Design => "an absorber design",
             DocumentKind::Study => "an optimization study",
             DocumentKind::Batch => "a batch of studies",
+            DocumentKind::Chart => "a design chart",
             DocumentKind::StudyResult => "a study result (result.json)",
             DocumentKind::Checkpoint => "an optimization checkpoint",
         }
@@ -39,6 +41,8 @@ impl DocumentKind {
             Some(DocumentKind::Checkpoint)
         } else if has("studies") {
             Some(DocumentKind::Batch)
+        } else if has("mass_budgets") || has("viscoelastic_study") {
+            Some(DocumentKind::Chart)
         } else if has("variables") || has("base_design") {
             Some(DocumentKind::Study)
         } else if has("deck") || has("cables") || has("aerodynamics") {
@@ -58,6 +62,8 @@ impl DocumentKind {
             Some(DocumentKind::Study)
         } else if has("studies") {
             Some(DocumentKind::Batch)
+        } else if has("mass_budgets") || has("viscoelastic_study") {
+            Some(DocumentKind::Chart)
         } else if has("deck") || has("cables") {
             Some(DocumentKind::Bridge)
         } else if has("clusters") {
@@ -82,6 +88,9 @@ pub fn mismatch(found: DocumentKind, expected: DocumentKind) -> String {
         }
         (Batch, Study) => "; run a batch with --batch FILE",
         (Study, Batch) => "; run a single study without --batch",
+        (Chart, _) => {
+            "; run a chart with `optimize chart CHART`, its state with `optimize status CHART`"
+        }
         (Design, Bridge) => "; give the bridge configuration first and the design with --design",
         (Bridge, Design) => "; give it as the first argument (CONFIG), not with --design",
         (StudyResult, Design) => "; its best design is best_design.json in the same folder",
@@ -117,6 +126,10 @@ mod tests {
             Some(DocumentKind::Study)
         );
         assert_eq!(k(json!({"studies": []})), Some(DocumentKind::Batch));
+        assert_eq!(
+            k(json!({"name": "c", "mass_budgets": [0.01], "stroke_limits_m": [null]})),
+            Some(DocumentKind::Chart)
+        );
         assert_eq!(
             k(json!({"config_hash": "x", "best_design": {}})),
             Some(DocumentKind::StudyResult)

@@ -96,9 +96,15 @@ pub fn invalid(
     unit: &str,
     valid: impl Into<String>,
 ) -> ModelError {
+    // A number written out in hundreds of digits (1e-300, 1e300) is shown in exponent form.
+    let value = value.to_string();
+    let value = match value.parse::<f64>() {
+        Ok(x) if value.len() > 16 => crate::fields::number(x),
+        _ => value,
+    };
     ModelError::Invalid(InvalidInput {
         field: field.into(),
-        value: value.to_string(),
+        value,
         unit: unit.to_string(),
         valid: valid.into(),
     })

@@ -117,6 +117,17 @@ impl FieldSpec {
     }
 }
 
+/// A number as a message shows it: plainly between 10⁻⁴ and 10⁶, else in exponent form
+/// (`1e-300`, not three hundred zeros).
+pub fn number(x: f64) -> String {
+    let a = x.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e6).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// Replaces array indices by `[]`: `clusters[2].law.exponent` → `clusters[].law.exponent`.
 pub fn generic_path(path: &str) -> String {
     let mut out = String::with_capacity(path.len());

@@ -172,6 +172,13 @@ fn describe(
                 s.unit,
                 s.bound
             ),
+            // A number for a count without a table entry: its type is its range.
+            None if number && plain_type(expected).starts_with("a whole number") => format!(
+                "{field} = {}{} is invalid: valid range {}",
+                plain_value(got),
+                unit(field),
+                plain_type(expected)
+            ),
             _ => format!(
                 "{field} = {}{} is invalid: expected {}{}",
                 plain_value(got),

@@ -326,6 +326,28 @@ impl Chart {
         })
     }
 
+    /// Prepares every cell's study as a run would (its template with the cell's mass budget
+    /// and stroke limit), without running anything; returns the number of cells.
+    pub fn check_cells(&self) -> Result<usize> {
+        let cells = self.cells();
+        for cell in &cells {
+            let template = match cell.law {
+                Law::Viscoelastic => &self.config.viscoelastic_study,
+                Law::Hysteretic => &self.config.hysteretic_study,
+            };
+            let o = Overrides {
+                mass_budget_fraction: Some(cell.mass_budget_fraction),
+                stroke_limit_m: Some(cell.stroke_limit_m.map(StrokeLimit::All)),
+                particles: self.config.particles,
+                iterations: self.config.iterations,
+                ..Overrides::default()
+            };
+            PreparedStudy::load(&self.relative(template), Target::PostFlutter, &o)
+                .with_context(|| format!("chart cell {}", cell.name()))?;
+        }
+        Ok(cells.len())
+    }
+
     /// The cells in the order of the chart's tables: per mass and stroke limit (as the chart
     /// document lists them), the visco-elastic one first.
     pub fn cells(&self) -> Vec<Cell> {

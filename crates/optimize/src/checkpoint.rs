@@ -21,8 +21,9 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
-/// Version of the checkpoint layout (2: pending evaluations, elapsed time, null states).
-pub const FORMAT: u32 = 2;
+/// Version of the checkpoint layout (2: pending evaluations, elapsed time, null states;
+/// 3: a content digest).
+pub const FORMAT: u32 = 3;
 
 /// Result of a finished phase.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -147,6 +148,27 @@ pub struct CheckpointDoc {
     /// Wall time of the run up to this checkpoint, all sessions (s); not part of any result.
     #[serde(default)]
     pub elapsed_s: f64,
+    /// SHA-256 of the document's other fields ([`CheckpointDoc::content_digest`]): a
+    /// checkpoint is machine-written, and one that was edited or damaged (a state whose
+    /// vectors no longer fit the study) is refused rather than resumed from.
+    #[serde(default)]
+    pub digest: String,
+}
+
+impl CheckpointDoc {
+    /// The digest of every field but `digest` itself, as serialized.
+    pub fn content_digest(&self) -> String {
+        use sha2::{Digest, Sha256};
+        let mut v = serde_json::to_value(self).expect("a checkpoint serializes");
+        if let Some(m) = v.as_object_mut() {
+            m.remove("digest");
+        }
+        let bytes = serde_json::to_vec(&v).expect("a checkpoint serializes");
+        Sha256::digest(bytes)
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect()
+    }
 }
 
 /// Why a checkpoint cannot be used.
@@ -182,6 +204,12 @@ pub fn read(path: &Path) -> Result<Option<CheckpointDoc>, CheckpointError> {
         return Err(CheckpointError::Corrupt {
             path: path.display().to_string(),
             reason: format!("format {} (this program writes {FORMAT})", doc.format),
+        });
+    }
+    if doc.digest != doc.content_digest() {
+        return Err(CheckpointError::Corrupt {
+            path: path.display().to_string(),
+            reason: "its content does not match its digest: edited or damaged".into(),
         });
     }
     Ok(Some(doc))
@@ -248,6 +276,7 @@ impl JsonCheckpoint {
             non_finite,
             pending: Vec::new(),
             elapsed_s: (self.elapsed)(),
+            digest: String::new(),
         };
         // The journal is emptied under its lock once the state that includes it is on disk.
         let mut journal = self.journal.lock().expect("journal lock");
@@ -275,6 +304,7 @@ impl JsonCheckpoint {
                 non_finite: Default::default(),
                 pending: Vec::new(),
                 elapsed_s: 0.0,
+                digest: String::new(),
             },
         };
         doc.pending = journal.clone();
@@ -288,6 +318,10 @@ impl JsonCheckpoint {
 /// file and renaming it into place, so that the fault tests can kill the process in the middle
 /// of a checkpoint write. Unset (the normal case) there is no delay.
 fn write_slowly(path: &Path, doc: &CheckpointDoc) -> Result<(), Error> {
+    let doc = &CheckpointDoc {
+        digest: doc.content_digest(),
+        ..doc.clone()
+    };
     let delay: u64 = std::env::var("TMD_TEST_CHECKPOINT_DELAY_MS")
         .ok()
         .and_then(|v| v.parse().ok())

@@ -22,6 +22,9 @@ use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+/// Most candidate pair positions of `optimize tune` (span / spacing).
+pub const MAX_CANDIDATES: f64 = 10_000.0;
+
 /// `optimize tune`: LP allocation + Den Hartog tuning, compared with the paper's layout.
 pub fn tune_command(
     config: &Path,
@@ -38,6 +41,20 @@ pub fn tune_command(
     }
     let cfg = BridgeConfig::load(config)?;
     let bridge = Bridge::new(&cfg)?;
+    // The LP has one variable per candidate position: at most MAX_CANDIDATES of them.
+    let span = bridge.scales.length_m;
+    if span / spacing_m > MAX_CANDIDATES {
+        return Err(spacing
+            .reject_at(
+                "--spacing",
+                spacing_m,
+                &format!(
+                    "≥ span / {MAX_CANDIDATES} = {:.3} m (at most {MAX_CANDIDATES} candidate positions)",
+                    span / MAX_CANDIDATES
+                ),
+            )
+            .into());
+    }
     prepare_output_dir(out)?;
     let budget = mass_fraction * bridge.scales.deck_mass_kg_m * bridge.scales.length_m;
     let t = tune(&bridge, budget, spacing_m, min_pairs, 90.0)?;

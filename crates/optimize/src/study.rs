@@ -121,7 +121,10 @@ pub struct Seed {
 
 /// The stroke limit of a study.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "expected a stroke limit in m (valid range 0 < x ≤ 1e4) or a list of one per cluster"
+)]
 pub enum StrokeLimit {
     /// The same limit for every cluster (m).
     All(f64),
@@ -316,7 +319,11 @@ impl Parameter {
 
 /// Which clusters a variable applies to.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "expected \"all\", \"each\" or a list of cluster indices such as [0, 2] \
+                 (valid range: whole numbers from 0 to the number of clusters − 1)"
+)]
 pub enum ClusterSelection {
     /// `"all"` (one value shared by every cluster) or `"each"` (one variable per cluster).
     Keyword(SelectionKeyword),
@@ -477,6 +484,10 @@ impl Default for SolverSettings {
         }
     }
 }
+
+/// Most simulations a swarm may be asked for (particles × (iterations + 1)): ≈ 10⁷ × 0.1 s is
+/// already months of CPU time; a larger product is a typing error, refused up front.
+pub const MAX_SWARM_EVALUATIONS: f64 = 1e7;
 
 /// Units and ranges of the study's own numeric fields.
 pub mod spec {
@@ -660,6 +671,20 @@ impl StudyConfig {
         PARTICLES.check_count_at(PARTICLES.path, s.particles)?;
         ITERATIONS.check_at(ITERATIONS.path, s.iterations as f64)?;
         NM_ITERATIONS.check_at(NM_ITERATIONS.path, s.nm_iterations as f64)?;
+        let swarm = s.particles as f64 * (s.iterations as f64 + 1.0);
+        if swarm > MAX_SWARM_EVALUATIONS {
+            return Err(ITERATIONS.reject_at(
+                ITERATIONS.path,
+                s.iterations,
+                &format!(
+                    "solver.particles × (solver.iterations + 1) ≤ {MAX_SWARM_EVALUATIONS:e} \
+                     evaluations (here {} × {} = {swarm:e}): at most {} iterations",
+                    s.particles,
+                    s.iterations + 1,
+                    (MAX_SWARM_EVALUATIONS / s.particles as f64).floor() - 1.0
+                ),
+            ));
+        }
         NM_STEP.check(s.nm_initial_step)?;
         NM_COLLAPSE.check(s.nm_collapse_tolerance)?;
         let g = &s.staged;

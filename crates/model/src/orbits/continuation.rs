@@ -174,6 +174,21 @@ pub enum EndReason {
     Stopped(String),
     /// Ctrl-C.
     Interrupted,
+    /// The branch could not start: no orbit was found near its starting point.
+    NoFirstOrbit(String),
+}
+
+impl std::fmt::Display for EndReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            EndReason::ParameterRange => write!(f, "end of the wind-speed range"),
+            EndReason::MaxPoints => write!(f, "points budget used up"),
+            EndReason::StepTooSmall(why) => write!(f, "step too small ({why})"),
+            EndReason::Stopped(why) => write!(f, "stopped: {why}"),
+            EndReason::Interrupted => write!(f, "interrupted"),
+            EndReason::NoFirstOrbit(why) => write!(f, "no first orbit ({why})"),
+        }
+    }
 }
 
 /// A computed branch.
@@ -428,8 +443,29 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
         Ok(self.finish_point(x, along, it)?.0)
     }
 
-    /// The first point of a branch.
+    /// The first point of a branch. A predictor whose corrector fails is retried with
+    /// steps 4 and 16 times shorter (closer to the start, where the linear direction is
+    /// better: a hysteretic device yielding at millimetres bends the branch within its first
+    /// step), and the shortest step's failure is reported.
     fn first_point(&mut self, start: &Start) -> Result<BranchPoint, Failure> {
+        let Start::Predictor { ds, .. } = start else {
+            return self.first_point_once(start, 1.0);
+        };
+        let mut failure = None;
+        for shrink in [1.0, 0.25, 0.0625] {
+            if shrink * ds < self.settings.ds_min {
+                break;
+            }
+            match self.first_point_once(start, shrink) {
+                Ok(p) => return Ok(p),
+                Err(f) => failure = Some(f),
+            }
+        }
+        Err(failure.unwrap_or_else(|| Failure("the first step is below ds_min".into())))
+    }
+
+    /// One attempt at the first point, the predictor step scaled by `shrink`.
+    fn first_point_once(&mut self, start: &Start, shrink: f64) -> Result<BranchPoint, Failure> {
         let m = self.m();
         match start {
             Start::Predictor {
@@ -438,6 +474,7 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
                 direction,
                 ds,
             } => {
+                let ds = shrink * ds;
                 let norm = self.norm(direction);
                 let dir: Vec<f64> = direction.iter().map(|d| d / norm).collect();
                 let mut pred: Vec<f64> = u.clone();

@@ -627,15 +627,24 @@ pub fn continue_branches(
             let start = hopf_start(&field, &hopf, options.initial_step);
             let flow = flow_settings(&field, options);
             let mut solver = Shooting::new(field, flow, bridge.scales.time(1.0));
-            let (mut points, specials, end) =
+            let started_branch =
                 run_branch(&mut solver, &start, options, interrupt, true, |speed_m_s| {
                     progress(Progress {
                         branch: bi,
                         branches: count,
                         speed_m_s,
                     })
-                })
-                .map_err(|e| orbit_error(e, report.speed_m_s, bridge))?;
+                });
+            // A branch that cannot start is reported as such (the other branches stand).
+            let (mut points, specials, end) = match started_branch {
+                Ok(b) => b,
+                Err(OrbitError::Solver(why)) => (
+                    Vec::new(),
+                    Vec::new(),
+                    EndReason::NoFirstOrbit(why.trim_start_matches("no first orbit: ").into()),
+                ),
+                Err(e) => return Err(orbit_error(e, report.speed_m_s, bridge)),
+            };
             points.insert(0, first);
             report.branch_u_slope_m2_per_m_s = onset_slope(&points, report.speed_m_s);
             Ok(LcoBranch {

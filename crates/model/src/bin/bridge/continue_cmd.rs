@@ -16,6 +16,7 @@ use model::branch_figure::{branch_diagram, DiagramCase, SweepPoint};
 use model::config::SimulationSettings;
 use model::flutter::speed_grid;
 use model::io::{prepare_output_dir, write_json, Csv};
+use model::orbits::continuation::EndReason;
 use model::orbits::lco::{
     continue_branches, continue_from_transient, LcoBranch, LcoOptions, LcoPoint, Origin,
 };
@@ -119,6 +120,9 @@ fn options(a: &Args, simulation: &SimulationSettings) -> Result<LcoOptions> {
     Ok(o)
 }
 
+/// How far above a Hopf point whose branch did not start the fallback transient is run [m/s].
+const FALLBACK_ABOVE_HOPF_M_S: f64 = 2.0;
+
 pub fn run(a: Args) -> Result<()> {
     check_speed_range(a.from, a.to, 1.0)?;
     if a.from <= 0.0 {
@@ -174,6 +178,40 @@ pub fn run(a: Args) -> Result<()> {
             ));
         })?;
         let mut branches = diagram.branches;
+        // A Hopf branch that could not start (a device yielding at millimetres bends it
+        // within the first step) is found again from the orbit a time simulation settles on
+        // a little above its flutter speed, continued both ways.
+        let unstarted: Vec<f64> = branches
+            .iter()
+            .filter(|b| matches!(b.end, EndReason::NoFirstOrbit(_)))
+            .filter_map(|b| match &b.origin {
+                Origin::Hopf(h) => Some(h.speed_m_s),
+                _ => None,
+            })
+            .collect();
+        for u_hopf in unstarted {
+            if stop.load(Ordering::Relaxed) {
+                break;
+            }
+            let v = (u_hopf + FALLBACK_ABOVE_HOPF_M_S).min(a.to);
+            bar.set_message(format!(
+                "{name}: branch at {u_hopf:.2} m/s did not start; transient at {v:.2} m/s"
+            ));
+            match continue_from_transient(
+                &bridge,
+                array,
+                &simulation,
+                v,
+                simulation.duration_s,
+                &opts,
+                Some(stop),
+            ) {
+                Ok(b) => branches.push(b),
+                Err(e) => bar.println(format!(
+                    "warning: {name}: no branch from the transient at {v:.2} m/s either: {e}"
+                )),
+            }
+        }
         if let (Some(v), false) = (a.from_transient, stop.load(Ordering::Relaxed)) {
             bar.set_message(format!("{name}: transient at {v} m/s"));
             branches.push(continue_from_transient(
@@ -481,10 +519,7 @@ fn print_summary(cases: &[Case]) {
             println!(
                 "    {} points, ended: {}, {} monodromy matrices, {:.1} s",
                 b.points.len(),
-                serde_json::to_value(&b.end)
-                    .ok()
-                    .map(|v| v.to_string())
-                    .unwrap_or_default(),
+                b.end,
                 b.work.variational_integrations,
                 b.wall_time_s
             );

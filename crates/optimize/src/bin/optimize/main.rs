@@ -9,6 +9,7 @@
 //! optimize --batch BATCH --task I | --report-only    (one study of a batch; its report alone)
 //! optimize slurm BATCH [--partition P] [--time HH:MM:SS] [--cpus-per-task C] [--array-limit K] [--submit]
 //! optimize status BATCH|OUT
+//! optimize check FILE... [--bridge BRIDGE]          (any document, checked without running)
 //! ```
 //!
 //! Exit codes: 0 success; 2 bad input (including a foreign or corrupt checkpoint, an
@@ -57,6 +58,20 @@ enum Command {
     /// VE-vs-H design chart: optimize both laws on a grid of mass budgets × stroke limits,
     /// evaluate every optimum (branch, long run, robustness), write chart.md and chart.svg.
     Chart(ChartArgs),
+    /// Check documents without running anything: bridge, design, study, batch, chart or
+    /// checkpoint — every check the command using it makes first (files named, design space,
+    /// grid and budget sizes). One line per document; exit 2 at the first refusal.
+    Check(CheckArgs),
+}
+
+#[derive(Args)]
+struct CheckArgs {
+    /// Documents (JSON) of any kind.
+    #[arg(required = true)]
+    files: Vec<PathBuf>,
+    /// Bridge configuration that designs are checked against.
+    #[arg(long, default_value = "configs/runyang.json")]
+    bridge: PathBuf,
 }
 
 #[derive(Args)]
@@ -224,13 +239,20 @@ fn main() -> ExitCode {
                 }
             })
         }),
+        Some(Command::Check(a)) => a.files.iter().try_fold(0, |code, f| {
+            println!(
+                "{}",
+                optimize::document_check::check_document(f, &a.bridge)?
+            );
+            Ok(code)
+        }),
         None => run_command(cli.run),
     };
     match result {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
             eprintln!("error: {}", one_line(&e));
-            ExitCode::from(exit_code(&e))
+            ExitCode::from(optimize::exit_code::exit_code(&e))
         }
     }
 }
@@ -322,28 +344,6 @@ fn whole(
         None => {}
     }
     Ok(Some(v as u64))
-}
-
-fn exit_code(e: &anyhow::Error) -> u8 {
-    use model::ModelError;
-    if let Some(m) = e.downcast_ref::<ModelError>() {
-        return match m {
-            ModelError::Invalid(_)
-            | ModelError::Parse { .. }
-            | ModelError::Io { .. }
-            | ModelError::Usage(_) => 2,
-            ModelError::Interrupted => 130,
-            _ => 1,
-        };
-    }
-    if e.downcast_ref::<optimize::checkpoint::CheckpointError>()
-        .is_some()
-        || e.downcast_ref::<optimize::folder_lock::LockError>()
-            .is_some()
-    {
-        return 2;
-    }
-    1
 }
 
 fn one_line(e: &anyhow::Error) -> String {

@@ -4,141 +4,14 @@
 //! and validators. Nothing panics; every refusal is one line naming a field, its value and what
 //! is valid; every accepted document simulates (briefly) without a NaN anywhere in its output.
 
-mod common;
-use common::*;
+use e2e::mutation::{check_refusal, mutate, paths, render};
+use e2e::repo_json;
 use model::absorber::AbsorberArray;
 use model::simulate::Simulator;
 use model::{Bridge, BridgeConfig, DesignConfig};
 use proptest::prelude::*;
 use serde_json::{json, Value};
 use std::sync::atomic::{AtomicUsize, Ordering};
-
-/// Every path (object keys, array indices) of a JSON value, parents before children.
-fn paths(v: &Value, prefix: Vec<Value>, out: &mut Vec<Vec<Value>>) {
-    match v {
-        Value::Object(m) => {
-            for (k, c) in m {
-                let mut p = prefix.clone();
-                p.push(json!(k));
-                out.push(p.clone());
-                paths(c, p, out);
-            }
-        }
-        Value::Array(a) => {
-            for (i, c) in a.iter().enumerate() {
-                let mut p = prefix.clone();
-                p.push(json!(i));
-                out.push(p.clone());
-                paths(c, p, out);
-            }
-        }
-        _ => {}
-    }
-}
-
-fn get_mut<'a>(v: &'a mut Value, path: &[Value]) -> Option<&'a mut Value> {
-    let mut cur = v;
-    for k in path {
-        cur = match k {
-            Value::String(s) => cur.get_mut(s.as_str())?,
-            Value::Number(n) => cur.get_mut(n.as_u64()? as usize)?,
-            _ => return None,
-        };
-    }
-    Some(cur)
-}
-
-/// Applies mutation `kind` with random number `r` ∈ [0, 1) at `path`; returns whether a
-/// numeric leaf received a number (so that the refusal must state a valid range).
-fn mutate(doc: &mut Value, path: &[Value], kind: u8, r: f64) -> bool {
-    let (parent, last) = path.split_at(path.len() - 1);
-    if kind == 11 {
-        if let (Some(Value::Object(m)), Value::String(k)) = (get_mut(doc, parent), &last[0]) {
-            m.remove(k);
-        }
-        return false;
-    }
-    if kind == 12 {
-        if let Some(Value::Object(m)) = get_mut(doc, parent) {
-            m.insert(format!("unexpected_{}", (r * 1000.0) as u32), json!(1.0));
-        }
-        return false;
-    }
-    let Some(v) = get_mut(doc, path) else {
-        return false;
-    };
-    let x = v.as_f64();
-    let numeric = x.is_some();
-    let x = x.unwrap_or(1.0);
-    *v = match kind {
-        0 => json!(-(x.abs()) - 1.0 - r),
-        1 => json!(0.0),
-        2 => json!("@NAN@"),
-        3 => json!("@INF@"),
-        4 => json!(1e300),
-        5 => json!(1e-300),
-        6 => json!("abc"),
-        7 => Value::Null,
-        8 => json!(true),
-        9 => json!([]),
-        10 => json!({}),
-        13 => {
-            let mut n = v.clone();
-            for _ in 0..200 {
-                n = json!([n]);
-            }
-            n
-        }
-        14 => json!(x * (3.0 * r - 0.5)),
-        15 => json!((r * 200.0).floor() - 50.0),
-        _ => json!(x * (0.9 + 0.2 * r)),
-    };
-    numeric && matches!(kind, 0 | 1 | 4 | 5 | 14 | 15)
-}
-
-fn render(doc: &Value) -> String {
-    serde_json::to_string_pretty(doc)
-        .unwrap()
-        .replace("\"@NAN@\"", "NaN")
-        .replace("\"@INF@\"", "Infinity")
-}
-
-/// A refusal: one line, naming a field and what is wrong with it ("… = value … is invalid …",
-/// "… is missing", "… is an unknown field", "… is not a known value", "malformed JSON inside
-/// `field`"); when the only mutation
-/// put a number into a numeric field, the message states the field's valid range.
-fn check_refusal(msg: &str, numeric_leaf_out_of_range: bool) {
-    assert!(!msg.contains('\n'), "multi-line message: {msg}");
-    assert!(
-        [
-            " is invalid",
-            " is missing",
-            " is an unknown field",
-            " is not a known value",
-            // A NaN elsewhere makes the document malformed JSON before the field is read.
-            "malformed JSON inside `",
-        ]
-        .iter()
-        .any(|k| msg.contains(k)),
-        "message does not name the field and what is wrong: {msg}"
-    );
-    assert!(!msg.contains("panicked"));
-    // A number out of range states its range; a wrong type or shape states what is expected;
-    // a missing field says it is required; an unknown field lists the known ones.
-    assert!(
-        msg.contains("valid range")
-            || msg.contains("expected")
-            || msg.contains("is required")
-            || msg.contains("known fields"),
-        "message does not state what is valid: {msg}"
-    );
-    if numeric_leaf_out_of_range {
-        assert!(
-            msg.contains("valid range"),
-            "a refused number must get its range: {msg}"
-        );
-    }
-}
 
 /// Short simulation settings for accepted documents.
 fn brief(cfg: &mut BridgeConfig) {
@@ -162,9 +35,9 @@ static REFUSED: AtomicUsize = AtomicUsize::new(0);
 
 fn exercise(which: u8, picks: &[(usize, u8, f64)]) {
     let (mut doc, is_bridge) = match which % 3 {
-        0 => (repo_json_value("configs/runyang.json"), true),
-        1 => (repo_json_value("configs/designs/ve-paper.json"), false),
-        _ => (repo_json_value("configs/designs/h-paper.json"), false),
+        0 => (repo_json("configs/runyang.json"), true),
+        1 => (repo_json("configs/designs/ve-paper.json"), false),
+        _ => (repo_json("configs/designs/h-paper.json"), false),
     };
     let mut all = Vec::new();
     paths(&doc, vec![], &mut all);
@@ -242,8 +115,8 @@ fn exercise(which: u8, picks: &[(usize, u8, f64)]) {
     }
 }
 
-fn repo_json_value(rel: &str) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(repo(rel)).unwrap()).unwrap()
+fn runyang_config() -> BridgeConfig {
+    BridgeConfig::load(&e2e::repo_root().join("configs/runyang.json")).expect("bundled config")
 }
 
 fn runyang_brief() -> Bridge {

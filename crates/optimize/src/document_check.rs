@@ -1,0 +1,108 @@
+//! `optimize check FILE`: reads any of the project's documents — bridge configuration, design,
+//! study, batch, chart, checkpoint — recognizes which it is ([`DocumentKind`]), and runs every
+//! check the command that uses it would run before any work (the files it names, the design
+//! space, the sizes of grids and budgets), without simulating. One line per document on
+//! success; the one-line refusal otherwise.
+
+use crate::batch::Batch;
+use crate::chart::Chart;
+use crate::objective::Target;
+use crate::study_run::{Overrides, PreparedStudy};
+use anyhow::Result;
+use model::document_kind::DocumentKind;
+use model::{Bridge, BridgeConfig, DesignConfig};
+use std::path::Path;
+
+/// Checks `path` as the document it is; `bridge` is the configuration a design is checked
+/// against (a design alone only says where its devices are relative to a span). Returns the
+/// one-line summary of what was found.
+pub fn check_document(path: &Path, bridge: &Path) -> Result<String> {
+    let text = std::fs::read_to_string(path).map_err(|e| model::ModelError::Io {
+        path: path.display().to_string(),
+        message: format!("cannot read the file: {e}"),
+    })?;
+    // Malformed JSON is reported as such (where, and inside which field), whatever the kind.
+    let value: serde_json::Value =
+        model::json::parse_json(&text, &path.display().to_string(), &[])?;
+    let kind = DocumentKind::of_value(&value);
+    let what = match kind {
+        // A document of no recognized kind is read as a bridge configuration, whose loader
+        // says best what is missing.
+        Some(DocumentKind::Bridge) | None => {
+            let cfg = BridgeConfig::load(path)?;
+            Bridge::new(&cfg)?;
+            format!(
+                "a bridge configuration: span {} m, {} modes per field, {} s simulated",
+                cfg.deck.span_m, cfg.analysis.modes_per_field, cfg.simulation.duration_s
+            )
+        }
+        Some(DocumentKind::Design) => {
+            let design = DesignConfig::load(path)?;
+            let cfg = BridgeConfig::load(bridge)?;
+            let b = Bridge::new(&cfg)?;
+            design
+                .validate(&b)
+                .map_err(|e| e.in_document(&path.display().to_string()))?;
+            let devices: usize = design.clusters.iter().map(|c| 2 * c.pairs).sum();
+            let kg = design.total_mass_kg();
+            format!(
+                "an absorber design: {} clusters, {devices} devices, {kg:.0} kg = {:.3} % of m_d·l \
+                 (checked against {})",
+                design.clusters.len(),
+                100.0 * kg / (cfg.deck.mass_per_length_kg_m * cfg.deck.span_m),
+                bridge.display()
+            )
+        }
+        Some(DocumentKind::Study) => {
+            let p = PreparedStudy::load(path, Target::PostFlutter, &Overrides::default())?;
+            format!(
+                "an optimization study: {} variables, solver {}, {} seeds, N = {}",
+                p.study.variables.len(),
+                serde_json::to_value(p.study.solver.method)?
+                    .as_str()
+                    .unwrap_or("?"),
+                p.seeds.len(),
+                p.bridge_config.analysis.modes_per_field
+            )
+        }
+        Some(DocumentKind::Batch) => {
+            let batch = Batch::load(path, None)?;
+            for i in 0..batch.len() {
+                batch.prepare(i, Target::PostFlutter, &Overrides::default())?;
+            }
+            format!(
+                "a batch of {} studies, output in {}",
+                batch.len(),
+                batch.root.display()
+            )
+        }
+        Some(DocumentKind::Chart) => {
+            let chart = Chart::load(path)?;
+            let cells = chart.check_cells()?;
+            format!(
+                "a design chart: {cells} cells × {} seeds, output in {}",
+                chart.config.seeds.len(),
+                chart.root.display()
+            )
+        }
+        Some(DocumentKind::Checkpoint) => {
+            let doc = crate::checkpoint::read(path)?.ok_or_else(|| model::ModelError::Io {
+                path: path.display().to_string(),
+                message: "no such file".into(),
+            })?;
+            format!(
+                "an optimization checkpoint: phase {} ({}), {} evaluations, intact",
+                doc.phase, doc.phase_name, doc.record.ledger.evaluations
+            )
+        }
+        Some(DocumentKind::StudyResult) => {
+            let r: crate::study_run::StudyResult =
+                model::json::parse_json(&text, &path.display().to_string(), &[])?;
+            format!(
+                "a study result of {:?}: best objective {}",
+                r.study, r.best_objective
+            )
+        }
+    };
+    Ok(format!("{}: {what}: ok", path.display()))
+}
