@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Runs the Rust `bridge simulate` and the Python peer (peer_sim.py) on the same case(s) and
+"""Runs the Rust `aeroelastic simulate` and the Python peer (peer_sim.py) on the same case(s) and
 prints a side-by-side table: LCO amplitudes at l/4, traveled distance, relative differences
 (against the first Rust column), RHS evaluations, wall times and speed ratios.
 
@@ -11,7 +11,7 @@ prints a side-by-side table: LCO amplitudes at l/4, traveled distance, relative 
         # H-TMD with both sign treatments in both codes (Rust switching_events true/false,
         # Python solve_ivp with live signs / --switching-events)
 
-The Rust binary is used as built (target/release/bridge); nothing is compiled here. For the
+The Rust binary is used as built (target/release/aeroelastic); nothing is compiled here. For the
 Rust live-sign run a copy of the bridge configuration with simulation.switching_events = false
 is written to /tmp. Paths are relative to the repository root (the script runs there).
 """

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Independent numpy peer of the linear flutter analysis (`bridge flutter`, docs/MODEL.md §6).
+"""Independent numpy peer of the linear flutter analysis (`aeroelastic flutter`, docs/MODEL.md §6).
 
 Written from MODEL.md, not from the Rust source. It reuses only the model construction of
 peer_sim.py (Bridge: scales, generalized masses, stiffness and structural damping; Devices:

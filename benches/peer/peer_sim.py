@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Independent numpy/scipy peer of the Rust nonlinear time-domain simulation (`bridge simulate`).
+"""Independent numpy/scipy peer of the Rust nonlinear time-domain simulation (`aeroelastic simulate`).
 
 It reads the same bridge configuration (and optionally an absorber design), builds the same
 nondimensional model (docs/MODEL.md §2-§5, §7, §8), integrates it with

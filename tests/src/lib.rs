@@ -27,7 +27,7 @@ fn bin_dir() -> PathBuf {
 
 static BUILD: Once = Once::new();
 
-/// Path of a workspace binary (`bridge`, `optimize`), built once per test process with the
+/// Path of a workspace binary (`aeroelastic`, `optimize`), built once per test process with the
 /// same profile as the tests so that `cargo test -p e2e` alone works too.
 pub fn bin(name: &str) -> PathBuf {
     let dir = bin_dir();

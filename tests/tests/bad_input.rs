@@ -18,9 +18,9 @@ fn mutate(f: impl FnOnce(&mut Value)) -> String {
     serde_json::to_string_pretty(&v).unwrap()
 }
 
-/// Runs `bridge` and checks exit code 2, one line on stderr, and every expected fragment.
+/// Runs `aeroelastic` and checks exit code 2, one line on stderr, and every expected fragment.
 fn refused(args: &[&str], fragments: &[&str]) {
-    let out = run("bridge", args);
+    let out = run("aeroelastic", args);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "stderr: {err}");
     assert_eq!(

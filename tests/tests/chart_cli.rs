@@ -142,6 +142,23 @@ fn chart_runs_draws_and_resumes_after_a_kill_with_identical_results() {
         "{md}"
     );
     assert!(md.contains("## Does H buy anything?"), "{md}");
+    // `optimize status` knows a chart, from its document and from its folder (issue 19).
+    for arg in [&path, &out_a] {
+        let st = e2e::run("optimize", &["status", arg.to_str().unwrap()]);
+        let text = String::from_utf8_lossy(&st.stdout);
+        assert!(st.status.success(), "{text}");
+        assert!(
+            text.lines()
+                .next()
+                .unwrap()
+                .ends_with(": 2 chart cells, 4 runs: 4 finished"),
+            "{text}"
+        );
+        assert!(
+            text.contains("h-0.5pct-3m/seed-2") && text.contains(" m after "),
+            "{text}"
+        );
+    }
 
     // The same chart again in the same folder (result files name their seed by path), killed
     // during the H cell (after the VE cell has finished), then rerun.

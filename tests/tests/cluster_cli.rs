@@ -327,10 +327,11 @@ fn status_lists_not_started_partial_and_finished_studies() {
     let by_batch = stdout(&output(optimize(&["status", s(&b)])));
     let expected = format!(
         "{}: 3 studies: 1 finished, 1 partial, 1 not started\n\
-         \x20 h-done  finished     best objective {finished:.6e} after 1 iterations, 8 evaluations\n\
+         \x20 h-done  finished     best objective {} m after 1 iterations, 8 evaluations\n\
          \x20 h-part  partial      pso iteration {it} of 4, best so far {best:.6e}, {evaluations} evaluations\n\
          \x20 h-todo  not started\n",
         results.display(),
+        optimize::study_run::five_digits(finished),
     );
     assert_eq!(by_batch, expected);
 

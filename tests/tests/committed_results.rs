@@ -1,5 +1,5 @@
 //! The committed design chart (`results/chart/`) says what the tool computes (issues 16, 19):
-//! `bridge simulate` and `bridge flutter` on the committed optima give the numbers printed in
+//! `aeroelastic simulate` and `aeroelastic flutter` on the committed optima give the numbers printed in
 //! `results/chart/chart.md` (to their last printed digit), and those numbers meet the
 //! acceptance of issue 16: VE at 0.3 % without a stroke limit u(65) ≤ 0.045 m; VE at 0.5 % with
 //! a 1-m limit within the limit with u(65) ≤ 0.05 m; H at 0.3 % without a limit ≤ 0.312 m and
@@ -31,7 +31,7 @@ fn check(cell: &str) -> (f64, f64, f64, f64) {
     let out = temp_dir(&format!("committed-{cell}"));
     let design = design.to_str().unwrap();
     let v = stdout_json(&run(
-        "bridge",
+        "aeroelastic",
         &[
             "simulate",
             "configs/runyang.json",
@@ -59,7 +59,7 @@ fn check(cell: &str) -> (f64, f64, f64, f64) {
         .map(|k| k["max_stroke_m"].as_f64().unwrap())
         .fold(0.0, f64::max);
     let f = stdout_json(&run(
-        "bridge",
+        "aeroelastic",
         &[
             "flutter",
             "configs/runyang.json",
@@ -122,5 +122,19 @@ fn committed_chart_numbers_are_what_the_tool_computes_and_meet_the_acceptance() 
     assert!(
         md.contains("All hold in the final optima."),
         "chart.md: invariants violated"
+    );
+}
+
+/// `optimize status results/chart` names the committed chart for what it is: 18 cells whose
+/// answers and evaluations were kept without their runs (issue 19, item 5).
+#[test]
+fn status_of_the_committed_chart() {
+    let out = e2e::run("optimize", &["status", "results/chart"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}");
+    assert_eq!(
+        text.lines().next().unwrap(),
+        "results/chart: 18 chart cells, 18 runs: 18 evaluated",
+        "{text}"
     );
 }

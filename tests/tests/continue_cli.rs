@@ -1,4 +1,4 @@
-//! `bridge continue` run as a user would (issue 11): the limit-cycle branches of the bundled
+//! `aeroelastic continue` run as a user would (issue 11): the limit-cycle branches of the bundled
 //! Runyang bridge with stability, the output files, bad input, and Ctrl-C.
 
 use e2e::{bin, read_json, repo_root, run, stdout_json, temp_dir};
@@ -15,7 +15,7 @@ fn continue_uncontrolled_n4_writes_branches_with_stability() {
     let out = temp_dir("continue");
     let o = out.to_str().unwrap();
     let v = stdout_json(&run(
-        "bridge",
+        "aeroelastic",
         &[
             "continue",
             "configs/runyang.json",
@@ -123,7 +123,7 @@ fn continue_rejects_bad_input() {
     ] {
         let mut a = vec!["continue", "configs/runyang.json", "--out", o];
         a.extend(args.iter().copied());
-        let r = run("bridge", &a);
+        let r = run("aeroelastic", &a);
         assert_eq!(r.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8_lossy(&r.stderr);
         assert_eq!(err.trim().lines().count(), 1, "one line: {err}");
@@ -133,13 +133,13 @@ fn continue_rejects_bad_input() {
         );
     }
     let r = run(
-        "bridge",
+        "aeroelastic",
         &["continue", "configs/nonexistent.json", "--out", o],
     );
     assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stderr).contains("nonexistent.json"));
     let r = run(
-        "bridge",
+        "aeroelastic",
         &[
             "continue",
             "configs/runyang.json",
@@ -157,7 +157,7 @@ fn continue_rejects_bad_input() {
 #[test]
 fn continue_interrupted_keeps_the_branches_so_far() {
     let out = temp_dir("continue-int");
-    let mut child = Command::new(bin("bridge"))
+    let mut child = Command::new(bin("aeroelastic"))
         .current_dir(repo_root())
         .args([
             "continue",
@@ -210,7 +210,7 @@ fn continue_interrupted_keeps_the_branches_so_far() {
 fn continue_finds_the_branches_of_the_chart_h_optimum() {
     let out = temp_dir("continue-chart-h");
     let v = stdout_json(&run(
-        "bridge",
+        "aeroelastic",
         &[
             "continue",
             "configs/runyang.json",

@@ -233,7 +233,7 @@ fn unwritable_output_folder_is_refused_before_any_work() {
         "{err}"
     );
     let out = run(
-        "bridge",
+        "aeroelastic",
         &[
             "sweep",
             "configs/runyang.json",
@@ -248,7 +248,7 @@ fn unwritable_output_folder_is_refused_before_any_work() {
 }
 
 fn sweep_table(threads: &str, out: &Path) -> Vec<Vec<String>> {
-    let o = Command::new(bin("bridge"))
+    let o = Command::new(bin("aeroelastic"))
         .current_dir(repo_root())
         .env("RAYON_NUM_THREADS", threads)
         .args([
@@ -288,7 +288,7 @@ fn sweep_table(threads: &str, out: &Path) -> Vec<Vec<String>> {
         .collect()
 }
 
-/// `optimize` and `bridge sweep` give identical results with 1 and 2 threads and across runs
+/// `optimize` and `aeroelastic sweep` give identical results with 1 and 2 threads and across runs
 /// (wall times excepted).
 #[test]
 fn results_do_not_depend_on_thread_count() {

@@ -1,4 +1,4 @@
-//! `bridge modes` and `bridge flutter` on the bundled Runyang configuration, run as a user
+//! `aeroelastic modes` and `aeroelastic flutter` on the bundled Runyang configuration, run as a user
 //! would, checked against MODEL.md §4 and §6 and the paper (Fig. 4).
 
 use e2e::{run, stdout_json, temp_dir};
@@ -7,7 +7,10 @@ use e2e::{run, stdout_json, temp_dir};
 /// torsional 0.245 Hz (skew), 0.283 Hz (symmetric); within 1 %.
 #[test]
 fn modes_json_matches_model_sanity_values() {
-    let v = stdout_json(&run("bridge", &["modes", "configs/runyang.json", "--json"]));
+    let v = stdout_json(&run(
+        "aeroelastic",
+        &["modes", "configs/runyang.json", "--json"],
+    ));
     let modes = v["modes"].as_array().unwrap();
     assert_eq!(modes.len(), 16, "2N modes for N = 8");
     let find = |field: &str, sym: &str| {
@@ -38,7 +41,7 @@ fn modes_json_matches_model_sanity_values() {
 fn flutter_uncontrolled_and_ve_design() {
     let out = temp_dir("flutter");
     let v = stdout_json(&run(
-        "bridge",
+        "aeroelastic",
         &[
             "flutter",
             "configs/runyang.json",

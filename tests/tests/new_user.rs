@@ -60,22 +60,22 @@ fn number_after(text: &str, prefix: &str) -> f64 {
 fn negative_numbers_reach_the_range_check() {
     let cases: [(&str, &[&str], &[&str]); 10] = [
         (
-            "bridge",
+            "aeroelastic",
             &["simulate", "configs/runyang.json", "--speed", "-5"],
             &["--speed = -5 [m/s]", "valid range 0 < x ≤ 300"],
         ),
         (
-            "bridge",
+            "aeroelastic",
             &["flutter", "configs/runyang.json", "--from", "-10"],
             &["--from = -10 [m/s]", "valid range"],
         ),
         (
-            "bridge",
+            "aeroelastic",
             &["sweep", "configs/runyang.json", "--step", "-1"],
             &["--step = -1 [m/s]"],
         ),
         (
-            "bridge",
+            "aeroelastic",
             &[
                 "simulate",
                 "configs/runyang.json",
@@ -87,7 +87,7 @@ fn negative_numbers_reach_the_range_check() {
             &["--duration = -5 [s]", "valid range"],
         ),
         (
-            "bridge",
+            "aeroelastic",
             &["modes", "configs/runyang.json", "--modes", "-3"],
             &["--modes = -3", "integer 1 ≤ n ≤ 40"],
         ),
@@ -123,7 +123,7 @@ fn negative_numbers_reach_the_range_check() {
     }
 }
 
-/// Defect 4: `optimize tune` prints flutter speeds in m/s (the same as `bridge flutter` gives,
+/// Defect 4: `optimize tune` prints flutter speeds in m/s (the same as `aeroelastic flutter` gives,
 /// to its 0.01 m/s resolution) and cluster positions in m and as fractions of l = 1490 m,
 /// never `Some(…)`, a raw vector or a solver status.
 #[test]
@@ -150,7 +150,7 @@ fn tune_prints_speeds_and_positions_in_physical_units() {
         if let Some(d) = design {
             args.extend(["--design", d.to_str().unwrap()]);
         }
-        stdout_json(&run("bridge", &args))["flutter_speed_m_s"]
+        stdout_json(&run("aeroelastic", &args))["flutter_speed_m_s"]
             .as_f64()
             .unwrap()
     };
@@ -173,7 +173,7 @@ fn tune_prints_speeds_and_positions_in_physical_units() {
 /// Defects 4 and 2: the flutter target prints the flutter speed in m/s, not a negated cost;
 /// `report.md` names the target as on the command line; `optimize report` reports one plain
 /// progress line per finished job when stderr is not a terminal. Issue 17: its result is the
-/// flutter speed `bridge flutter` finds for its best design (to the search's 0.01 m/s), and no
+/// flutter speed `aeroelastic flutter` finds for its best design (to the search's 0.01 m/s), and no
 /// lower than the uncontrolled bridge's (53.13 m/s at N = 6, README).
 #[test]
 fn flutter_target_speaks_in_metres_per_second_and_report_shows_progress() {
@@ -197,7 +197,7 @@ fn flutter_target_speaks_in_metres_per_second_and_report_shows_progress() {
     assert!((unc - 53.13).abs() < 0.011, "uncontrolled {unc} m/s");
     assert!(best >= unc, "{best} < uncontrolled {unc}");
     let v = stdout_json(&run(
-        "bridge",
+        "aeroelastic",
         &[
             "flutter",
             "configs/runyang.json",
@@ -213,7 +213,7 @@ fn flutter_target_speaks_in_metres_per_second_and_report_shows_progress() {
     let checked = v["flutter_speed_m_s"].as_f64().unwrap();
     assert!(
         (checked - best).abs() <= 0.011,
-        "bridge flutter {checked} vs optimize {best}"
+        "aeroelastic flutter {checked} vs optimize {best}"
     );
     assert!(text.contains(&format!("U_f = {best:.2} m/s")), "{text}");
     assert!(
@@ -283,18 +283,18 @@ fn finished_study_says_already_finished_and_writes_nothing() {
     assert_eq!(std::fs::read(out.join("result.json")).unwrap(), before);
 }
 
-/// Defect 5: `bridge modes --count` lists 1 to 2N modes; 0 and more than 2N are refused.
+/// Defect 5: `aeroelastic modes --count` lists 1 to 2N modes; 0 and more than 2N are refused.
 #[test]
 fn modes_count_is_checked() {
     for k in ["0", "17", "-2"] {
         refused(
-            "bridge",
+            "aeroelastic",
             &["modes", "configs/runyang.json", "--count", k],
             &[&format!("--count = {k}"), "integer 1 ≤ n ≤ 16"],
         );
     }
     let text = stdout(&run(
-        "bridge",
+        "aeroelastic",
         &["modes", "configs/runyang.json", "--count", "3"],
     ));
     assert_eq!(text.lines().count(), 2 + 3, "{text}");
@@ -308,7 +308,7 @@ fn error_messages_say_what_is_wrong() {
     let bridge = std::fs::read_to_string(repo_root().join("configs/runyang.json")).unwrap();
     let truncated = write(&d, "truncated.json", &bridge[..300]);
     let err = refused(
-        "bridge",
+        "aeroelastic",
         &["modes", &truncated],
         &["ends too early", "truncated"],
     );
@@ -323,7 +323,7 @@ fn error_messages_say_what_is_wrong() {
     typo["deck"]["spann_m"] = span;
     let typo = write(&d, "typo.json", &typo.to_string());
     refused(
-        "bridge",
+        "aeroelastic",
         &["modes", &typo],
         &["deck.spann_m is an unknown field", "did you mean `span_m`?"],
     );
@@ -332,7 +332,7 @@ fn error_messages_say_what_is_wrong() {
     law["clusters"][0]["law"]["type"] = json!("viscous");
     let law = write(&d, "law.json", &law.to_string());
     let err = refused(
-        "bridge",
+        "aeroelastic",
         &["flutter", "configs/runyang.json", "--design", &law],
         &[
             "clusters[0].law.type = \"viscous\" is not a known value",
@@ -343,7 +343,7 @@ fn error_messages_say_what_is_wrong() {
 
     let file = write(&d, "a-file", "");
     let err = refused(
-        "bridge",
+        "aeroelastic",
         &["flutter", "configs/runyang.json", "--out", &file],
         &["is a file, not a folder"],
     );
@@ -368,7 +368,7 @@ fn error_messages_say_what_is_wrong() {
         ],
     );
     refused(
-        "bridge",
+        "aeroelastic",
         &["modes", "configs/designs/h-paper.json"],
         &[
             "this is an absorber design, not a bridge configuration",
@@ -376,7 +376,7 @@ fn error_messages_say_what_is_wrong() {
         ],
     );
     refused(
-        "bridge",
+        "aeroelastic",
         &[
             "flutter",
             "configs/runyang.json",
@@ -436,7 +436,7 @@ fn help_and_tables_explain_themselves() {
     ] {
         assert!(help.contains(&format!("- {v}:")), "{v} not listed: {help}");
     }
-    let help = stdout(&run("bridge", &["flutter", "--help"]));
+    let help = stdout(&run("aeroelastic", &["flutter", "--help"]));
     assert!(
         help.contains("absorber-<k>") && help.contains("deck share"),
         "{help}"
@@ -457,14 +457,14 @@ fn help_and_tables_explain_themselves() {
         "--out",
         out.to_str().unwrap(),
     ];
-    let table = stdout(&run("bridge", &common));
+    let table = stdout(&run("aeroelastic", &common));
     assert!(
         table.contains("wall [s]") && !table.contains("time [s]"),
         "{table}"
     );
     let mut with_json = common.to_vec();
     with_json.push("--json");
-    let doc = stdout_json(&run("bridge", &with_json));
+    let doc = stdout_json(&run("aeroelastic", &with_json));
     assert!(doc.get("u_amplitude_m").is_none() && doc.get("configuration").is_none());
     let names: Vec<&str> = doc["cases"]
         .as_array()
@@ -476,7 +476,7 @@ fn help_and_tables_explain_themselves() {
     assert_eq!(names, ["uncontrolled", ve["name"].as_str().unwrap()]);
 
     let table = stdout(&run(
-        "bridge",
+        "aeroelastic",
         &[
             "flutter",
             "configs/runyang.json",
@@ -505,7 +505,7 @@ fn figures_show_every_configuration_and_clean_ticks() {
     for (damping, label) in [("rate", "−Re λ [rad/s]"), ("ratio", "ζ = −Re λ / |λ| [–]")]
     {
         stdout(&run(
-            "bridge",
+            "aeroelastic",
             &[
                 "flutter",
                 "configs/runyang.json",
@@ -528,7 +528,7 @@ fn figures_show_every_configuration_and_clean_ticks() {
         assert!(!texts.iter().any(|t| minus_zero(t)), "{texts:?}");
     }
     stdout(&run(
-        "bridge",
+        "aeroelastic",
         &[
             "simulate",
             "configs/runyang.json",
@@ -568,7 +568,7 @@ fn figures_show_every_configuration_and_clean_ticks() {
 #[test]
 fn partial_sweep_figure_says_partial() {
     let out = temp_dir("partial");
-    let mut child = Command::new(e2e::bin("bridge"))
+    let mut child = Command::new(e2e::bin("aeroelastic"))
         .current_dir(repo_root())
         .args([
             "sweep",
@@ -608,7 +608,7 @@ fn partial_sweep_figure_says_partial() {
 
     let full = temp_dir("complete");
     stdout(&run(
-        "bridge",
+        "aeroelastic",
         &[
             "sweep",
             "configs/runyang.json",

@@ -11,7 +11,7 @@ use serde_json::json;
 /// start): the nonlinear stage improves on the best of its starting designs by more than 5 %
 /// and on the base design by far; the optimum leaves less than 2 % of the uncontrolled deck's
 /// traveled distance (the linear stage holds 57 and 65 m/s stable: only the initial
-/// perturbation of MODEL.md §8 decays); `bridge simulate` with the study's settings gives the
+/// perturbation of MODEL.md §8 decays); `aeroelastic simulate` with the study's settings gives the
 /// objective to 1e-9 and u(l/4) ≤ 0.05 m at 65 m/s (uncontrolled: 3.65 m; the chart's
 /// acceptance for this cell: ≤ 0.045 m over 1200 s).
 #[test]
@@ -52,28 +52,56 @@ fn quick_start_improves_on_its_seeds_and_suppresses_the_lco() {
     );
     let design = out.join("best_design.json");
     let mut total = 0.0;
-    for speed in ["57", "65"] {
-        let v = stdout_json(&run(
-            "bridge",
-            &[
-                "simulate",
-                "configs/runyang.json",
-                "--design",
-                design.to_str().unwrap(),
-                "--no-uncontrolled",
-                "--speed",
-                speed,
-                "--modes",
-                "6",
-                "--duration",
-                "900",
-                "--rtol",
-                "1e-6",
-                "--out",
-                out.join(format!("sim{speed}")).to_str().unwrap(),
-                "--json",
-            ],
-        ));
+    // The summary states the design in the engineer's quantities (issue 19, item 4).
+    let summary = String::from_utf8_lossy(&o.stdout);
+    for f in [
+        "mass of the devices: ",
+        "= 0.300 % of the deck mass m_d·l (budget 0.300 %)",
+        "linear flutter speed: 53.13 m/s without devices",
+        "response of the best design (N = 6, 900 s, rtol 1e-6",
+        "reproduce: aeroelastic simulate ",
+    ] {
+        assert!(summary.contains(f), "missing {f:?} in: {summary}");
+    }
+    let sim_out = |speed: &str| out.join(format!("sim{speed}"));
+    let sim57 = sim_out("57");
+    let sim65 = sim_out("65");
+    // 57 m/s with the study's settings given by hand, 65 m/s with --like-study (issue 19,
+    // item 3): both reproduce the optimizer's numbers.
+    let by_hand = [
+        "simulate",
+        "configs/runyang.json",
+        "--design",
+        design.to_str().unwrap(),
+        "--no-uncontrolled",
+        "--speed",
+        "57",
+        "--modes",
+        "6",
+        "--duration",
+        "900",
+        "--rtol",
+        "1e-6",
+        "--out",
+        sim57.to_str().unwrap(),
+        "--json",
+    ];
+    let like_study = [
+        "simulate",
+        "configs/runyang.json",
+        "--like-study",
+        out.to_str().unwrap(),
+        "--no-uncontrolled",
+        "--speed",
+        "65",
+        "--out",
+        sim65.to_str().unwrap(),
+        "--json",
+    ];
+    for (speed, args) in [("57", &by_hand[..]), ("65", &like_study[..])] {
+        let v = stdout_json(&run("aeroelastic", args));
+        assert_eq!(v["modes_per_field"], 6);
+        assert_eq!(v["duration_s"], 900.0);
         let case = &v["cases"][0];
         total += case["traveled_distance_m"].as_f64().unwrap();
         if speed == "65" {
@@ -87,8 +115,8 @@ fn quick_start_improves_on_its_seeds_and_suppresses_the_lco() {
     );
 }
 
-/// h-quick.json runs end to end; its best design is a design `bridge` accepts, and the
-/// reported objective is exactly the sum of the traveled distances `bridge simulate` gives for
+/// h-quick.json runs end to end; its best design is a design `aeroelastic` accepts, and the
+/// reported objective is exactly the sum of the traveled distances `aeroelastic simulate` gives for
 /// that design at 57 and 65 m/s with the study's settings (N = 4, 300 s, rtol 1e-6).
 #[test]
 fn h_quick_study_end_to_end() {
@@ -124,7 +152,7 @@ fn h_quick_study_end_to_end() {
     let mut total = 0.0;
     for speed in ["57", "65"] {
         let v = stdout_json(&run(
-            "bridge",
+            "aeroelastic",
             &[
                 "simulate",
                 "configs/runyang.json",
@@ -235,7 +263,7 @@ fn batch_runs_skips_and_reports() {
     );
 }
 
-/// LP tuning (clarabel + Den Hartog) gives a design that `bridge` accepts and that raises the
+/// LP tuning (clarabel + Den Hartog) gives a design that `aeroelastic` accepts and that raises the
 /// flutter speed of the uncontrolled bridge (tuned dampers add damping to the flutter modes).
 #[test]
 fn tune_gives_a_design_that_raises_the_flutter_speed() {
@@ -251,7 +279,7 @@ fn tune_gives_a_design_that_raises_the_flutter_speed() {
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v = stdout_json(&run(
-        "bridge",
+        "aeroelastic",
         &[
             "flutter",
             "configs/runyang.json",
@@ -274,4 +302,31 @@ fn tune_gives_a_design_that_raises_the_flutter_speed() {
         (total / 27396.63 - 1.0).abs() < 1e-6,
         "the mass budget is used exactly: {total}"
     );
+    // Each cluster is tuned by Den Hartog's rules to its flutter mode (MODEL.md §7):
+    // f_t = f_mode/(1 + μ), ζ_t = √(3μ / (8 (1 + μ)³)), μ its effective mass ratio.
+    let t = read_json(&out.join("tuning.json"));
+    let modes = t["conditions"].as_array().unwrap();
+    let clusters = t["clusters"].as_array().unwrap();
+    assert_eq!(clusters.len(), 3);
+    for c in clusters {
+        let mu = c["effective_mass_ratio"].as_f64().unwrap();
+        let f_mode = modes[c["mode"].as_u64().unwrap() as usize]["frequency_hz"]
+            .as_f64()
+            .unwrap();
+        let f_t = c["tuning_frequency_hz"].as_f64().unwrap();
+        let zeta = c["damping_ratio"].as_f64().unwrap();
+        assert!((f_t / (f_mode / (1.0 + mu)) - 1.0).abs() < 1e-9, "{c}");
+        let den_hartog = (3.0 * mu / (8.0 * (1.0 + mu).powi(3))).sqrt();
+        assert!((zeta / den_hartog - 1.0).abs() < 1e-9, "{c}");
+    }
+    // The flutter speed `tune` prints is the one `aeroelastic flutter` finds on its design.
+    let printed = String::from_utf8_lossy(&o.stdout);
+    let tuned: f64 = printed
+        .split("→ tuned ")
+        .nth(1)
+        .and_then(|r| r.split(" m/s").next())
+        .and_then(|x| x.parse().ok())
+        .unwrap_or_else(|| panic!("no tuned flutter speed in: {printed}"));
+    let checked = v["flutter_speed_m_s"].as_f64().unwrap();
+    assert!((tuned - checked).abs() < 0.01, "tune {tuned} vs flutter {checked}");
 }

@@ -1,10 +1,10 @@
-//! `bridge simulate` and `bridge sweep` run as a user would (issue: time domain, items 5–6).
+//! `aeroelastic simulate` and `aeroelastic sweep` run as a user would (issue: time domain, items 5–6).
 
 use e2e::{read_json, repo_json, run, stdout_json, temp_dir};
 use serde_json::{json, Value};
 
 fn refused(args: &[&str], fragments: &[&str]) {
-    let out = run("bridge", args);
+    let out = run("aeroelastic", args);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "stderr: {err}");
     assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
@@ -28,7 +28,7 @@ fn h_design(f: impl FnOnce(&mut Value)) -> String {
 fn simulate_writes_history_and_summary() {
     let out = temp_dir("simulate");
     let doc = stdout_json(&run(
-        "bridge",
+        "aeroelastic",
         &[
             "simulate",
             "configs/runyang.json",
@@ -74,7 +74,7 @@ fn simulate_writes_history_and_summary() {
 fn simulate_reports_divergence() {
     let out = temp_dir("diverge");
     let o = run(
-        "bridge",
+        "aeroelastic",
         &[
             "simulate",
             "configs/runyang.json",
@@ -173,7 +173,7 @@ fn unknown_law() {
 fn sweep_writes_bifurcation_files() {
     let out = temp_dir("sweep");
     let o = run(
-        "bridge",
+        "aeroelastic",
         &[
             "sweep",
             "configs/runyang.json",

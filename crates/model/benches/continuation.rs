@@ -3,8 +3,8 @@
 //! `perf stat -e instructions`).
 //!
 //! - `branch`: the whole uncontrolled branch set of Runyang at N = 8 over 50–75 m/s with Floquet
-//!   stability and special points (`bridge continue configs/runyang.json --from 50 --to 75`),
-//!   against `sweep`: the 26-speed sweep of the same range (`bridge sweep configs/runyang.json
+//!   stability and special points (`aeroelastic continue configs/runyang.json --from 50 --to 75`),
+//!   against `sweep`: the 26-speed sweep of the same range (`aeroelastic sweep configs/runyang.json
 //!   --from 50 --to 75 --step 1`, 1200 s per speed), each on 1 thread and on 2.
 //! - `amplitudes`: the optimizer's question — the stable LCO amplitude at 57 and 65 m/s
 //!   (N = 6, as the studies) from continuation ([`stable_lco_amplitudes`]) against 900-s

@@ -189,8 +189,8 @@ mod tests {
         assert!(close(fr, d.f_theta_dot) && close(mr, d.m_theta_dot));
     }
 
-    /// MODEL.md §5: with the Runyang coefficients C_D > 0 and C_L saturates near ±0.8
-    /// within ±20° (paper Fig. 1).
+    /// MODEL.md §5: with the Runyang coefficients C_D > 0 within ±20° and C_L saturates near
+    /// +0.8 (paper Fig. 1).
     #[test]
     fn runyang_coefficients_shape() {
         let c = runyang();
@@ -198,9 +198,17 @@ mod tests {
         for a in -20i32..=20 {
             assert!(c.drag.value(a as f64 * deg) > 0.0, "C_D({a}°) ≤ 0");
         }
-        let max_lift = (-20..=20)
-            .map(|a| c.lift.value(a as f64 * deg).abs())
-            .fold(0.0, f64::max);
-        assert!((0.6..1.2).contains(&max_lift), "{max_lift}");
+        // The saturation of C_L: a local maximum of 0.778940 at 11.944° (the MODEL.md §5
+        // polynomial evaluated independently on a 0.001° grid, Python), and −0.964012 at −20°.
+        let (arg, max) = (0..=15_000)
+            .map(|i| {
+                let a = i as f64 * 1e-3;
+                (a, c.lift.value(a * deg))
+            })
+            .fold((0.0, f64::MIN), |b, p| if p.1 > b.1 { p } else { b });
+        assert!((max - 0.778940).abs() < 1e-5, "C_L max {max}");
+        assert!((arg - 11.944).abs() < 0.01, "C_L max at {arg}°");
+        let at_minus_20 = c.lift.value(-20.0 * deg);
+        assert!((at_minus_20 + 0.964012).abs() < 1e-5, "{at_minus_20}");
     }
 }

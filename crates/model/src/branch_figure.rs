@@ -10,7 +10,7 @@ use crate::orbits::SpecialKind;
 use plotters::prelude::*;
 use std::path::Path;
 
-/// One point of a time-domain sweep (`bridge sweep`), for the overlay.
+/// One point of a time-domain sweep (`aeroelastic sweep`), for the overlay.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SweepPoint {
     pub speed_m_s: f64,

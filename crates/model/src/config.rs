@@ -25,7 +25,7 @@ pub struct BridgeConfig {
     /// Discretisation and model options.
     #[serde(default)]
     pub analysis: AnalysisSettings,
-    /// Time-integration settings for `bridge simulate` / `bridge sweep`.
+    /// Time-integration settings for `aeroelastic simulate` / `aeroelastic sweep`.
     #[serde(default)]
     pub simulation: SimulationSettings,
 }

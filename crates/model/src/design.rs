@@ -189,7 +189,9 @@ impl DesignConfig {
                     c.centre_m,
                     "m",
                     format!(
-                        "devices from {lo:.2} m to {hi:.2} m must lie inside the span 0 < x < {span} m"
+                        "{half:.2} < x < {:.2}, so that the cluster's devices (±{half:.2} m around \
+                         its centre; here from {lo:.2} m to {hi:.2} m) lie inside the span 0 < x < {span} m",
+                        span - half
                     ),
                 ));
             }

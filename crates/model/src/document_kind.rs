@@ -5,7 +5,7 @@
 
 use serde_json::Value;
 
-/// A kind of JSON document read or written by `bridge` and `optimize`.
+/// A kind of JSON document read or written by `aeroelastic` and `optimize`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DocumentKind {
     Bridge,

@@ -1,5 +1,5 @@
 //! The paper's figures as SVG (built on [`crate::figures`]): Fig. 4 (frequency and damping
-//! loci), Fig. 5 (bifurcation diagrams) and Fig. 6 (time histories at l/4). Shared by `bridge`
+//! loci), Fig. 5 (bifurcation diagrams) and Fig. 6 (time histories at l/4). Shared by `aeroelastic`
 //! and the optimizer's report.
 //!
 //! Every configuration keeps one style across the figures: the uncontrolled bridge is solid

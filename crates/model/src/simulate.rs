@@ -56,7 +56,7 @@ pub struct Divergence {
     pub reason: String,
 }
 
-/// Summary of one simulation (the JSON of `bridge simulate`).
+/// Summary of one simulation (the JSON of `aeroelastic simulate`).
 #[derive(Debug, Clone, Serialize)]
 pub struct SimulationSummary {
     pub speed_m_s: f64,

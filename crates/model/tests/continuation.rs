@@ -418,7 +418,7 @@ fn uncontrolled_branches_start_at_the_linear_flutter_speeds() {
 
 /// The stable part of the uncontrolled branch (N = 6: 53.15–58.53 m/s, up to a
 /// Neimark–Sacker point) against the sweep's simulations (same simulator, settings and
-/// perturbation as `bridge sweep`) where they settle: within 1 % in u and θ at l/4. Near the
+/// perturbation as `aeroelastic sweep`) where they settle: within 1 % in u and θ at l/4. Near the
 /// onset the growth is slow and the skew transient decays slowly onto the symmetric cycle, so
 /// the sweep's 1200 s do not settle there; 4800 s do at 55–56 m/s. At 65 m/s no periodic
 /// orbit is stable and the simulation confirms a modulated (quasi-periodic) response.

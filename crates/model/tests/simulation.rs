@@ -222,10 +222,13 @@ fn divergence_is_reported_with_time_and_speed() {
     assert!(!json.contains("NaN") && !json.contains("nan"));
 }
 
-/// The time-domain Hopf point agrees with the linear flutter speed within 0.5 m/s. With only
-/// symmetric (odd k) initial terms the response stays symmetric (the loads of a symmetric
-/// state are symmetric), so the symmetric flutter mode alone bifurcates; the squared LCO
-/// amplitude of a supercritical Hopf grows linearly with U − U_H, and its zero is U_H.
+/// The time-domain Hopf point agrees with the linear flutter speed within 0.05 m/s (issue 17;
+/// the linear speed is located to 0.01 m/s and equals the continuation's Hopf point, MODEL.md
+/// §6). With only symmetric (odd k) initial terms the response stays symmetric (the loads of a
+/// symmetric state are symmetric), so the symmetric flutter mode alone bifurcates; the squared
+/// LCO amplitude of a supercritical Hopf grows as A² = b (U − U_H) + c (U − U_H)² (normal form
+/// with its next term), and the zero of the quadratic least-squares fit through the settled
+/// amplitudes at 0.5–2.5 m/s above the linear speed is U_H.
 #[test]
 fn time_domain_hopf_point_matches_linear_flutter_speed() {
     let bridge = bridge_without_static_loads(6);
@@ -239,10 +242,11 @@ fn time_domain_hopf_point_matches_linear_flutter_speed() {
         .find(|c| c.symmetry == model::modes::Symmetry::Symmetric)
         .unwrap()
         .speed_m_s;
-    let sim = Simulator::new(&bridge, &none, &settings(6000.0)).unwrap();
-    let speeds = [linear + 1.0, linear + 2.0, linear + 3.0];
+    let sim = Simulator::new(&bridge, &none, &settings(8000.0)).unwrap();
+    let offsets = [0.5, 1.0, 1.5, 2.0, 2.5];
     let mut pts = Vec::new();
-    for &u in &speeds {
+    for &d in &offsets {
+        let u = linear + d;
         let sys = AeroelasticSystem::new(&bridge, &none, bridge.scales.speed(u));
         let mut x0 = sim.initial_state(&sys);
         for k in (1..sys.layout.n).step_by(2) {
@@ -251,17 +255,42 @@ fn time_domain_hopf_point_matches_linear_flutter_speed() {
         }
         let s = sim.run_from(u, Some(&x0), false, None).unwrap().summary;
         assert!(s.settled, "not settled at {u} m/s");
-        pts.push((u, s.theta_amplitude_deg.unwrap().powi(2)));
+        pts.push((d, s.theta_amplitude_deg.unwrap().powi(2)));
     }
-    let m = pts.len() as f64;
-    let (su, sa) = pts.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0, a.1 + p.1));
-    let (mu, ma) = (su / m, sa / m);
-    let slope = pts.iter().map(|p| (p.0 - mu) * (p.1 - ma)).sum::<f64>()
-        / pts.iter().map(|p| (p.0 - mu).powi(2)).sum::<f64>();
-    let hopf = mu - ma / slope;
+    // Least squares A² ≈ a + b d + c d² (normal equations, 3 × 3).
+    let mut m = [[0.0f64; 3]; 3];
+    let mut r = [0.0f64; 3];
+    for &(d, a2) in &pts {
+        let phi = [1.0, d, d * d];
+        for i in 0..3 {
+            for j in 0..3 {
+                m[i][j] += phi[i] * phi[j];
+            }
+            r[i] += phi[i] * a2;
+        }
+    }
+    let det3 = |m: [[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let det = det3(m);
+    let coef = |k: usize| {
+        let mut mk = m;
+        for i in 0..3 {
+            mk[i][k] = r[i];
+        }
+        det3(mk) / det
+    };
+    let (a, b, c) = (coef(0), coef(1), coef(2));
+    // The root of a + b d + c d² nearest 0 (b > 0: the amplitude grows past the onset).
+    let disc = (b * b - 4.0 * a * c).max(0.0);
+    let d0 = -2.0 * a / (b + disc.sqrt());
+    let hopf = linear + d0;
+    assert!(b > 0.0, "A² must grow with U: {pts:?}");
     assert!(
-        (hopf - linear).abs() < 0.5,
-        "time-domain Hopf {hopf} vs linear {linear} m/s ({pts:?})"
+        (hopf - linear).abs() < 0.05,
+        "time-domain Hopf {hopf} vs linear {linear} m/s (fit a {a}, b {b}, c {c}; {pts:?})"
     );
 }
 

@@ -17,6 +17,7 @@
 //! batch's job-array scripts and [`status`] reads the state of its study folders.
 
 pub mod batch;
+pub mod best_design_check;
 pub mod cell_evaluation;
 pub mod chart;
 pub mod chart_figure;

@@ -5,11 +5,16 @@
 //!
 //! `PATH` is the batch file (every study, including those whose folder does not exist yet) or
 //! a batch output folder `OUT` (its study folders: `optimize slurm` and a local batch run
-//! create them all at the start) or a single study folder.
+//! create them all at the start) or a single study folder — or a design chart: its document
+//! (every cell and seed) or its output folder (the runs `<cell>/seed-<s>`, `looser`,
+//! `repair-<k>` found there; a cell whose runs were not kept but whose answer and evaluation
+//! are, as in the committed `results/chart`, is `evaluated`).
 
 use crate::batch::{Batch, RESERVED_NAMES};
+use crate::chart::Chart;
 use crate::folder_lock::{holder, LOCK_FILE};
 use anyhow::Result;
+use model::document_kind::DocumentKind;
 use serde_json::Value;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -41,11 +46,16 @@ pub enum StudyState {
     Partial(Progress),
     Finished {
         best_objective: f64,
+        /// The study's target (`None` in result files that do not name it).
+        target: Option<crate::objective::Target>,
         iterations: u64,
         evaluations: u64,
         /// What the best design is (`None` in result files older than the stroke limits).
         best_status: Option<crate::objective::Status>,
     },
+    /// A chart cell whose answer (`best_design.json`) and `evaluation.json` exist without its
+    /// runs (the committed `results/chart` keeps only those).
+    Evaluated,
     /// A file that cannot be read as what it should be.
     Unreadable {
         file: String,
@@ -61,6 +71,7 @@ impl StudyState {
             StudyState::Running { .. } => "running",
             StudyState::Partial(_) => "partial",
             StudyState::Finished { .. } => "finished",
+            StudyState::Evaluated => "evaluated",
             StudyState::Unreadable { .. } => "unreadable",
         }
     }
@@ -132,6 +143,7 @@ pub fn study_state(dir: &Path) -> StudyState {
             return match r["best_objective"].as_f64() {
                 Some(best_objective) => StudyState::Finished {
                     best_objective,
+                    target: serde_json::from_value(r["target"].clone()).ok(),
                     iterations: r["iterations"].as_u64().unwrap_or(0),
                     evaluations: r["evaluations"].as_u64().unwrap_or(0),
                     best_status: serde_json::from_value(r["best_status"].clone()).ok(),
@@ -161,6 +173,27 @@ pub fn collect(path: &Path) -> Result<(PathBuf, Vec<StudyStatus>)> {
         dir,
     };
     if path.is_file() {
+        let kind = std::fs::read_to_string(path)
+            .ok()
+            .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+            .and_then(|v| DocumentKind::of_value(&v));
+        if kind == Some(DocumentKind::Chart) {
+            let chart = Chart::load(path)?;
+            let mut rows = Vec::new();
+            for cell in chart.cells() {
+                let dir = chart.root.join(cell.name());
+                let found = chart_runs(&dir, &cell.name());
+                if found.is_empty() {
+                    for s in &chart.config.seeds {
+                        let run = dir.join(format!("seed-{s}"));
+                        rows.push(row(format!("{}/seed-{s}", cell.name()), run));
+                    }
+                } else {
+                    rows.extend(found);
+                }
+            }
+            return Ok((chart.root.clone(), rows));
+        }
         let batch = Batch::load(path, None)?;
         let rows = (0..batch.len())
             .map(|i| row(batch.config.studies[i].name.clone(), batch.study_dir(i)))
@@ -180,6 +213,27 @@ pub fn collect(path: &Path) -> Result<(PathBuf, Vec<StudyStatus>)> {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| path.display().to_string());
         return Ok((path.to_path_buf(), vec![row(name, path.to_path_buf())]));
+    }
+    if path.join("chart.md").exists() || has_chart_cells(path) {
+        let mut cells: Vec<PathBuf> = std::fs::read_dir(path)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.is_dir())
+            .collect();
+        cells.sort();
+        let rows = cells
+            .iter()
+            .flat_map(|c| {
+                let name = c
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                chart_runs(c, &name)
+            })
+            .collect();
+        return Ok((path.to_path_buf(), rows));
     }
     let entries = std::fs::read_dir(path).map_err(|e| model::ModelError::Io {
         path: path.display().to_string(),
@@ -204,12 +258,60 @@ pub fn collect(path: &Path) -> Result<(PathBuf, Vec<StudyStatus>)> {
     Ok((path.to_path_buf(), rows))
 }
 
+/// Whether `dir` holds chart cells (folders with a `seed-<s>` run or an `evaluation.json`).
+fn has_chart_cells(dir: &Path) -> bool {
+    std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .any(|e| {
+            let p = e.path();
+            p.join("evaluation.json").exists() || p.join("seed-1").is_dir()
+        })
+}
+
+/// The runs of the chart cell folder `dir` (`seed-<s>`, `looser`, `repair-<k>`, sorted), or
+/// the cell itself when only its answer and evaluation were kept.
+fn chart_runs(dir: &Path, cell: &str) -> Vec<StudyStatus> {
+    let mut runs: Vec<PathBuf> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.is_dir() && is_study_folder(p))
+        .collect();
+    runs.sort();
+    let mut rows: Vec<StudyStatus> = runs
+        .into_iter()
+        .map(|r| StudyStatus {
+            name: format!(
+                "{cell}/{}",
+                r.file_name().unwrap_or_default().to_string_lossy()
+            ),
+            state: study_state(&r),
+            dir: r,
+        })
+        .collect();
+    if rows.is_empty()
+        && dir.join("evaluation.json").exists()
+        && dir.join("best_design.json").exists()
+    {
+        rows.push(StudyStatus {
+            name: cell.to_string(),
+            dir: dir.to_path_buf(),
+            state: StudyState::Evaluated,
+        });
+    }
+    rows
+}
+
 /// The status as a table (one line per study, after a summary line).
 pub fn render(root: &Path, rows: &[StudyStatus]) -> String {
     let mut out = String::new();
     let count = |label: &str| rows.iter().filter(|r| r.state.label() == label).count();
     let parts: Vec<String> = [
         "finished",
+        "evaluated",
         "running",
         "partial",
         "not started",
@@ -220,12 +322,31 @@ pub fn render(root: &Path, rows: &[StudyStatus]) -> String {
     .filter(|(_, n)| *n > 0)
     .map(|(l, n)| format!("{n} {l}"))
     .collect();
+    // A chart's rows are `<cell>/<run>`, or a cell whose runs were not kept.
+    let chart = rows
+        .iter()
+        .any(|r| r.name.contains('/') || r.state == StudyState::Evaluated);
+    let mut cells: Vec<&str> = rows
+        .iter()
+        .map(|r| r.name.split('/').next().unwrap_or(""))
+        .collect();
+    cells.dedup();
+    let plural =
+        |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+    let noun = if chart {
+        format!(
+            "{}, {}",
+            plural(cells.len(), "chart cell", "chart cells"),
+            plural(rows.len(), "run", "runs")
+        )
+    } else {
+        plural(rows.len(), "study", "studies")
+    };
     let _ = writeln!(
         out,
-        "{}: {} {}: {}",
+        "{}: {}: {}",
         root.display(),
-        rows.len(),
-        if rows.len() == 1 { "study" } else { "studies" },
+        noun,
         if parts.is_empty() {
             "none found".to_string()
         } else {
@@ -236,6 +357,9 @@ pub fn render(root: &Path, rows: &[StudyStatus]) -> String {
     for r in rows {
         let detail = match &r.state {
             StudyState::NotStarted => String::new(),
+            StudyState::Evaluated => {
+                "the cell's answer (best_design.json) and evaluation.json; runs not kept".into()
+            }
             StudyState::Running { holder, progress } => match progress {
                 Some(p) => format!("{} ({holder})", describe(p)),
                 None => format!("starting ({holder})"),
@@ -243,12 +367,17 @@ pub fn render(root: &Path, rows: &[StudyStatus]) -> String {
             StudyState::Partial(p) => describe(p),
             StudyState::Finished {
                 best_objective,
+                target,
                 iterations,
                 evaluations,
                 best_status,
             } => {
+                let cost = match target {
+                    Some(t) => crate::study_run::describe_cost(*t, *best_objective),
+                    None => format!("{best_objective:.6e}"),
+                };
                 let mut d = format!(
-                    "best objective {best_objective:.6e} after {iterations} iterations, {evaluations} evaluations"
+                    "best objective {cost} after {iterations} iterations, {evaluations} evaluations"
                 );
                 if let Some(st) = best_status.filter(|s| *s != crate::objective::Status::Ok) {
                     let _ = write!(
@@ -344,6 +473,7 @@ mod tests {
             study_state(&d),
             StudyState::Finished {
                 best_objective: 391.5,
+                target: None,
                 iterations: 6,
                 evaluations: 28,
                 best_status: None,

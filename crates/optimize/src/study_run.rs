@@ -1,6 +1,6 @@
 //! One study run into an output folder: load and check everything, hash the effective
 //! configuration, refuse a foreign checkpoint, resume a matching one, run the solver, and write
-//! `result.json` (deterministic: no timings) and `best_design.json` (a design `bridge` accepts).
+//! `result.json` (deterministic: no timings) and `best_design.json` (a design `aeroelastic` accepts).
 
 use crate::checkpoint::{read_matching, RunRecord};
 use crate::objective::{
@@ -444,11 +444,25 @@ pub fn run_study(
     })
 }
 
+/// `x` with five significant digits, in exponent form only beyond 10⁶ or below 10⁻³
+/// (`1185.5`, `1.5721`, `8.0123`, `1.2e7`).
+pub fn five_digits(x: f64) -> String {
+    let a = x.abs();
+    if !x.is_finite() || a == 0.0 {
+        return format!("{x}");
+    }
+    if !(1e-3..1e6).contains(&a) {
+        return format!("{x:.4e}");
+    }
+    let decimals = (4 - a.log10().floor() as i32).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
 /// A cost in the user's unit: the post-flutter sum in metres (or a feasibility penalty), the
 /// flutter target's −U_f as a speed.
 pub fn describe_cost(target: Target, cost: f64) -> String {
     match target {
-        Target::PostFlutter => format!("{cost:.4e} m"),
+        Target::PostFlutter => format!("{} m", five_digits(cost)),
         Target::Flutter => format!("flutter speed {:.2} m/s", -cost),
     }
 }

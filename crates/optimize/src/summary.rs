@@ -154,16 +154,19 @@ pub fn parameter_value(label: &str, value: f64, span_m: f64) -> String {
         "tuning_frequency_hz" => format!("{value:.4} Hz"),
         "yield_displacement_m" => format!("{value:.4} m"),
         "mass_share" => format!("{value:.4} (relative weight of the budget)"),
+        n if n.ends_with("_hz") => format!("{value:.4} Hz"),
+        n if n.ends_with("_m") => format!("{value:.4} m"),
         _ => format!("{value:.4}"),
     }
 }
 
 /// One cluster of a design on one line: position in m and in l, pairs, mass, law parameters.
 pub fn cluster_line(c: &ClusterConfig, span_m: f64) -> String {
+    // The name comes from the base design and may no longer describe the optimized position.
     let name = c
         .name
         .as_ref()
-        .map(|n| format!(" ({n})"))
+        .map(|n| format!(" (base design's \"{n}\")"))
         .unwrap_or_default();
     let law = match &c.law {
         LawConfig::Viscoelastic {

@@ -8,7 +8,7 @@
 //! ([`super::shooting`]). A branch can also start from the settled end of a time simulation
 //! from MODEL.md §8's perturbation ([`continue_from_transient`]). Each point reports the
 //! period, max |u(l/4)| (m) and max |θ(l/4)| (deg) over the orbit — the quantities of
-//! `bridge sweep`, sampled 8 times per integration step from the dense output — the half
+//! `aeroelastic sweep`, sampled 8 times per integration step from the dense output — the half
 //! ranges, the largest device stroke of each cluster, the largest nontrivial Floquet
 //! multiplier and the stability; special points (fold, branch point, period doubling,
 //! Neimark–Sacker) are located to 0.01 m/s.
@@ -187,7 +187,7 @@ impl LcoOptions {
 pub struct LcoPoint {
     pub speed_m_s: f64,
     pub period_s: f64,
-    /// max |u(l/4)| over the orbit (m) — as in `bridge sweep`.
+    /// max |u(l/4)| over the orbit (m) — as in `aeroelastic sweep`.
     pub u_amplitude_m: f64,
     /// max |θ(l/4)| over the orbit (deg).
     pub theta_amplitude_deg: f64,

@@ -1,7 +1,9 @@
-//! `bridge simulate`: nonlinear time histories at l/4 at one wind speed (MODEL.md §8, paper
+//! `aeroelastic simulate`: nonlinear time histories at l/4 at one wind speed (MODEL.md §8, paper
 //! Fig. 6), uncontrolled and with each `--design`, run in parallel.
 
-use crate::common::{check_speed, load_bridge, load_designs, num, settings_with_overrides};
+use crate::common::{
+    check_speed, like_study, load_bridge, load_designs, num, settings_with_overrides,
+};
 use anyhow::Result;
 use model::absorber::AbsorberArray;
 use model::io::{prepare_output_dir, write_json, Csv};
@@ -40,10 +42,23 @@ pub struct Args {
     /// Print the summary as JSON on stdout instead of a table.
     #[arg(long)]
     json: bool,
+    /// Simulate a study's best design with the study's settings: N, simulated time and
+    /// tolerance from DIR/result.json, the design DIR/best_design.json (explicit flags win).
+    #[arg(long, value_name = "DIR")]
+    like_study: Option<PathBuf>,
 }
 
-pub fn run(a: Args) -> Result<()> {
+pub fn run(mut a: Args) -> Result<()> {
     check_speed("--speed", a.speed)?;
+    if let Some(dir) = &a.like_study {
+        let st = like_study(dir)?;
+        a.modes = a.modes.or(Some(st.modes));
+        a.duration = a.duration.or(Some(st.duration_s));
+        a.rtol = a.rtol.or(Some(st.relative_tolerance));
+        if a.design.is_empty() {
+            a.design.push(st.design);
+        }
+    }
     let (cfg, bridge) = load_bridge(&a.config, a.modes)?;
     let settings = settings_with_overrides(&cfg, a.duration, a.rtol)?;
     let designs = load_designs(&a.design, &bridge)?;
@@ -65,6 +80,7 @@ pub fn run(a: Args) -> Result<()> {
     doc["speed_m_s"] = json!(a.speed);
     doc["modes_per_field"] = json!(bridge.modes_per_field());
     doc["relative_tolerance"] = json!(settings.relative_tolerance);
+    doc["duration_s"] = json!(settings.duration_s);
     doc["cases"] = json!(names
         .iter()
         .zip(&results)
@@ -92,7 +108,7 @@ pub fn run(a: Args) -> Result<()> {
     if a.json {
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
-        print_table(&names, &results, &a);
+        print_table(&names, &results, &a, &bridge, &settings);
     }
     Ok(())
 }
@@ -128,8 +144,24 @@ fn write_history_csv(
     csv.write(path)
 }
 
-fn print_table(names: &[&str], results: &[SimulationResult], a: &Args) {
-    println!("time-domain simulation at U_w = {} m/s", a.speed);
+fn print_table(
+    names: &[&str],
+    results: &[SimulationResult],
+    a: &Args,
+    bridge: &model::Bridge,
+    settings: &model::config::SimulationSettings,
+) {
+    println!(
+        "time-domain simulation at U_w = {} m/s (N = {} modes per field, {} s, rtol {:e}{})",
+        a.speed,
+        bridge.modes_per_field(),
+        settings.duration_s,
+        settings.relative_tolerance,
+        a.like_study
+            .as_ref()
+            .map(|d| format!(": the settings of study {}", d.display()))
+            .unwrap_or_default()
+    );
     println!(
         "  {:<34} {:>9} {:>11} {:>8} {:>12} {:>9} {:>10} {:>8}",
         "configuration", "u [m]", "θ [deg]", "settled", "D [m]", "steps", "rhs evals", "wall [s]"

@@ -314,13 +314,16 @@ fn run_command(a: RunArgs) -> Result<u8> {
         .out
         .clone()
         .unwrap_or_else(|| PathBuf::from("out/optimize").join(&p.study.name));
+    let bridge_path = optimize::study::StudyConfig::resolve(study, &p.study.bridge);
     match stop_signals::stoppable(|| run_study(&p, &out, a.fresh, a.quiet, &STOP))? {
         Outcome::Finished { result, seconds } => {
             optimize::summary::print_result(&result, &out, Completion::Now { seconds });
+            print_check(&result, &bridge_path, &out)?;
             Ok(0)
         }
         Outcome::AlreadyFinished(result) => {
             optimize::summary::print_result(&result, &out, Completion::Earlier);
+            print_check(&result, &bridge_path, &out)?;
             Ok(0)
         }
         Outcome::Interrupted { kept_evaluations } => {
@@ -328,6 +331,30 @@ fn run_command(a: RunArgs) -> Result<u8> {
             Ok(stop_signals::stopped_code())
         }
     }
+}
+
+/// The best design in the engineer's quantities (mass, flutter speeds, response per speed with
+/// the study's settings) and the command that reproduces it.
+fn print_check(
+    r: &optimize::study_run::StudyResult,
+    bridge: &std::path::Path,
+    out: &std::path::Path,
+) -> Result<()> {
+    let check = optimize::best_design_check::check_best_design(r)?;
+    print!("{}", check.render(r.stroke_limits_m.as_deref()));
+    let speed = r
+        .effective_study
+        .post_flutter
+        .speeds_m_s
+        .last()
+        .copied()
+        .unwrap_or(65.0);
+    println!(
+        "  reproduce: aeroelastic simulate {} --like-study {} --speed {speed}",
+        bridge.display(),
+        out.display()
+    );
+    Ok(())
 }
 
 /// A whole-number option, checked against its range (`spec`, else ≥ 0) so that a negative

@@ -1,4 +1,4 @@
-//! `bridge`: analyses of the aeroelastic bridge model (MODEL.md): natural modes, linear
+//! `aeroelastic`: analyses of the aeroelastic bridge model (MODEL.md): natural modes, linear
 //! flutter loci and conditions, nonlinear time histories and bifurcation sweeps.
 //!
 //! Exit codes: 0 success, 2 bad input (usage, configuration, design, unwritable output),
@@ -16,7 +16,7 @@ use std::process::ExitCode;
 
 #[derive(Parser)]
 #[command(
-    name = "bridge",
+    name = "aeroelastic",
     version,
     about = "Aeroelastic analysis of suspension bridges with tuned mass damper arrays (MODEL.md)"
 )]

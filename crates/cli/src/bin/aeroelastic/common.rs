@@ -117,3 +117,49 @@ pub fn one_line(e: &anyhow::Error) -> String {
 pub fn num(x: f64) -> String {
     format!("{x:.6e}")
 }
+
+/// The settings a study was optimized with (`--like-study DIR`), from `DIR/result.json`'s
+/// `bridge_config` (the bridge with the study's overrides), and its `DIR/best_design.json`:
+/// checking an optimum with other settings (N = 8 and 1200 s instead of the study's N = 6 and
+/// 900 s) gives other numbers.
+pub struct StudySettings {
+    pub modes: i64,
+    pub duration_s: f64,
+    pub relative_tolerance: f64,
+    pub design: std::path::PathBuf,
+}
+
+/// Reads the settings of the study folder `dir` (see [`StudySettings`]).
+pub fn like_study(dir: &Path) -> Result<StudySettings> {
+    let not_a_study = |why: &str| -> anyhow::Error {
+        model::error::invalid(
+            "--like-study",
+            dir.display(),
+            "-",
+            format!("a study folder with result.json and best_design.json ({why})"),
+        )
+        .into()
+    };
+    let text = std::fs::read_to_string(dir.join("result.json"))
+        .map_err(|_| not_a_study("no readable result.json"))?;
+    let r: serde_json::Value =
+        serde_json::from_str(&text).map_err(|_| not_a_study("result.json is not JSON"))?;
+    let c = &r["bridge_config"];
+    let (Some(modes), Some(duration_s), Some(relative_tolerance)) = (
+        c["analysis"]["modes_per_field"].as_i64(),
+        c["simulation"]["duration_s"].as_f64(),
+        c["simulation"]["relative_tolerance"].as_f64(),
+    ) else {
+        return Err(not_a_study("result.json has no bridge_config"));
+    };
+    let design = dir.join("best_design.json");
+    if !design.exists() {
+        return Err(not_a_study("no best_design.json"));
+    }
+    Ok(StudySettings {
+        modes,
+        duration_s,
+        relative_tolerance,
+        design,
+    })
+}

@@ -1,4 +1,4 @@
-//! `bridge sweep`: the bifurcation diagram — LCO amplitude at l/4 against the wind speed for
+//! `aeroelastic sweep`: the bifurcation diagram — LCO amplitude at l/4 against the wind speed for
 //! the uncontrolled bridge and each design (MODEL.md §8, paper Fig. 5). All (design, speed)
 //! runs go to rayon in parallel; results are collected by index, so they do not depend on the
 //! thread count. Ctrl-C stops the runs in progress and keeps (and writes) the finished points.

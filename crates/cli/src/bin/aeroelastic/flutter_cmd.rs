@@ -1,4 +1,4 @@
-//! `bridge flutter`: frequency and damping loci over a wind-speed range and every flutter
+//! `aeroelastic flutter`: frequency and damping loci over a wind-speed range and every flutter
 //! condition (MODEL.md §6, paper Fig. 4), uncontrolled and with an absorber design.
 
 use crate::common::{check_speed_range, load_bridge, load_design, num};
@@ -40,6 +40,10 @@ pub struct Args {
     /// What the damping panels of loci.svg show.
     #[arg(long, default_value = "rate", value_parser = damping_axis())]
     damping: DampingAxis,
+    /// Analyse a study's best design with the study's N (DIR/result.json) and its design
+    /// DIR/best_design.json (explicit flags win).
+    #[arg(long, value_name = "DIR")]
+    like_study: Option<PathBuf>,
 }
 
 /// `--damping rate|ratio`.
@@ -65,8 +69,13 @@ struct Case {
     seconds: f64,
 }
 
-pub fn run(a: Args) -> Result<()> {
+pub fn run(mut a: Args) -> Result<()> {
     check_speed_range(a.from, a.to, a.step)?;
+    if let Some(dir) = &a.like_study {
+        let st = crate::common::like_study(dir)?;
+        a.modes = a.modes.or(Some(st.modes));
+        a.design = a.design.or(Some(st.design));
+    }
     let (_, bridge) = load_bridge(&a.config, a.modes)?;
     let design = match &a.design {
         Some(p) => Some(load_design(p, &bridge)?),
@@ -181,7 +190,7 @@ fn write_loci_csv(path: &std::path::Path, cases: &[Case]) -> model::Result<()> {
     csv.write(path)
 }
 
-/// What the columns of the flutter table mean (printed under it and in `bridge flutter --help`).
+/// What the columns of the flutter table mean (printed under it and in `aeroelastic flutter --help`).
 pub const COLUMNS: &str = "\
 Columns of the flutter table (one row per flutter condition, MODEL.md §6):
   U_f, f      wind speed and frequency at which a branch's damping crosses zero

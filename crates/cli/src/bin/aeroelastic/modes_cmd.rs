@@ -1,4 +1,4 @@
-//! `bridge modes`: the natural modes of the deck without wind (MODEL.md §4).
+//! `aeroelastic modes`: the natural modes of the deck without wind (MODEL.md §4).
 
 use crate::common::load_bridge;
 use anyhow::Result;

@@ -1,9 +1,9 @@
-//! `bridge continue`: the limit-cycle branches of the uncontrolled bridge and of each design,
+//! `aeroelastic continue`: the limit-cycle branches of the uncontrolled bridge and of each design,
 //! continued in the wind speed from every flutter condition (and optionally from the orbit a
 //! time simulation settles on), with Floquet stability and special points (folds, branch
 //! points, period doublings, Neimark–Sacker points) — paper Fig. 5 with its unstable parts
 //! (library: [`model::orbits::lco`]). `--with-sweep` overlays the time-domain sweep of
-//! `bridge sweep`. Ctrl-C keeps (and writes) the branches computed so far.
+//! `aeroelastic sweep`. Ctrl-C keeps (and writes) the branches computed so far.
 
 use crate::common::{
     check_speed, check_speed_range, interrupt_flag, load_bridge, load_designs, num,
@@ -56,7 +56,7 @@ pub struct Args {
     /// from the perturbation of MODEL.md §8 settles on at this wind speed [m/s].
     #[arg(long, allow_negative_numbers = true)]
     from_transient: Option<f64>,
-    /// Also run the time-domain sweep of `bridge sweep` and overlay its points.
+    /// Also run the time-domain sweep of `aeroelastic sweep` and overlay its points.
     #[arg(long)]
     with_sweep: bool,
     /// Wind-speed step of the sweep [m/s].
@@ -259,7 +259,7 @@ pub fn run(a: Args) -> Result<()> {
     Ok(())
 }
 
-/// The runs of `bridge sweep` (same simulator, settings and perturbation), in parallel.
+/// The runs of `aeroelastic sweep` (same simulator, settings and perturbation), in parallel.
 fn sweep(
     a: &Args,
     bridge: &Bridge,
