@@ -222,7 +222,8 @@ fn divergence_is_reported_with_time_and_speed() {
     assert!(!json.contains("NaN") && !json.contains("nan"));
 }
 
-/// The time-domain Hopf point agrees with the linear flutter speed within 0.05 m/s (issue 17;
+/// The time-domain Hopf point agrees with the linear flutter speed within 0.02 m/s (issue 17
+/// asked 0.05; measured: 53.1242 vs 53.1256 m/s at N = 6, 0.0014 m/s apart;
 /// the linear speed is located to 0.01 m/s and equals the continuation's Hopf point, MODEL.md
 /// §6). With only symmetric (odd k) initial terms the response stays symmetric (the loads of a
 /// symmetric state are symmetric), so the symmetric flutter mode alone bifurcates; the squared
@@ -242,7 +243,8 @@ fn time_domain_hopf_point_matches_linear_flutter_speed() {
         .find(|c| c.symmetry == model::modes::Symmetry::Symmetric)
         .unwrap()
         .speed_m_s;
-    let sim = Simulator::new(&bridge, &none, &settings(8000.0)).unwrap();
+    // Near the onset the cycle grows slowly (σ ∝ U − U_H): 30 000 s settle it at +0.5 m/s.
+    let sim = Simulator::new(&bridge, &none, &settings(30_000.0)).unwrap();
     let offsets = [0.5, 1.0, 1.5, 2.0, 2.5];
     let mut pts = Vec::new();
     for &d in &offsets {
@@ -289,7 +291,7 @@ fn time_domain_hopf_point_matches_linear_flutter_speed() {
     let hopf = linear + d0;
     assert!(b > 0.0, "A² must grow with U: {pts:?}");
     assert!(
-        (hopf - linear).abs() < 0.05,
+        (hopf - linear).abs() < 0.02,
         "time-domain Hopf {hopf} vs linear {linear} m/s (fit a {a}, b {b}, c {c}; {pts:?})"
     );
 }
