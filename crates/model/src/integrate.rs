@@ -1,6 +1,6 @@
 //! Adaptive explicit Runge–Kutta integration with dense output and switching events: the
-//! Dormand–Prince pairs DOPRI5 (order 5(4), 4th-order dense output, [`dopri5`]) and DOP853
-//! (order 8(5,3), 7th-order dense output, [`dop853`]) of Hairer, Nørsett & Wanner, *Solving
+//! Dormand–Prince pairs DOPRI5 (order 5(4), 4th-order dense output, `dopri5`) and DOP853
+//! (order 8(5,3), 7th-order dense output, `dop853`) of Hairer, Nørsett & Wanner, *Solving
 //! ODEs I*, §II.4–II.6 and their codes `dopri5.f` / `dop853.f` (step-size control, `hinit`,
 //! `contd5` / `contd8`).
 //!

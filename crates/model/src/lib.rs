@@ -1,6 +1,6 @@
 //! # model — aeroelastic suspension bridge with arrays of tuned mass dampers
 //!
-//! Implements `shared/MODEL.md` (Casalotti, Arena, Lacarbonara): the nondimensional
+//! Implements the model statement `MODEL.md` of the project (Casalotti, Arena, Lacarbonara): the nondimensional
 //! continuum model of a suspension bridge deck hung from two cables,
 //!
 //! ```text

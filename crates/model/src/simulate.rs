@@ -228,7 +228,7 @@ impl<'a> Simulator<'a> {
 
     /// As [`Simulator::run_from`], with a watcher called after every accepted step with the
     /// response so far; when it returns true the run ends there with
-    /// [`SimulationSummary::abandoned`] set (an optimizer's early abandonment: the traveled
+    /// [`SimulationSummary::abandoned_at_s`] set (an optimizer's early abandonment: the traveled
     /// distance and the strokes only grow).
     pub fn run_watched(
         &self,

@@ -9,8 +9,9 @@
 //! ```
 //!
 //! [`study`] reads the study document, [`space`] maps normalized coordinates to designs,
-//! [`objective`] implements argmin's `CostFunction`, [`solver`] drives argmin's particle swarm
-//! and Nelder–Mead with [`checkpoint`]ing; [`tuning`] solves the linear-TMD allocation LP with
+//! [`objective`] evaluates designs (the `StudyObjective` trait the solvers call), [`solver`]
+//! drives argmin's particle swarm and Nelder–Mead, [`staged`] the CMA-ES stages ([`cmaes`]),
+//! with [`checkpoint`]ing; [`tuning`] solves the linear-TMD allocation LP with
 //! clarabel and tunes by Den Hartog; [`study_run`] runs one study into a folder (locked by
 //! [`folder_lock`]), [`batch`] a list, [`chart`] a grid of them (VE vs H), and [`report`]
 //! compares the results; [`summary`] words a result in physical units; [`slurm`] writes a
