@@ -328,5 +328,8 @@ fn tune_gives_a_design_that_raises_the_flutter_speed() {
         .and_then(|x| x.parse().ok())
         .unwrap_or_else(|| panic!("no tuned flutter speed in: {printed}"));
     let checked = v["flutter_speed_m_s"].as_f64().unwrap();
-    assert!((tuned - checked).abs() < 0.01, "tune {tuned} vs flutter {checked}");
+    assert!(
+        (tuned - checked).abs() < 0.01,
+        "tune {tuned} vs flutter {checked}"
+    );
 }

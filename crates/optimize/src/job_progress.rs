@@ -1,16 +1,16 @@
 //! Progress of a phase made of independent jobs (the report's flutter analyses, time
-//! histories and sweep points): an indicatif bar when stderr is a terminal, otherwise one plain
+//! histories and sweep points): a bar when stderr is a terminal and the program installed a
+//! [`crate::progress_display`], otherwise one plain
 //! line per finished job (for log files and cluster jobs), nothing when quiet. Thread-safe, so
 //! rayon workers report as they finish.
 
-use indicatif::{ProgressBar, ProgressStyle};
-use std::io::IsTerminal;
+use crate::progress_display::Bar;
 use std::sync::Mutex;
 use std::time::Instant;
 
 /// How progress is shown.
 enum Display {
-    Bar(ProgressBar),
+    Bar(Box<dyn Bar>),
     Lines,
     Hidden,
 }
@@ -30,18 +30,11 @@ impl JobProgress {
     pub fn new(label: &str, total: u64, quiet: bool) -> JobProgress {
         let display = if quiet {
             Display::Hidden
-        } else if std::io::stderr().is_terminal() {
-            let bar = ProgressBar::new(total);
-            bar.set_style(
-                ProgressStyle::with_template(
-                    "{prefix} {bar:30} {pos}/{len} jobs {elapsed_precise} (ETA {eta}) {wide_msg}",
-                )
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-            );
-            bar.set_prefix(label.to_string());
-            Display::Bar(bar)
         } else {
-            Display::Lines
+            match crate::progress_display::bar(label, "jobs", total, 0) {
+                Some(bar) => Display::Bar(bar),
+                None => Display::Lines,
+            }
         };
         JobProgress {
             display,
@@ -75,7 +68,7 @@ impl JobProgress {
     /// Removes the bar (the plain lines stay).
     pub fn finish(&self) {
         if let Display::Bar(b) = &self.display {
-            b.finish_and_clear();
+            b.finish();
         }
     }
 }

@@ -34,6 +34,7 @@ pub mod job_progress;
 pub mod linear_objective;
 pub mod objective;
 pub mod progress;
+pub mod progress_display;
 pub mod report;
 pub mod robustness;
 pub mod seed_designs;

@@ -1,14 +1,14 @@
 //! Progress of a study run, counted in objective evaluations (the unit of work): a progress
-//! bar on a terminal, one plain line per solver iteration otherwise (log files, cluster jobs).
+//! bar on a terminal (drawn by the program's [`crate::progress_display`]), one plain line per
+//! solver iteration otherwise (log files, cluster jobs).
 //!
 //! The estimate of the remaining time is the wall time per evaluation of this session times
 //! the evaluations left, so it neither jumps between redraws nor counts resumed work as done
 //! in no time; the elapsed time includes the sessions before a resume.
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::io::IsTerminal;
+use crate::progress_display::Bar;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// Progress reporter of one study run.
 pub struct Progress {
@@ -20,7 +20,7 @@ pub struct Progress {
     started: Instant,
     /// Wall time of the sessions before this one (s).
     elapsed_before: f64,
-    bar: Option<ProgressBar>,
+    bar: Option<Box<dyn Bar>>,
     plain: bool,
 }
 
@@ -28,21 +28,12 @@ impl Progress {
     /// A reporter for `planned` evaluations of which `done` were made by earlier sessions
     /// that took `elapsed_before` seconds; `quiet` reports nothing.
     pub fn new(name: &str, planned: u64, done: u64, elapsed_before: f64, quiet: bool) -> Progress {
-        let terminal = std::io::stderr().is_terminal();
-        let bar = (!quiet && terminal).then(|| {
-            let b = ProgressBar::with_draw_target(
-                Some(planned.max(done)),
-                ProgressDrawTarget::stderr(),
-            );
-            b.set_style(
-                ProgressStyle::with_template("{prefix} {bar:30} {pos}/{len} evaluations {msg}")
-                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
-            );
-            b.set_prefix(name.to_string());
-            b.set_position(done);
-            b.enable_steady_tick(Duration::from_secs(1));
-            b
-        });
+        let bar = if quiet {
+            None
+        } else {
+            crate::progress_display::bar(name, "evaluations", planned.max(done), done)
+        };
+        let plain = !quiet && bar.is_none();
         Progress {
             name: name.to_string(),
             planned: planned.max(done),
@@ -51,7 +42,7 @@ impl Progress {
             started: Instant::now(),
             elapsed_before,
             bar,
-            plain: !quiet && !terminal,
+            plain,
         }
     }
 
@@ -106,7 +97,7 @@ impl Progress {
     /// Removes the bar.
     pub fn finish(&self) {
         if let Some(b) = &self.bar {
-            b.finish_and_clear();
+            b.finish();
         }
     }
 }

@@ -30,6 +30,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 mod cluster;
 mod stop_signals;
+mod terminal_progress;
 
 #[derive(Parser)]
 #[command(
@@ -219,6 +220,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     install_ctrlc();
     stop_signals::install();
+    terminal_progress::install();
     let result = match cli.command {
         Some(Command::Tune(a)) => whole("--min-pairs", Some(a.min_pairs), Some(MIN_PAIRS))
             .and_then(|pairs| {
