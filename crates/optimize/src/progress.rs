@@ -129,7 +129,7 @@ mod tests {
     fn remaining_time_ignores_resumed_work() {
         let p = Progress::new("t", 100, 50, 10.0, true);
         assert!(p.remaining().is_none());
-        std::thread::sleep(Duration::from_millis(20));
+        std::thread::sleep(std::time::Duration::from_millis(20));
         p.evaluation();
         let r = p.remaining().expect("one evaluation done");
         // ≥ 20 ms per evaluation × 49 left.
