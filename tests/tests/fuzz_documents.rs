@@ -11,7 +11,7 @@
 use e2e::mutation::{apply, check_refusal, render, KINDS};
 use e2e::{repo_root, run_in, temp_dir};
 use optimize::document_check::check_document;
-use optimize::exit_code::exit_code;
+use optimize::error_class::{classify, ErrorClass};
 use proptest::prelude::*;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
@@ -91,7 +91,11 @@ fn check_error(kind: Kind, e: &anyhow::Error, numeric_only: bool) {
         .map(|c| c.to_string())
         .collect::<Vec<_>>()
         .join(": ");
-    assert_eq!(exit_code(e), 2, "not a bad-input error ({kind:?}): {msg}");
+    assert_eq!(
+        classify(e),
+        ErrorClass::BadInput,
+        "not a bad-input error (exit 2) ({kind:?}): {msg}"
+    );
     if matches!(kind, Kind::Checkpoint(_)) && msg.contains("checkpoint") {
         assert!(msg.contains("--fresh") && !msg.contains('\n'), "{msg}");
     } else if msg.contains("cannot read") || msg.contains("No such file") {

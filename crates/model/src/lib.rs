@@ -12,46 +12,31 @@
 //! linearized for flutter (§6), and controlled by visco-elastic or hysteretic (Bouc–Wen)
 //! tuned mass dampers (§7).
 //!
-//! Layout: [`config`] and [`design`] read the physical JSON documents; [`units`] converts to
-//! the nondimensional form; [`bridge`] builds the model ([`cable`], [`galerkin`], [`aero`]);
-//! [`modes`] and [`flutter`] are the linear analyses ([`linear`], [`eigen`]); [`absorber`]
-//! holds the restoring laws.
+//! Layout, one folder per layer: [`physics`] (the model: [`bridge`], [`cable`], [`galerkin`],
+//! [`modes`], [`aero`], [`absorber`], [`assembly`], [`linear`], [`units`]), [`numerics`]
+//! (integrators, eigen-solvers, quadrature), [`analysis`] ([`flutter`], [`simulate`],
+//! [`orbits`]), [`io`] (the documents: [`config`], [`design`], [`json`], [`fields`]) and
+//! [`figures`]. Every module is also re-exported at the root (`model::flutter`).
 
-pub mod absorber;
-pub mod aero;
-pub mod aero_loads;
-pub mod assembly;
-pub mod atan;
-pub mod branch_figure;
-pub mod bridge;
-pub mod cable;
-pub mod complex;
-pub mod config;
-pub mod dense_root;
-pub mod design;
-pub mod document_kind;
-pub mod eigen;
+pub mod analysis;
 pub mod error;
-pub mod fields;
 pub mod figures;
-pub mod fit;
-pub mod flutter;
-pub mod galerkin;
-pub mod hqr;
-pub mod hysteretic_tuning;
-pub mod integrate;
 pub mod io;
-pub mod json;
-pub mod linear;
-pub mod modes;
-pub mod orbits;
-pub mod paper_figures;
-pub mod quadrature;
-pub mod response;
-pub mod simd;
-pub mod simulate;
-pub mod turning_points;
-pub mod units;
+pub mod numerics;
+pub mod physics;
+
+// Every module at the crate root too, so that a path names a concept (`model::flutter`) and
+// not its layer.
+pub use analysis::{flutter, orbits, response, simulate};
+pub use figures::{branch_figure, paper_figures};
+pub use io::{config, design, document_kind, fields, json};
+pub use numerics::{
+    atan, complex, dense_root, eigen, fit, hqr, integrate, quadrature, simd, turning_points,
+};
+pub use physics::{
+    absorber, aero, aero_loads, assembly, bridge, cable, galerkin, hysteretic_tuning, linear,
+    modes, units,
+};
 
 pub use bridge::Bridge;
 pub use config::BridgeConfig;

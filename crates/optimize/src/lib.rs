@@ -16,36 +16,29 @@
 //! [`folder_lock`]), [`batch`] a list, [`chart`] a grid of them (VE vs H), and [`report`]
 //! compares the results; [`summary`] words a result in physical units; [`slurm`] writes a
 //! batch's job-array scripts and [`status`] reads the state of its study folders.
+//!
+//! Layout, one folder per layer: [`problem`] (what is optimized), [`search`] (how),
+//! [`persist`] (checkpoints and locks), [`workflow`] (studies, batches, reports, charts) and
+//! [`cluster`] (Slurm, status); every module is also re-exported at the root. The library
+//! draws nothing on the terminal and exits no process: progress goes through
+//! [`progress_display`], errors are classified by [`error_class`].
 
-pub mod batch;
-pub mod best_design_check;
-pub mod cell_evaluation;
-pub mod chart;
-pub mod chart_figure;
-pub mod chart_invariants;
-pub mod chart_report;
-pub mod checkpoint;
-pub mod cmaes;
-pub mod document_check;
-pub mod evaluator;
-pub mod exit_code;
-pub mod folder_lock;
-pub mod job_progress;
-pub mod linear_objective;
-pub mod objective;
-pub mod progress;
-pub mod progress_display;
-pub mod report;
-pub mod robustness;
-pub mod seed_designs;
-pub mod simplex;
-pub mod slurm;
-pub mod solver;
-pub mod space;
-pub mod staged;
-pub mod status;
-pub mod study;
-pub mod study_run;
-pub mod summary;
-pub mod swarm;
-pub mod tuning;
+pub mod cluster;
+pub mod error_class;
+pub mod persist;
+pub mod problem;
+pub mod search;
+pub mod workflow;
+
+// Every module at the crate root too, so that a path names a concept (`optimize::chart`) and
+// not its layer.
+pub use cluster::{slurm, status};
+pub use persist::{checkpoint, folder_lock};
+pub use problem::{linear_objective, objective, robustness, space, study, tuning};
+pub use search::{
+    cmaes, evaluator, progress, progress_display, seed_designs, simplex, solver, staged, swarm,
+};
+pub use workflow::{
+    batch, best_design_check, cell_evaluation, chart, chart_figure, chart_invariants, chart_report,
+    document_check, job_progress, report, study_run, summary,
+};

@@ -254,7 +254,7 @@ fn main() -> ExitCode {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
             eprintln!("error: {}", one_line(&e));
-            ExitCode::from(optimize::exit_code::exit_code(&e))
+            ExitCode::from(exit_code(&e))
         }
     }
 }
@@ -373,6 +373,16 @@ fn whole(
         None => {}
     }
     Ok(Some(v as u64))
+}
+
+/// Exit code of a failure: 2 bad input, 130 interrupted, 1 a failed computation.
+fn exit_code(e: &anyhow::Error) -> u8 {
+    use optimize::error_class::{classify, ErrorClass};
+    match classify(e) {
+        ErrorClass::BadInput => 2,
+        ErrorClass::Interrupted => 130,
+        ErrorClass::Failed => 1,
+    }
 }
 
 fn one_line(e: &anyhow::Error) -> String {

@@ -5,6 +5,9 @@
 //! matter, its own marker), so that curves stay apart in grey print and for colour-blind readers.
 //! Tick labels of an axis all have the same number of decimals, and never read "-0".
 
+pub mod branch_figure;
+pub mod paper_figures;
+
 use plotters::coord::ranged1d::Ranged;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;

@@ -1,6 +1,16 @@
 //! Output files: atomic writes (temporary file, fsync, rename) so that an interrupted run
 //! never leaves a half-written result, and an up-front check that the output folder is
 //! writable before any work starts.
+//!
+//! The documents a user writes, read and checked here: [`config`] (the bridge), [`design`]
+//! (an absorber array), the JSON reader with its one-line messages ([`json`]), the field
+//! ranges ([`fields`]) and which document a file is ([`document_kind`]).
+
+pub mod config;
+pub mod design;
+pub mod document_kind;
+pub mod fields;
+pub mod json;
 
 use crate::error::{ModelError, Result};
 use std::fs;

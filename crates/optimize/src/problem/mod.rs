@@ -1,0 +1,11 @@
+//! The design problem: the study document ([`study`]), the design space it spans over a base
+//! design ([`space`]), the objectives that score a design — the post-flutter simulation
+//! metric and the flutter speed ([`objective`]), the linear growth rates ([`linear_objective`])
+//! — and their robust worst case ([`robustness`]); the linear-TMD tuning LP ([`tuning`]).
+
+pub mod linear_objective;
+pub mod objective;
+pub mod robustness;
+pub mod space;
+pub mod study;
+pub mod tuning;
