@@ -138,3 +138,55 @@ fn status_of_the_committed_chart() {
         "{text}"
     );
 }
+
+/// Every number of `results/flutter/flutter.json` (README, Fig. 4) is what the README's command
+/// computes now, to 1e-9 relative (issue 19, item 6: it had gone stale by 1e-5 in the
+/// frequencies); the strings and the shape of the document are equal.
+#[test]
+fn committed_flutter_results_match_a_fresh_run() {
+    let out = temp_dir("flutter-fresh");
+    let o = run(
+        "aeroelastic",
+        &[
+            "flutter",
+            "configs/runyang.json",
+            "--design",
+            "configs/designs/ve-paper.json",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fresh = e2e::read_json(&out.join("flutter.json"));
+    let committed = e2e::read_json(&repo_root().join("results/flutter/flutter.json"));
+    fn same(a: &serde_json::Value, b: &serde_json::Value, path: &str) {
+        use serde_json::Value::*;
+        match (a, b) {
+            (Number(x), Number(y)) => {
+                let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+                assert!(
+                    (x - y).abs() <= 1e-9 * x.abs().max(y.abs()) + 1e-12,
+                    "{path}: committed {x} vs fresh {y}"
+                );
+            }
+            (Array(x), Array(y)) => {
+                assert_eq!(x.len(), y.len(), "{path}: lengths");
+                for (i, (p, q)) in x.iter().zip(y).enumerate() {
+                    same(p, q, &format!("{path}[{i}]"));
+                }
+            }
+            (Object(x), Object(y)) => {
+                assert_eq!(
+                    x.keys().collect::<Vec<_>>(),
+                    y.keys().collect::<Vec<_>>(),
+                    "{path}: fields"
+                );
+                for (k, p) in x {
+                    same(p, &y[k], &format!("{path}.{k}"));
+                }
+            }
+            _ => assert_eq!(a, b, "{path}"),
+        }
+    }
+    same(&committed, &fresh, "flutter.json");
+}

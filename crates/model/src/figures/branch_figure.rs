@@ -74,9 +74,11 @@ fn runs(points: &[LcoPoint]) -> Vec<(bool, Vec<&LcoPoint>)> {
 
 /// Writes the two-panel diagram over `range` (m/s) into `path`.
 pub fn branch_diagram(path: &Path, range: (f64, f64), cases: &[DiagramCase]) -> Result<(), String> {
-    let root = SVGBackend::new(path, (1120, 460)).into_drawing_area();
+    let root = SVGBackend::new(path, (1120, 540)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let areas = root.split_evenly((1, 2));
+    // The legend below the panels, where it cannot cover a branch.
+    let (top, strip) = root.split_vertically(460);
+    let areas = top.split_evenly((1, 2));
     let panels: [Panel; 2] = [
         (
             "LCO amplitude max|u(l/4)| (continued)",
@@ -95,8 +97,113 @@ pub fn branch_diagram(path: &Path, range: (f64, f64), cases: &[DiagramCase]) -> 
         draw_panel(area, range, title, label, pick, pick_sweep, cases)
             .map_err(|e| format!("{}: {e}", path.display()))?;
     }
+    draw_legend(&strip, cases).map_err(|e| format!("{}: {e}", path.display()))?;
     root.present()
         .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(())
+}
+
+/// The legend strip: one entry per configuration (its colour), the line styles, the special
+/// points that occur and the sweep markers, laid out in rows.
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    cases: &[DiagramCase],
+) -> Result<(), Box<dyn std::error::Error + 'static>>
+where
+    DB::ErrorType: 'static,
+{
+    let grey = RGBColor(90, 90, 90);
+    let width = area.dim_in_pixel().0 as i32;
+    let font = ("sans-serif", 14).into_font();
+    let (mut x, mut y) = (70, 14);
+    let mut entry = |draw_key: &dyn Fn(
+        &DrawingArea<DB, plotters::coord::Shift>,
+        (i32, i32),
+    ) -> Result<(), Box<dyn std::error::Error + 'static>>,
+                     text: &str|
+     -> Result<(), Box<dyn std::error::Error + 'static>> {
+        let w = 34 + 7 * text.chars().count() as i32 + 24;
+        if x + w > width - 10 {
+            x = 70;
+            y += 22;
+        }
+        draw_key(area, (x, y))?;
+        area.draw(&Text::new(
+            text.to_string(),
+            (x + 30, y - 7),
+            font.clone().color(&BLACK),
+        ))?;
+        x += w;
+        Ok(())
+    };
+    for (ci, c) in cases.iter().enumerate() {
+        let col = colour(ci);
+        entry(
+            &|a, (x, y)| {
+                a.draw(&PathElement::new(
+                    vec![(x, y), (x + 24, y)],
+                    col.stroke_width(3),
+                ))?;
+                Ok(())
+            },
+            c.name,
+        )?;
+    }
+    entry(
+        &|a, (x, y)| {
+            a.draw(&PathElement::new(
+                vec![(x, y), (x + 24, y)],
+                grey.stroke_width(2),
+            ))?;
+            Ok(())
+        },
+        "stable",
+    )?;
+    entry(
+        &|a, (x, y)| {
+            for k in 0..3 {
+                let x0 = x + 9 * k;
+                a.draw(&PathElement::new(
+                    vec![(x0, y), (x0 + 5, y)],
+                    grey.stroke_width(2),
+                ))?;
+            }
+            Ok(())
+        },
+        "unstable",
+    )?;
+    for kind in [
+        SpecialKind::Hopf,
+        SpecialKind::Fold,
+        SpecialKind::BranchPoint,
+        SpecialKind::PeriodDoubling,
+        SpecialKind::NeimarkSacker,
+    ] {
+        let used = cases.iter().any(|c| {
+            c.branches
+                .iter()
+                .any(|b| b.iter().any(|p| p.special == Some(kind)))
+        });
+        if used {
+            entry(
+                &|a, (x, y)| {
+                    a.draw(&marker_element::<DB>(kind, (x + 12, y), grey))?;
+                    Ok(())
+                },
+                kind.display_name(),
+            )?;
+        }
+    }
+    if cases.iter().any(|c| !c.sweep.is_empty()) {
+        entry(
+            &|a, (x, y)| {
+                a.draw(&Circle::new((x + 6, y), 3, grey.mix(0.5).filled()))?;
+                a.draw(&Circle::new((x + 18, y), 3, grey.mix(0.6).stroke_width(1)))?;
+                Ok(())
+            },
+            "sweep: settled, not settled",
+        )?;
+    }
     Ok(())
 }
 
@@ -144,7 +251,6 @@ where
     let clip = |v: f64| v.clamp(0.0, y1);
     for (ci, c) in cases.iter().enumerate() {
         let col = colour(ci);
-        let mut labelled = false;
         for b in &c.branches {
             for (stable, run) in runs(b) {
                 let pts: Vec<(f64, f64)> = run
@@ -157,14 +263,7 @@ where
                 }
                 let style = col.stroke_width(2);
                 if stable {
-                    let s = chart.draw_series(LineSeries::new(pts, style))?;
-                    if !labelled {
-                        s.label(format!("{} (stable)", c.name))
-                            .legend(move |(x, y)| {
-                                PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2))
-                            });
-                        labelled = true;
-                    }
+                    chart.draw_series(LineSeries::new(pts, style))?;
                 } else {
                     chart.draw_series(DashedLineSeries::new(pts, 6, 4, style))?;
                 }
@@ -187,51 +286,6 @@ where
             chart.draw_series(std::iter::once(Circle::new(at, 3, style)))?;
         }
     }
-    // Legend entries for the line styles and markers.
-    let grey = RGBColor(90, 90, 90);
-    chart
-        .draw_series(DashedLineSeries::new(
-            std::iter::empty::<(f64, f64)>(),
-            6,
-            4,
-            grey.stroke_width(2),
-        ))?
-        .label("unstable (dashed)")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], grey.stroke_width(2)));
-    let used: Vec<SpecialKind> = [
-        SpecialKind::Hopf,
-        SpecialKind::Fold,
-        SpecialKind::BranchPoint,
-        SpecialKind::PeriodDoubling,
-        SpecialKind::NeimarkSacker,
-    ]
-    .into_iter()
-    .filter(|k| {
-        cases.iter().any(|c| {
-            c.branches
-                .iter()
-                .any(|b| b.iter().any(|p| p.special == Some(*k)))
-        })
-    })
-    .collect();
-    for kind in used {
-        chart
-            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
-            .label(kind.label())
-            .legend(move |(x, y)| marker_element::<DB>(kind, (x + 8, y), grey));
-    }
-    if cases.iter().any(|c| !c.sweep.is_empty()) {
-        chart
-            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())?
-            .label("sweep (● settled, ○ not)")
-            .legend(move |(x, y)| Circle::new((x + 8, y), 3, grey.filled()));
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.5))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()?;
     Ok(())
 }
 

@@ -401,7 +401,7 @@ impl Chart {
         self.cell_dir(cell).join(format!("answer-{stage}.json"))
     }
 
-    fn relative(&self, p: &Path) -> PathBuf {
+    pub fn relative(&self, p: &Path) -> PathBuf {
         if p.is_absolute() {
             p.to_path_buf()
         } else {

@@ -117,20 +117,58 @@ pub fn chart_svg(
             feasible: vec![true, true],
         });
     }
-    draw(path, speed, (m0, m1), &amplitude_lines, &flutter_lines)
-        .map_err(|e| format!("{}: {e}", path.display()))
+    // Coincident cells (every law and limit at the same value) stay visible: each line is
+    // moved sideways by a fixed fraction of the mass range (a dodge), the uncontrolled
+    // reference not.
+    let lines = (2 * c.stroke_limits_m.len()) as f64;
+    let step = 0.012 * (m1 - m0).max(1e-3);
+    for group in [&mut amplitude_lines, &mut flutter_lines] {
+        for (i, l) in group.iter_mut().enumerate() {
+            if l.law.is_some() {
+                let dx = (i as f64 - (lines - 1.0) / 2.0) * step;
+                l.points.iter_mut().for_each(|p| p.0 += dx);
+            }
+        }
+    }
+    let title = format!(
+        "Design chart {}: VE vs H per total device mass (N = {}, optimized on D over 900 s, \
+         evaluated over {} s)",
+        c.name,
+        chart_modes(chart),
+        c.evaluation.duration_s
+    );
+    draw(
+        path,
+        &title,
+        speed,
+        (m0, m1),
+        &amplitude_lines,
+        &flutter_lines,
+    )
+    .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// The chart's N (from its visco-elastic study, as its cells run), for the title.
+fn chart_modes(chart: &Chart) -> String {
+    crate::study::StudyConfig::load(&chart.relative(&chart.config.viscoelastic_study))
+        .ok()
+        .and_then(|s| s.modes_per_field)
+        .map_or("of the bridge configuration".into(), |n| n.to_string())
 }
 
 fn draw(
     path: &Path,
+    title: &str,
     speed: f64,
     (m0, m1): (f64, f64),
     amplitude: &[Line],
     flutter: &[Line],
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let root = SVGBackend::new(path, (1200, 560)).into_drawing_area();
+    let root = SVGBackend::new(path, (1200, 600)).into_drawing_area();
     root.fill(&WHITE)?;
-    let (plots, legend) = root.split_vertically(440);
+    let (heading, body) = root.split_vertically(40);
+    heading.draw(&Text::new(title.to_string(), (20, 12), ("sans-serif", 19)))?;
+    let (plots, legend) = body.split_vertically(440);
     let panels = plots.split_evenly((1, 2));
     let pad = 0.05 * (m1 - m0).max(1e-3);
     let x = (m0 - pad)..(m1 + pad);
@@ -156,6 +194,7 @@ fn draw(
     left.configure_mesh()
         .x_desc("total device mass [% of m_d·l]")
         .y_desc("u [m] (log scale)")
+        .y_labels(16)
         .x_label_formatter(&|v| format!("{v:.1}"))
         .y_label_formatter(&|v| format!("{v}"))
         .draw()?;
@@ -218,7 +257,8 @@ fn draw(
     let rows = entries.len().div_ceil(cols) as i32;
     legend.draw(&Text::new(
         "filled marker: optimum within its stroke limit; hollow: the best design found is over \
-         the limit (not a valid design)",
+         the limit (not a valid design). Only the markers are computed cells (lines join them); \
+         lines are moved sideways so that equal values stay visible.",
         (40, 25 + rows * 28 - 8),
         ("sans-serif", 15),
     ))?;

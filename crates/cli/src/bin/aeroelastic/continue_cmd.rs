@@ -509,7 +509,7 @@ fn print_summary(cases: &[Case]) {
             for s in &b.special_points {
                 println!(
                     "    {:<16} at {:.2} m/s (bracket {:.3}–{:.3}), max|u(l/4)| = {:.3} m",
-                    s.kind.label(),
+                    s.kind.display_name(),
                     s.speed_m_s,
                     s.bracket_m_s.0.min(s.bracket_m_s.1),
                     s.bracket_m_s.0.max(s.bracket_m_s.1),

@@ -115,6 +115,17 @@ pub enum SpecialKind {
 
 impl SpecialKind {
     /// Short label (CSV, figure legend).
+    /// The name in a figure or a sentence ("Hopf", "Neimark–Sacker").
+    pub fn display_name(self) -> &'static str {
+        match self {
+            SpecialKind::Hopf => "Hopf",
+            SpecialKind::Fold => "fold",
+            SpecialKind::BranchPoint => "branch point",
+            SpecialKind::PeriodDoubling => "period doubling",
+            SpecialKind::NeimarkSacker => "Neimark–Sacker",
+        }
+    }
+
     pub fn label(self) -> &'static str {
         match self {
             SpecialKind::Hopf => "hopf",
