@@ -886,11 +886,20 @@ impl Chart {
     }
 }
 
-/// `optimize chart CHART`: runs, evaluates and draws; returns the exit code.
-pub fn chart_command(path: &Path, quiet: bool, stop: &'static AtomicBool) -> Result<u8> {
+/// How `optimize chart` ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ChartOutcome {
+    /// Every cell ran; `chart.md` and the figures are written.
+    Finished,
+    /// Stopped (Ctrl-C or a signal) after checkpointing; rerun to resume.
+    Interrupted,
+}
+
+/// `optimize chart CHART`: runs, evaluates and draws.
+pub fn chart_command(path: &Path, quiet: bool, stop: &'static AtomicBool) -> Result<ChartOutcome> {
     let chart = Chart::load(path)?;
     match chart.run(quiet, stop)? {
-        None => Ok(130),
+        None => Ok(ChartOutcome::Interrupted),
         Some(cells) => {
             chart.write(&cells)?;
             let mut s = String::new();
@@ -900,7 +909,7 @@ pub fn chart_command(path: &Path, quiet: bool, stop: &'static AtomicBool) -> Res
                 chart.root.display()
             );
             println!("{s}");
-            Ok(0)
+            Ok(ChartOutcome::Finished)
         }
     }
 }

@@ -32,7 +32,7 @@ pub fn tune_command(
     spacing_m: f64,
     min_pairs: usize,
     out: &Path,
-) -> Result<u8> {
+) -> Result<()> {
     crate::study::spec::MASS_BUDGET.check_at("--mass-fraction", mass_fraction)?;
     let spacing = model::fields::FieldSpec::new("--spacing", "m", Bound::LeftOpen(0.0, 1e4));
     spacing.check(spacing_m)?;
@@ -127,7 +127,7 @@ pub fn tune_command(
         speed(u1)
     );
     println!("wrote {}/{{tuned-ve.json, tuning.json}}", out.display());
-    Ok(0)
+    Ok(())
 }
 
 /// Figures of merit of one configuration.
@@ -151,7 +151,7 @@ pub fn report_command(
     duration_s: f64,
     sweep: bool,
     quiet: bool,
-) -> Result<u8> {
+) -> Result<()> {
     model::config::spec::DURATION.check_at("--duration", duration_s)?;
     if dirs.is_empty() {
         return Err(model::ModelError::Usage(
@@ -383,7 +383,7 @@ pub fn report_command(
     write_atomic(&out.join("report.md"), md.as_bytes()).context("writing report.md")?;
     println!("{md}");
     println!("wrote {}/report.md and figures", out.display());
-    Ok(0)
+    Ok(())
 }
 
 fn slug(s: &str) -> String {

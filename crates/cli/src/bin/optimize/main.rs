@@ -226,19 +226,18 @@ fn main() -> ExitCode {
             .and_then(|pairs| {
                 let pairs = pairs.unwrap_or(1) as usize;
                 optimize::report::tune_command(&a.config, a.mass_fraction, a.spacing, pairs, &a.out)
+                    .map(|()| 0)
             }),
         Some(Command::Report(a)) => {
             optimize::report::report_command(&a.dirs, &a.out, a.duration, !a.no_sweep, a.quiet)
+                .map(|()| 0)
         }
         Some(Command::Slurm(a)) => cluster::slurm_command(a),
         Some(Command::Status(a)) => cluster::status_command(a),
         Some(Command::Chart(a)) => stop_signals::stoppable(|| {
-            optimize::chart::chart_command(&a.chart, a.quiet, &STOP).map(|code| {
-                if code == 130 {
-                    stop_signals::stopped_code()
-                } else {
-                    code
-                }
+            optimize::chart::chart_command(&a.chart, a.quiet, &STOP).map(|outcome| match outcome {
+                optimize::chart::ChartOutcome::Finished => 0,
+                optimize::chart::ChartOutcome::Interrupted => stop_signals::stopped_code(),
             })
         }),
         Some(Command::Check(a)) => a.files.iter().try_fold(0, |code, f| {
