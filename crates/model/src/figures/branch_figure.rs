@@ -103,6 +103,13 @@ pub fn branch_diagram(path: &Path, range: (f64, f64), cases: &[DiagramCase]) -> 
     Ok(())
 }
 
+/// Draws a legend key at a pixel position of the strip.
+type KeyDrawer<'a, DB> = dyn Fn(
+        &DrawingArea<DB, plotters::coord::Shift>,
+        (i32, i32),
+    ) -> Result<(), Box<dyn std::error::Error + 'static>>
+    + 'a;
+
 /// The legend strip: one entry per configuration (its colour), the line styles, the special
 /// points that occur and the sweep markers, laid out in rows.
 fn draw_legend<DB: DrawingBackend>(
@@ -116,10 +123,7 @@ where
     let width = area.dim_in_pixel().0 as i32;
     let font = ("sans-serif", 14).into_font();
     let (mut x, mut y) = (70, 14);
-    let mut entry = |draw_key: &dyn Fn(
-        &DrawingArea<DB, plotters::coord::Shift>,
-        (i32, i32),
-    ) -> Result<(), Box<dyn std::error::Error + 'static>>,
+    let mut entry = |draw_key: &KeyDrawer<'_, DB>,
                      text: &str|
      -> Result<(), Box<dyn std::error::Error + 'static>> {
         let w = 34 + 7 * text.chars().count() as i32 + 24;
