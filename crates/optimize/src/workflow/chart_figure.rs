@@ -190,11 +190,13 @@ fn draw(
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(60)
-        .build_cartesian_2d(x.clone(), (y0..y1).log_scale())?;
+        .build_cartesian_2d(
+            x.clone(),
+            (y0..y1).log_scale().with_key_points(log_ticks(y0, y1)),
+        )?;
     left.configure_mesh()
         .x_desc("total device mass [% of m_d·l]")
         .y_desc("u [m] (log scale)")
-        .y_labels(16)
         .x_label_formatter(&|v| format!("{v:.1}"))
         .y_label_formatter(&|v| format!("{v}"))
         .draw()?;
@@ -255,15 +257,39 @@ fn draw(
         ))?;
     }
     let rows = entries.len().div_ceil(cols) as i32;
-    legend.draw(&Text::new(
+    for (k, note) in [
         "filled marker: optimum within its stroke limit; hollow: the best design found is over \
-         the limit (not a valid design). Only the markers are computed cells (lines join them); \
-         lines are moved sideways so that equal values stay visible.",
-        (40, 25 + rows * 28 - 8),
-        ("sans-serif", 15),
-    ))?;
+         the limit (not a valid design).",
+        "Only the markers are computed cells (the lines join them); the lines are moved sideways \
+         so that equal values stay visible.",
+    ]
+    .iter()
+    .enumerate()
+    {
+        legend.draw(&Text::new(
+            note.to_string(),
+            (40, 25 + rows * 28 - 8 + 20 * k as i32),
+            ("sans-serif", 15),
+        ))?;
+    }
     root.present()?;
     Ok(())
+}
+
+/// Tick values 1, 2, 5 × 10^k inside [y0, y1] (a log axis labelled between its decades).
+fn log_ticks(y0: f64, y1: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    let mut decade = 10f64.powi(y0.log10().floor() as i32);
+    while decade <= y1 {
+        for m in [1.0, 2.0, 5.0] {
+            let v = m * decade;
+            if (y0..=y1).contains(&v) {
+                out.push(v);
+            }
+        }
+        decade *= 10.0;
+    }
+    out
 }
 
 type Chart2d<'a, Y> =
