@@ -330,20 +330,9 @@ impl Chart {
     /// and stroke limit), without running anything; returns the number of cells.
     pub fn check_cells(&self) -> Result<usize> {
         let cells = self.cells();
+        let seed = self.config.seeds.first().copied().unwrap_or(1);
         for cell in &cells {
-            let template = match cell.law {
-                Law::Viscoelastic => &self.config.viscoelastic_study,
-                Law::Hysteretic => &self.config.hysteretic_study,
-            };
-            let o = Overrides {
-                mass_budget_fraction: Some(cell.mass_budget_fraction),
-                stroke_limit_m: Some(cell.stroke_limit_m.map(StrokeLimit::All)),
-                particles: self.config.particles,
-                iterations: self.config.iterations,
-                ..Overrides::default()
-            };
-            PreparedStudy::load(&self.relative(template), Target::PostFlutter, &o)
-                .with_context(|| format!("chart cell {}", cell.name()))?;
+            self.prepare(cell, "check", seed, Vec::new(), true)?;
         }
         Ok(cells.len())
     }
