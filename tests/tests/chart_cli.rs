@@ -111,7 +111,9 @@ fn chart_runs_draws_and_resumes_after_a_kill_with_identical_results() {
         "{md}"
     );
     assert!(md.contains("ve-0.5pct-3m") && md.contains("h-0.5pct-3m"));
-    assert!(md.contains("cluster 2 out of service") && md.contains("bridge stiffness +10 %"));
+    // Clusters are numbered from 1 in chart.md as in the reports (3 clusters: 1, 2, 3).
+    assert!(md.contains("cluster 3 out of service") && md.contains("bridge stiffness +10 %"));
+    assert!(!md.contains("cluster 0 out of service"), "{md}");
     // The H study was seeded from the VE optimum, as non-yielding H-TMDs and as one kind of
     // yielding VE (the seeds are part of its configuration).
     let h: serde_json::Value = serde_json::from_str(

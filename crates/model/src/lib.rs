@@ -29,7 +29,7 @@ pub mod physics;
 // not its layer.
 pub use analysis::{flutter, orbits, response, simulate};
 pub use figures::{branch_figure, paper_figures};
-pub use io::{config, design, document_kind, fields, json};
+pub use io::{config, design, document_kind, fields, json, plausibility};
 pub use numerics::{
     atan, complex, dense_root, eigen, fit, hqr, integrate, quadrature, simd, turning_points,
 };

@@ -11,6 +11,7 @@ pub mod design;
 pub mod document_kind;
 pub mod fields;
 pub mod json;
+pub mod plausibility;
 
 use crate::error::{ModelError, Result};
 use std::fs;

@@ -372,9 +372,12 @@ pub fn render(root: &Path, rows: &[StudyStatus]) -> String {
                 evaluations,
                 best_status,
             } => {
+                let acceptable = best_status.is_none_or(|s| s == crate::objective::Status::Ok);
                 let cost = match target {
-                    Some(t) => crate::study_run::describe_cost(*t, *best_objective),
-                    None => format!("{best_objective:.6e}"),
+                    Some(t) if acceptable => {
+                        crate::study_run::describe_cost(*t, *best_objective, None)
+                    }
+                    _ => format!("{best_objective:.6e}"),
                 };
                 let mut d = format!(
                     "best objective {cost} after {iterations} iterations, {evaluations} evaluations"

@@ -21,7 +21,7 @@ pub enum Perturbation {
     Stiffness(f64),
     /// Every tuning frequency × (1 + value).
     Tuning(f64),
-    /// Cluster `value` removed.
+    /// Cluster `value` (0-based index into the design's clusters) removed.
     ClusterOut(usize),
 }
 
@@ -30,7 +30,8 @@ impl fmt::Display for Perturbation {
         match *self {
             Perturbation::Stiffness(d) => write!(f, "bridge stiffness {:+.0} %", 100.0 * d),
             Perturbation::Tuning(d) => write!(f, "device tuning {:+.0} %", 100.0 * d),
-            Perturbation::ClusterOut(c) => write!(f, "cluster {c} out of service"),
+            // Numbered from 1, as in the reports' cluster tables (`value` in JSON is the index).
+            Perturbation::ClusterOut(c) => write!(f, "cluster {} out of service", c + 1),
         }
     }
 }

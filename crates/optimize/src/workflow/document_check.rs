@@ -2,7 +2,8 @@
 //! study, batch, chart, checkpoint — recognizes which it is ([`DocumentKind`]), and runs every
 //! check the command that uses it would run before any work (the files it names, the design
 //! space, the sizes of grids and budgets), without simulating. One line per document on
-//! success; the one-line refusal otherwise.
+//! success (followed by any warning of [`model::plausibility`]: a value far from a bridge's
+//! scale); the one-line refusal otherwise.
 
 use crate::batch::Batch;
 use crate::chart::Chart;
@@ -25,12 +26,14 @@ pub fn check_document(path: &Path, bridge: &Path) -> Result<String> {
     let value: serde_json::Value =
         model::json::parse_json(&text, &path.display().to_string(), &[])?;
     let kind = DocumentKind::of_value(&value);
+    let mut warnings = Vec::new();
     let what = match kind {
         // A document of no recognized kind is read as a bridge configuration, whose loader
         // says best what is missing.
         Some(DocumentKind::Bridge) | None => {
             let cfg = BridgeConfig::load(path)?;
             Bridge::new(&cfg)?;
+            warnings = model::plausibility::bridge_warnings(&cfg);
             format!(
                 "a bridge configuration: span {} m, {} modes per field, {} s simulated",
                 cfg.deck.span_m, cfg.analysis.modes_per_field, cfg.simulation.duration_s
@@ -43,6 +46,7 @@ pub fn check_document(path: &Path, bridge: &Path) -> Result<String> {
             design
                 .validate(&b)
                 .map_err(|e| e.in_document(&path.display().to_string()))?;
+            warnings = model::plausibility::design_warnings(&design, &b);
             let devices: usize = design.clusters.iter().map(|c| 2 * c.pairs).sum();
             let kg = design.total_mass_kg();
             format!(
@@ -55,6 +59,7 @@ pub fn check_document(path: &Path, bridge: &Path) -> Result<String> {
         }
         Some(DocumentKind::Study) => {
             let p = PreparedStudy::load(path, Target::PostFlutter, &Overrides::default())?;
+            warnings = p.warnings();
             format!(
                 "an optimization study: {} variables, solver {}, {} seeds, N = {}",
                 p.study.variables.len(),
@@ -104,5 +109,9 @@ pub fn check_document(path: &Path, bridge: &Path) -> Result<String> {
             )
         }
     };
-    Ok(format!("{}: {what}: ok", path.display()))
+    let mut line = format!("{}: {what}: ok", path.display());
+    for w in warnings {
+        line.push_str(&format!("\n  warning: {w}"));
+    }
+    Ok(line)
 }

@@ -80,6 +80,19 @@ fn read_design(path: &Path) -> Result<DesignConfig> {
     }
 }
 
+impl PreparedStudy {
+    /// Values in plausible range but far from a bridge's scale (a wrong unit?) in the study's
+    /// bridge and base design ([`model::plausibility`]); printed, never refused.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = model::plausibility::bridge_warnings(&self.bridge_config);
+        w.extend(model::plausibility::design_warnings(
+            &self.base,
+            &self.bridge,
+        ));
+        w
+    }
+}
+
 /// Loads a seed design and turns it into the form the seed asks for.
 fn load_seed(study_path: &Path, seed: &Seed, space: &DesignSpace) -> Result<DesignConfig> {
     let design = read_design(&StudyConfig::resolve(study_path, &seed.design))?;
@@ -379,7 +392,10 @@ pub fn run_study(
             .collect(),
         quiet,
         name: p.study.name.clone(),
-        describe_cost: Arc::new(move |c| describe_cost(target, c)),
+        describe_cost: {
+            let penalty = Some(objective.penalty());
+            Arc::new(move |c| describe_cost(target, c, penalty))
+        },
         linear_key: Some(p.linear_key.clone()),
         linear_stage: p.linear_stage.clone(),
     };
@@ -458,11 +474,30 @@ pub fn five_digits(x: f64) -> String {
     format!("{x:.decimals$}")
 }
 
-/// A cost in the user's unit: the post-flutter sum in metres (or a feasibility penalty), the
-/// flutter target's −U_f as a speed.
-pub fn describe_cost(target: Target, cost: f64) -> String {
-    match target {
-        Target::PostFlutter => format!("{} m", five_digits(cost)),
-        Target::Flutter => format!("flutter speed {:.2} m/s", -cost),
+/// A cost in the user's unit: the post-flutter sum in metres, the flutter target's −U_f as a
+/// speed. With the study's penalty P (post-flutter), a cost at or above P is the feasibility
+/// encoding of MODEL.md §8 ([`crate::objective::feasibility_cost`]), not a distance: it is
+/// printed as a multiple of P with the stroke excess it encodes.
+pub fn describe_cost(target: Target, cost: f64, penalty: Option<f64>) -> String {
+    match (target, penalty) {
+        (Target::PostFlutter, Some(p)) if p > 0.0 && cost >= p => {
+            let r = cost / p - 1.0;
+            if r > 0.0 && r < 1.0 {
+                // P (1 + v/(1 + v)) with v the largest relative stroke excess.
+                let v = r / (1.0 - r);
+                format!(
+                    "penalty {:.3} P (strokes {} % over their limit; not a distance)",
+                    cost / p,
+                    five_digits(100.0 * v)
+                )
+            } else {
+                format!(
+                    "penalty {:.3} P (diverged, failed or over the limit; not a distance)",
+                    cost / p
+                )
+            }
+        }
+        (Target::PostFlutter, _) => format!("{} m", five_digits(cost)),
+        (Target::Flutter, _) => format!("flutter speed {:.2} m/s", -cost),
     }
 }

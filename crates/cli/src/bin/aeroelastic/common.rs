@@ -14,6 +14,9 @@ pub fn load_bridge(path: &Path, modes: Option<i64>) -> Result<(BridgeConfig, Bri
         cfg.analysis.modes_per_field = n as usize;
     }
     let bridge = Bridge::new(&cfg)?;
+    for w in model::plausibility::bridge_warnings(&cfg) {
+        eprintln!("warning: {}: {w}", path.display());
+    }
     Ok((cfg, bridge))
 }
 
@@ -22,6 +25,9 @@ pub fn load_design(path: &Path, bridge: &Bridge) -> Result<DesignConfig> {
     let d = DesignConfig::load(path)?;
     d.validate(bridge)
         .map_err(|e| e.in_document(&path.display().to_string()))?;
+    for w in model::plausibility::design_warnings(&d, bridge) {
+        eprintln!("warning: {}: {w}", path.display());
+    }
     Ok(d)
 }
 

@@ -18,7 +18,7 @@ use model::flutter::speed_grid;
 use model::io::{prepare_output_dir, write_json, Csv};
 use model::orbits::continuation::EndReason;
 use model::orbits::lco::{
-    continue_branches, continue_from_transient, LcoBranch, LcoOptions, LcoPoint, Origin,
+    continue_branches, continue_from_transient, LcoBranch, LcoOptions, Origin,
 };
 use model::simulate::Simulator;
 use model::{Bridge, ModelError};
@@ -78,14 +78,14 @@ pub struct Args {
 }
 
 /// One configuration's results.
-struct Case {
-    name: String,
-    branches: Vec<LcoBranch>,
-    sweep: Vec<SweepResult>,
+pub(crate) struct Case {
+    pub(crate) name: String,
+    pub(crate) branches: Vec<LcoBranch>,
+    pub(crate) sweep: Vec<SweepResult>,
 }
 
 /// One sweep run.
-enum SweepResult {
+pub(crate) enum SweepResult {
     Done { speed: f64, point: SweepPoint },
     Diverged { speed: f64, time_s: f64 },
     Failed { speed: f64, error: String },
@@ -247,7 +247,7 @@ pub fn run(a: Args) -> Result<()> {
     if a.json {
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
-        print_summary(&cases);
+        crate::branch_summary::print_summary(&cases);
         println!(
             "\nwrote {}/{{branch.json, branch.csv, branch.svg}}",
             a.out.display()
@@ -442,102 +442,4 @@ fn write_outputs(a: &Args, cases: &[Case], doc: &serde_json::Value) -> Result<()
     branch_diagram(&a.out.join("branch.svg"), (a.from, a.to), &figure)
         .map_err(|e| anyhow::anyhow!("cannot draw branch.svg: {e}"))?;
     Ok(())
-}
-
-/// Speed intervals of the stable cycles of a branch (its Hopf row is the equilibrium).
-fn stable_intervals(points: &[LcoPoint]) -> Vec<(f64, f64)> {
-    let mut out: Vec<(f64, f64)> = Vec::new();
-    let mut open: Option<(f64, f64)> = None;
-    for p in points
-        .iter()
-        .filter(|p| p.special != Some(model::orbits::SpecialKind::Hopf))
-    {
-        match (&mut open, p.stable) {
-            (Some(iv), true) => {
-                iv.0 = iv.0.min(p.speed_m_s);
-                iv.1 = iv.1.max(p.speed_m_s);
-            }
-            (None, true) => open = Some((p.speed_m_s, p.speed_m_s)),
-            (Some(_), false) => out.extend(open.take()),
-            (None, false) => {}
-        }
-    }
-    out.extend(open);
-    out
-}
-
-fn print_summary(cases: &[Case]) {
-    for c in cases {
-        println!("\n[{}]", c.name);
-        if c.branches.is_empty() {
-            println!("  no flutter condition in the range: no limit-cycle branch");
-        }
-        for (bi, b) in c.branches.iter().enumerate() {
-            match &b.origin {
-                Origin::Hopf(h) => {
-                    let crit = match (&h.criticality, h.first_lyapunov_coefficient) {
-                        (Some(k), Some(l1)) => format!(
-                            ", {k} (ℓ₁ = {l1:.3e}; d(A_u²)/dU: {:.4} predicted, {} continued, m²/(m/s))",
-                            h.predicted_u_slope_m2_per_m_s.unwrap_or(f64::NAN),
-                            h.branch_u_slope_m2_per_m_s
-                                .map(|v| format!("{v:.4}"))
-                                .unwrap_or_else(|| "–".into())
-                        ),
-                        _ => ", non-smooth onset (hysteretic devices): no ℓ₁".into(),
-                    };
-                    println!(
-                        "  branch {}: Hopf at {:.2} m/s (linear analysis {:.2} m/s), {}, {:.4} Hz{crit}",
-                        bi + 1,
-                        h.speed_m_s,
-                        h.linear_speed_m_s,
-                        h.symmetry.name(),
-                        h.frequency_hz
-                    );
-                }
-                Origin::Transient { speed_m_s, duration_s } => println!(
-                    "  branch {}: through the orbit settled after {duration_s} s at {speed_m_s:.2} m/s",
-                    bi + 1
-                ),
-            }
-            let stable = stable_intervals(&b.points);
-            if stable.is_empty() {
-                println!("    no stable limit cycle on this branch");
-            }
-            for (lo, hi) in stable {
-                println!("    stable from {lo:.2} to {hi:.2} m/s");
-            }
-            for s in &b.special_points {
-                println!(
-                    "    {:<16} at {:.2} m/s (bracket {:.3}–{:.3}), max|u(l/4)| = {:.3} m",
-                    s.kind.display_name(),
-                    s.speed_m_s,
-                    s.bracket_m_s.0.min(s.bracket_m_s.1),
-                    s.bracket_m_s.0.max(s.bracket_m_s.1),
-                    s.u_amplitude_m
-                );
-            }
-            println!(
-                "    {} points, ended: {}, {} monodromy matrices, {:.1} s",
-                b.points.len(),
-                b.end,
-                b.work.variational_integrations,
-                b.wall_time_s
-            );
-        }
-        let done: Vec<&SweepPoint> = c
-            .sweep
-            .iter()
-            .filter_map(|s| match s {
-                SweepResult::Done { point, .. } => Some(point),
-                _ => None,
-            })
-            .collect();
-        if !done.is_empty() {
-            println!(
-                "  sweep: {} runs, {} settled",
-                c.sweep.len(),
-                done.iter().filter(|p| p.settled).count()
-            );
-        }
-    }
 }

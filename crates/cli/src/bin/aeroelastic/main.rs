@@ -4,6 +4,7 @@
 //! Exit codes: 0 success, 2 bad input (usage, configuration, design, unwritable output),
 //! 1 a computation that failed, 130 interrupted by Ctrl-C (finished points are kept).
 
+mod branch_summary;
 mod common;
 mod continue_cmd;
 mod flutter_cmd;

@@ -311,6 +311,9 @@ fn run_command(a: RunArgs) -> Result<u8> {
         .into());
     };
     let p = PreparedStudy::load(study, a.target, &o)?;
+    for w in p.warnings() {
+        eprintln!("warning: {}: {w}", study.display());
+    }
     let out = a
         .out
         .clone()
