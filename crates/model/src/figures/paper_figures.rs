@@ -187,6 +187,9 @@ fn branches(report: &FlutterReport, symmetry: Symmetry) -> (Option<&Track>, Vec<
     (main, extra)
 }
 
+/// Open circles drawn along each thin "other branch" of Fig. 4.
+const RINGS_PER_BRANCH: usize = 6;
+
 /// Fig. 4: frequency and damping of the lowest skew and symmetric torsional branches against
 /// U_w (top row skew, bottom row symmetric), plus every other branch that goes unstable (thin
 /// lines with open circles) and every flutter condition (diamonds), one style per
@@ -217,21 +220,25 @@ pub fn fig4_loci(
                     ..*style
                 },
             };
-            // Open circles every few grid points tell a thin "other branch" from the main one.
-            let rings = |t: &Track, f: &dyn Fn(&LocusPoint) -> f64| Series {
-                name: String::new(),
-                points: t
-                    .points
-                    .iter()
-                    .skip((3 * ci) % 8)
-                    .step_by(8)
-                    .map(|p| (p.speed_m_s, f(p)))
-                    .collect(),
-                style: Style {
-                    width: 0,
-                    marker: Marker::Ring,
-                    ..*style
-                },
+            // About six open circles per branch tell a thin "other branch" from the main one;
+            // staggered between configurations so that overlapping branches stay apart.
+            let rings = |t: &Track, f: &dyn Fn(&LocusPoint) -> f64| {
+                let step = (t.points.len() / RINGS_PER_BRANCH).max(1);
+                Series {
+                    name: String::new(),
+                    points: t
+                        .points
+                        .iter()
+                        .skip(step * ci / cases.len().max(1))
+                        .step_by(step)
+                        .map(|p| (p.speed_m_s, f(p)))
+                        .collect(),
+                    style: Style {
+                        width: 0,
+                        marker: Marker::Ring,
+                        ..*style
+                    },
+                }
             };
             let frequency = |p: &LocusPoint| p.frequency_hz;
             let decay = |p: &LocusPoint| damping.value(p);
@@ -330,26 +337,77 @@ pub fn fig4_loci(
 /// One point of a bifurcation curve.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum BifurcationPoint {
-    /// LCO amplitudes max|u(l/4)| (m) and max|θ(l/4)| (deg).
-    Lco { u_m: f64, theta_deg: f64 },
+    /// LCO amplitudes max|u(l/4)| (m) and max|θ(l/4)| (deg); `settled`: the amplitude was
+    /// steady over the run's last quarter (drawn filled; open rings otherwise).
+    Lco {
+        u_m: f64,
+        theta_deg: f64,
+        settled: bool,
+    },
     /// The run diverged (drawn as × at the top of the panel).
     Diverged,
     /// Not computed (interrupted) or failed: not drawn.
     Missing,
 }
 
+impl BifurcationPoint {
+    /// The point of one finished time simulation (the one conversion used by `aeroelastic
+    /// sweep`, `optimize report` and the design chart).
+    pub fn of_summary(s: &crate::simulate::SimulationSummary) -> BifurcationPoint {
+        BifurcationPoint::of_amplitudes(s.u_amplitude_m, s.theta_amplitude_deg, s.settled)
+    }
+
+    /// From the amplitudes of a run (`None`: it diverged).
+    pub fn of_amplitudes(u_m: Option<f64>, theta_deg: Option<f64>, settled: bool) -> Self {
+        match u_m.zip(theta_deg) {
+            Some((u_m, theta_deg)) => BifurcationPoint::Lco {
+                u_m,
+                theta_deg,
+                settled,
+            },
+            None => BifurcationPoint::Diverged,
+        }
+    }
+}
+
+/// What Fig. 5 says besides its curves.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Fig5Labels<'a> {
+    /// What the figure compares, put in its title (e.g. "0.3 % of the deck mass, 82 190 kg");
+    /// when given, the legend leaves out the (then common) mass.
+    pub subject: Option<&'a str>,
+    /// Per case (same order, may be shorter): a caveat such as "over its stroke limit" — the
+    /// case is then drawn dotted and thin, and the caveat is added to its legend entry.
+    pub caveats: &'a [Option<&'a str>],
+    /// E.g. "interrupted: 40 of 78 runs computed": a warning banner over the figure.
+    pub partial: Option<&'a str>,
+}
+
 /// Fig. 5: LCO amplitude max|u(l/4)| (m) and max|θ(l/4)| (deg) against U_w, one point per
-/// speed and configuration; diverged runs are crosses at the top. `partial` (e.g.
-/// "interrupted: 40 of 78 runs computed") puts a warning banner over the figure.
+/// speed and configuration; unsettled runs are open rings, diverged runs crosses at the top.
 pub fn fig5_bifurcation(
     path: &Path,
     speeds: &[f64],
     cases: &[Case<&[BifurcationPoint]>],
-    partial: Option<&str>,
+    labels: Fig5Labels,
 ) -> Result<(), String> {
-    let styles = configuration_styles(&cases.iter().map(|c| c.design).collect::<Vec<_>>());
+    let caveat = |ci: usize| labels.caveats.get(ci).copied().flatten();
+    let styles: Vec<Style> =
+        configuration_styles(&cases.iter().map(|c| c.design).collect::<Vec<_>>())
+            .into_iter()
+            .enumerate()
+            .map(|(ci, s)| match caveat(ci) {
+                Some(_) => Style {
+                    dash: Dash::Dotted,
+                    width: 1,
+                    ..s
+                },
+                None => s,
+            })
+            .collect();
     let mut panels = Vec::new();
     let mut any_diverged = false;
+    let mut any_unsettled = false;
     for (title, y_label, pick) in [
         (
             "LCO amplitude max|u(l/4)|",
@@ -362,7 +420,7 @@ pub fn fig5_bifurcation(
             .iter()
             .flat_map(|c| c.data.iter())
             .filter_map(|p| match *p {
-                BifurcationPoint::Lco { u_m, theta_deg } => Some(pick(u_m, theta_deg)),
+                BifurcationPoint::Lco { u_m, theta_deg, .. } => Some(pick(u_m, theta_deg)),
                 _ => None,
             })
             .fold(0.0_f64, f64::max)
@@ -374,15 +432,31 @@ pub fn fig5_bifurcation(
         // Crosses of diverged runs sit above the data, one row per configuration.
         let cross_row = |ci: usize| top * (1.05 + 0.04 * ci as f64);
         for (ci, (case, style)) in cases.iter().zip(&styles).enumerate() {
+            let at = |keep: &dyn Fn(&BifurcationPoint) -> bool| -> Vec<(f64, f64)> {
+                speeds
+                    .iter()
+                    .zip(case.data.iter())
+                    .filter(|(_, p)| keep(p))
+                    .filter_map(|(&u, p)| match *p {
+                        BifurcationPoint::Lco { u_m, theta_deg, .. } => {
+                            Some((u, pick(u_m, theta_deg)))
+                        }
+                        _ => None,
+                    })
+                    .collect()
+            };
             // A diverged or missing speed breaks the line (NaN: the drawing skips it).
-            let lco: Vec<(f64, f64)> = speeds
+            let line: Vec<(f64, f64)> = speeds
                 .iter()
                 .zip(case.data.iter())
                 .map(|(&u, p)| match *p {
-                    BifurcationPoint::Lco { u_m, theta_deg } => (u, pick(u_m, theta_deg)),
+                    BifurcationPoint::Lco { u_m, theta_deg, .. } => (u, pick(u_m, theta_deg)),
                     _ => (u, f64::NAN),
                 })
                 .collect();
+            let settled = at(&|p| matches!(p, BifurcationPoint::Lco { settled: true, .. }));
+            let unsettled = at(&|p| matches!(p, BifurcationPoint::Lco { settled: false, .. }));
+            any_unsettled |= !unsettled.is_empty();
             let diverged: Vec<(f64, f64)> = speeds
                 .iter()
                 .zip(case.data.iter())
@@ -390,20 +464,29 @@ pub fn fig5_bifurcation(
                 .map(|(&u, _)| (u, cross_row(ci)))
                 .collect();
             any_diverged |= !diverged.is_empty();
-            series.push(Series {
-                name: String::new(),
-                points: lco,
-                style: *style,
-            });
-            series.push(Series {
-                name: String::new(),
-                points: diverged,
-                style: Style {
-                    width: 0,
-                    marker: Marker::Cross,
-                    ..*style
-                },
-            });
+            let markers = |marker: Marker| Style {
+                width: 0,
+                marker,
+                ..*style
+            };
+            for (points, style) in [
+                (
+                    line,
+                    Style {
+                        marker: Marker::None,
+                        ..*style
+                    },
+                ),
+                (settled, markers(style.marker)),
+                (unsettled, markers(Marker::Ring)),
+                (diverged, markers(Marker::Cross)),
+            ] {
+                series.push(Series {
+                    name: String::new(),
+                    points,
+                    style,
+                });
+            }
         }
         panels.push(Panel {
             title: title.into(),
@@ -426,20 +509,43 @@ pub fn fig5_bifurcation(
         });
     }
     let mut notes = Vec::new();
+    if any_unsettled {
+        notes.push("○  open: not settled (the".into());
+        notes.push("   amplitude still changed over".into());
+        notes.push("   the run's last quarter).".into());
+    }
     if any_diverged {
         notes.push("×  at the top: the run diverged".into());
         notes.push("   at that wind speed.".into());
     }
-    if partial.is_some() {
+    if labels.caveats.iter().any(Option::is_some) {
+        notes.push("Dotted: a design with a caveat".into());
+        notes.push("   (named in the legend).".into());
+    }
+    if labels.partial.is_some() {
         notes.push("Speeds not computed are not drawn.".into());
     }
+    let mut legend = legend(cases, &styles, true);
+    for (ci, entry) in legend.iter_mut().enumerate() {
+        if labels.subject.is_some() {
+            entry.label = cases[ci].name.to_string();
+        }
+        if let Some(c) = caveat(ci) {
+            entry.label = format!("{} — {c}", entry.label);
+        }
+    }
     let figure = Figure {
-        title: Some("Fig. 5 — bifurcation diagram: LCO amplitude at l/4".into()),
-        banner: partial.map(|p| format!("PARTIAL RESULT — {p}; missing points are not drawn")),
+        title: Some(match labels.subject {
+            Some(s) => format!("Fig. 5 — bifurcation diagram at l/4, {s}"),
+            None => "Fig. 5 — bifurcation diagram: LCO amplitude at l/4".into(),
+        }),
+        banner: labels
+            .partial
+            .map(|p| format!("PARTIAL RESULT — {p}; missing points are not drawn")),
         panels,
         columns: 2,
         panel_size: (560, 420),
-        legend: legend(cases, &styles, true),
+        legend,
         notes,
     };
     write_svg(path, &figure)

@@ -199,6 +199,10 @@ pub struct DesignEvaluation {
     pub responses: Vec<Response>,
     /// (speed, u, θ) of the sweep; u and θ `None` where the run diverged.
     pub sweep: Vec<(f64, Option<f64>, Option<f64>)>,
+    /// Whether each sweep run settled (its amplitude steady over the last quarter); empty in
+    /// evaluations written before it was recorded.
+    #[serde(default)]
+    pub sweep_settled: Vec<bool>,
     pub long_run: Vec<LongRun>,
     pub robustness: Vec<RobustnessRow>,
     /// The hard-onset check's runs (below the flutter speed, from a large disturbance).
@@ -356,11 +360,12 @@ pub fn evaluate_design(
     }));
     let mut out = run_jobs(&jobs, &config.simulation)?.into_iter();
     let responses: Vec<Response> = out.by_ref().take(e.speeds_m_s.len()).collect();
-    let sweep = out
-        .by_ref()
-        .take(sweep_speeds.len())
+    let sweep_runs: Vec<Response> = out.by_ref().take(sweep_speeds.len()).collect();
+    let sweep = sweep_runs
+        .iter()
         .map(|r| (r.speed_m_s, r.u_amplitude_m, r.theta_amplitude_deg))
         .collect();
+    let sweep_settled = sweep_runs.iter().map(|r| r.settled).collect();
     let long_run = study_speeds
         .iter()
         .map(|&u| {
@@ -401,6 +406,7 @@ pub fn evaluate_design(
         flutter_speed_m_s: flutter,
         responses,
         sweep,
+        sweep_settled,
         long_run,
         robustness,
         bistability: out.collect(),

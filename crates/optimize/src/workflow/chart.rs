@@ -828,13 +828,17 @@ impl Chart {
         let points = |e: &DesignEvaluation| -> Vec<BifurcationPoint> {
             e.sweep
                 .iter()
-                .map(|(_, u, t)| match u.zip(*t) {
-                    Some((u_m, theta_deg)) => BifurcationPoint::Lco { u_m, theta_deg },
-                    None => BifurcationPoint::Diverged,
+                .enumerate()
+                .map(|(i, (_, u, t))| {
+                    // Evaluations written before `sweep_settled` existed count as settled.
+                    let settled = e.sweep_settled.get(i).copied().unwrap_or(true);
+                    BifurcationPoint::of_amplitudes(*u, *t, settled)
                 })
                 .collect()
         };
         let speeds: Vec<f64> = uncontrolled.sweep.iter().map(|s| s.0).collect();
+        let deck_mass_kg = first.result().bridge_config.deck.mass_per_length_kg_m
+            * first.result().bridge_config.deck.span_m;
         for &m in &self.config.mass_budgets {
             if speeds.is_empty() {
                 break;
@@ -842,14 +846,20 @@ impl Chart {
             let mut names = vec!["uncontrolled".to_string()];
             let mut data = vec![points(&uncontrolled)];
             let mut designs = vec![None];
+            let mut caveats: Vec<Option<&str>> = vec![None];
             for c in cells.iter().filter(|c| c.cell.mass_budget_fraction == m) {
                 names.push(format!(
-                    "{}, stroke limit {}",
+                    "{}, {}",
                     c.cell.law.label(),
-                    stroke_label(c.cell.stroke_limit_m)
+                    match c.cell.stroke_limit_m {
+                        Some(l) => format!("strokes ≤ {} m", trim(l)),
+                        None => "no stroke limit".into(),
+                    }
                 ));
                 data.push(points(&c.evaluation));
                 designs.push(Some(&c.result().best_design));
+                let over = c.cell.stroke_limit_m.is_some() && !crate::chart_report::feasible(c);
+                caveats.push(over.then_some("over its stroke limit"));
             }
             let cases: Vec<Case<&[BifurcationPoint]>> = names
                 .iter()
@@ -861,11 +871,20 @@ impl Chart {
                     data: data.as_slice(),
                 })
                 .collect();
+            let subject = format!(
+                "{} % of the deck mass ({} t)",
+                trim(100.0 * m),
+                trim((m * deck_mass_kg / 1000.0).round())
+            );
             model::paper_figures::fig5_bifurcation(
                 &self.root.join(format!("fig5_{}.svg", mass_label(m))),
                 &speeds,
                 &cases,
-                None,
+                model::paper_figures::Fig5Labels {
+                    subject: Some(&subject),
+                    caveats: &caveats,
+                    partial: None,
+                },
             )
             .map_err(anyhow::Error::msg)?;
         }

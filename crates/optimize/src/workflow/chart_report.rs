@@ -316,7 +316,7 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
             let _ = writeln!(
                 s,
                 "| {} | {} | {} | {:.2} |",
-                r.description,
+                r.perturbation,
                 speed(r.flutter_speed_m_s),
                 amplitude(Some(&r.response)),
                 r.response.largest_stroke_m()

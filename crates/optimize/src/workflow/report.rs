@@ -278,10 +278,7 @@ pub fn report_command(
                     .and_then(|s| s.run(u, false, None));
                 progress.finished(&format!("sweep point {} at {u} m/s", configs[c].0));
                 match run {
-                    Ok(r) => match (r.summary.u_amplitude_m, r.summary.theta_amplitude_deg) {
-                        (Some(u_m), Some(theta_deg)) => BifurcationPoint::Lco { u_m, theta_deg },
-                        _ => BifurcationPoint::Diverged,
-                    },
+                    Ok(r) => BifurcationPoint::of_summary(&r.summary),
                     Err(_) => BifurcationPoint::Missing,
                 }
             })
@@ -297,7 +294,7 @@ pub fn report_command(
             &out.join("fig5_bifurcation.svg"),
             speeds,
             &cases,
-            None,
+            model::paper_figures::Fig5Labels::default(),
         )
         .map_err(anyhow::Error::msg)?;
         // The whole diagram with stability: branches continued from every flutter condition
@@ -323,11 +320,15 @@ pub fn report_command(
                     .iter()
                     .zip(&pts[c * speeds.len()..(c + 1) * speeds.len()])
                     .filter_map(|(&v, p)| match *p {
-                        BifurcationPoint::Lco { u_m, theta_deg } => Some(SweepPoint {
+                        BifurcationPoint::Lco {
+                            u_m,
+                            theta_deg,
+                            settled,
+                        } => Some(SweepPoint {
                             speed_m_s: v,
                             u_amplitude_m: u_m,
                             theta_amplitude_deg: theta_deg,
-                            settled: true,
+                            settled,
                         }),
                         _ => None,
                     })
@@ -359,7 +360,7 @@ pub fn report_command(
         ]);
         for (c, p) in sj.iter().zip(&pts) {
             let (u, t, status) = match p {
-                BifurcationPoint::Lco { u_m, theta_deg } => {
+                BifurcationPoint::Lco { u_m, theta_deg, .. } => {
                     (format!("{u_m:.6e}"), format!("{theta_deg:.6e}"), "ok")
                 }
                 BifurcationPoint::Diverged => (String::new(), String::new(), "diverged"),

@@ -24,7 +24,8 @@ enum Step {
 }
 
 /// Walks `points` (the Hopf row, the equilibrium, first if the branch starts there) and cuts
-/// it at every special point other than Hopf, and wherever the stability flag changes.
+/// it at every special point other than Hopf (whose located row belongs to neither side), and
+/// wherever the stability flag changes.
 fn walk(points: &[LcoPoint], specials: &[SpecialReport]) -> Vec<Step> {
     let mut steps = Vec::new();
     let mut next_special = 0;
@@ -36,7 +37,8 @@ fn walk(points: &[LcoPoint], specials: &[SpecialReport]) -> Vec<Step> {
             continue;
         }
         if let Some(kind) = p.special {
-            // The special point lies between the previous row and this one.
+            // This row is the located special point itself: its stability is marginal, so it
+            // only ends one stretch and begins the next.
             let at = specials
                 .get(next_special)
                 .filter(|s| s.kind == kind)
@@ -53,6 +55,7 @@ fn walk(points: &[LcoPoint], specials: &[SpecialReport]) -> Vec<Step> {
                 steps.push(Step::Special(next_special));
                 next_special += 1;
                 from = Some(at);
+                continue;
             }
         }
         match &mut open {
@@ -232,9 +235,12 @@ mod tests {
             point(56.0, true, None),
             point(58.0, true, None),
             point(59.5, true, None),
-            point(59.4, false, Some(SpecialKind::Fold)),
+            // The located rows: marginal, drawn as either.
+            point(59.54, true, Some(SpecialKind::Fold)),
+            point(59.0, false, None),
             point(58.0, false, None),
-            point(57.0, false, Some(SpecialKind::NeimarkSacker)),
+            point(57.38, true, Some(SpecialKind::NeimarkSacker)),
+            point(57.0, false, None),
             point(56.0, false, None),
         ];
         let sp = vec![

@@ -200,15 +200,12 @@ fn write_outputs(
         &a.out.join("bifurcation.json"),
         &json!({"speeds_m_s": speeds, "interrupted": interrupted, "cases": json_cases}),
     )?;
-    use model::paper_figures::{BifurcationPoint, Case};
+    use model::paper_figures::{BifurcationPoint, Case, Fig5Labels};
     let curves: Vec<Vec<BifurcationPoint>> = (0..cases.len())
         .map(|ci| {
             (0..speeds.len())
                 .map(|si| match &points[ci * speeds.len() + si] {
-                    Point::Done(s) => match (s.u_amplitude_m, s.theta_amplitude_deg) {
-                        (Some(u_m), Some(theta_deg)) => BifurcationPoint::Lco { u_m, theta_deg },
-                        _ => BifurcationPoint::Diverged,
-                    },
+                    Point::Done(s) => BifurcationPoint::of_summary(s),
                     _ => BifurcationPoint::Missing,
                 })
                 .collect()
@@ -234,7 +231,10 @@ fn write_outputs(
         &a.out.join("bifurcation.svg"),
         speeds,
         &figure,
-        partial.as_deref(),
+        Fig5Labels {
+            partial: partial.as_deref(),
+            ..Fig5Labels::default()
+        },
     )
     .map_err(|e| anyhow::anyhow!("cannot draw bifurcation.svg: {e}"))?;
     Ok(())
