@@ -27,7 +27,7 @@ pub mod physics;
 
 // Every module at the crate root too, so that a path names a concept (`model::flutter`) and
 // not its layer.
-pub use analysis::{flutter, orbits, response, simulate};
+pub use analysis::{flutter, orbits, response, simulate, step_observers};
 pub use figures::{branch_figure, paper_figures};
 pub use io::{config, design, document_kind, fields, json, plausibility};
 pub use numerics::{

@@ -9,10 +9,12 @@ use crate::assembly::AeroelasticSystem;
 use crate::bridge::Bridge;
 use crate::config::SimulationSettings;
 use crate::error::{ModelError, Result};
-use crate::galerkin::basis;
 use crate::integrate::{integrate_with, Control, Method, OdeSystem, Settings, StepView, Stop};
 use crate::response::{AmplitudeWindows, ClusterResponse, EnergyBalance};
-use crate::turning_points::{Output, TurningPoints};
+use crate::step_observers::{DivergenceCheck, QuarterOutputs, RunEnd, Sampler, StrokeTracker};
+use crate::turning_points::TurningPoints;
+
+const DEG: f64 = 180.0 / std::f64::consts::PI;
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -257,7 +259,6 @@ impl<'a> Simulator<'a> {
             None => self.initial_state(&system),
         };
         let t_end = sc.time(self.settings.duration_s);
-        let dt = sc.time(self.settings.sample_interval_s);
         let settings = Settings {
             rtol: self.settings.relative_tolerance,
             atol: self.tolerances(&system),
@@ -270,176 +271,79 @@ impl<'a> Simulator<'a> {
         if self.settings.defer_switches {
             system.defer_switches(settings.rtol, &settings.atol[..layout.dynamic()]);
         }
-        let n = layout.n;
-        let bound = sc.length(self.settings.divergence_bound_m);
-        let bound_rad = self.settings.divergence_bound_deg.to_radians();
-        let phi_check: Vec<Vec<f64>> = (0..=64)
-            .map(|i| (1..=n).map(|k| basis(k, i as f64 / 64.0)).collect())
-            .collect();
+        let divergence_check = DivergenceCheck::new(layout.n, sc, &self.settings);
+        let quarter = QuarterOutputs::new(layout);
+        let (u_quarter, theta_quarter) = (quarter.u(), quarter.theta());
         let mut windows = AmplitudeWindows::new(t_end);
-        let mut history = History::default();
-        let mut next_sample = 0usize;
-        let mut deck = vec![0.0; layout.len()];
-        let mut strokes = vec![0.0f64; self.array.clusters.len()];
-        let mut window_start: Option<(Vec<f64>, f64)> = None;
-        let deg = 180.0 / std::f64::consts::PI;
-        let quarter_phi: Vec<f64> = (1..=n).map(|k| basis(k, 0.25)).collect();
-        // u, θ, u̇, θ̇ at l/4 (nondimensional) of a state.
-        let quarter = |state: &[f64]| -> [f64; 4] {
-            let mut out = [0.0; 4];
-            for (k, &phi) in quarter_phi.iter().enumerate() {
-                out[0] += phi * state[layout.q() + k];
-                out[1] += phi * state[layout.p() + k];
-                out[2] += phi * state[layout.q_dot() + k];
-                out[3] += phi * state[layout.p_dot() + k];
-            }
-            out
-        };
-        let record_sample = |at_quarter: [f64; 4], traveled: f64, t: f64, history: &mut History| {
-            let [u, th, ud, thd] = at_quarter;
-            history.t_s.push(sc.seconds(t));
-            history.u_m.push(sc.metres(u));
-            history.theta_deg.push(th * deg);
-            history.u_dot_m_s.push(sc.velocity_m_s(ud));
-            history.theta_dot_deg_s.push(sc.rate_rad_s(thd) * deg);
-            history.traveled_m.push(sc.metres(traveled));
-        };
-        if record {
-            record_sample(quarter(&x), 0.0, 0.0, &mut history);
-        }
-        next_sample += 1;
+        let mut strokes = StrokeTracker::new(self.array.clusters.len());
         let amplitude_start = 0.75 * t_end;
-        // u(l/4) and θ(l/4) as outputs of the state, and their rates.
-        let u_quarter = Output {
-            value: layout.q(),
-            rate: layout.q_dot(),
-            weights: &quarter_phi,
-        };
-        let theta_quarter = Output {
-            value: layout.p(),
-            rate: layout.p_dot(),
-            weights: &quarter_phi,
-        };
-        let u_dot_quarter = Output {
-            value: layout.q_dot(),
-            ..u_quarter
-        };
-        let theta_dot_quarter = Output {
-            value: layout.p_dot(),
-            ..theta_quarter
-        };
-        // u, θ, u̇, θ̇ at l/4 on a step's dense output (only the deck components interpolated).
-        let quarter_at = |v: &StepView, t: f64| -> [f64; 4] {
-            [
-                u_quarter.value_at(v, t),
-                theta_quarter.value_at(v, t),
-                u_dot_quarter.value_at(v, t),
-                theta_dot_quarter.value_at(v, t),
-            ]
-        };
+        let mut sampler = Sampler::new(
+            sc.time(self.settings.sample_interval_s),
+            t_end,
+            amplitude_start,
+            record,
+            layout.len(),
+        );
+        sampler.start(quarter.of_state(&x), sc);
         // D = ∫|u̇(l/4)| dt̂ (nondimensional), the total variation of u(l/4) over the accepted
         // steps, from their ends and the turning points inside them.
         let mut traveled = 0.0;
-        let mut interrupted = false;
         let mut t_last = 0.0;
-        let mut abandoned = false;
+        let mut ended: Option<RunEnd> = None;
         let observer = |v: &StepView| -> Control {
             t_last = v.t_new;
-            if let Some(flag) = interrupt {
-                if flag.load(Ordering::Relaxed) {
-                    interrupted = true;
-                    return Control::Stop("interrupted".into());
-                }
+            let mut end = |e: RunEnd| {
+                let words = match &e {
+                    RunEnd::Interrupted => "interrupted".to_string(),
+                    RunEnd::Abandoned => "abandoned".to_string(),
+                    RunEnd::Diverged(why) => why.clone(),
+                };
+                ended = Some(e);
+                Control::Stop(words)
+            };
+            if interrupt.is_some_and(|flag| flag.load(Ordering::Relaxed)) {
+                return end(RunEnd::Interrupted);
             }
             let y = v.y_new;
             if y[..layout.dynamic()].iter().any(|a| !a.is_finite()) {
-                return Control::Stop("the state became non-finite".into());
+                return end(RunEnd::Diverged("the state became non-finite".into()));
             }
             let u_turns = TurningPoints::find(v, &u_quarter, DECK_SUBINTERVALS);
             let u_old = u_quarter.value_at(v, v.t_old);
             let traveled_old = traveled;
             traveled += u_turns.variation(u_old, v.t_new, u_quarter.of(y));
-            // Divergence: |u| or |θ| anywhere on the deck (Σ|q_k| bounds max|u|; check on a
-            // fine grid only when the bound is reached).
-            let worst = |coef: &[f64]| -> f64 {
-                phi_check
-                    .iter()
-                    .map(|row| row.iter().zip(coef).map(|(a, b)| a * b).sum::<f64>().abs())
-                    .fold(0.0, f64::max)
-            };
-            let (qs, ps) = (&y[..n], &y[n..2 * n]);
-            if qs.iter().map(|a| a.abs()).sum::<f64>() > bound && worst(qs) > bound {
-                return Control::Stop(format!(
-                    "|u| = {:.1} m exceeded simulation.divergence_bound_m = {} m",
-                    sc.metres(worst(qs)),
-                    self.settings.divergence_bound_m
-                ));
-            }
-            if ps.iter().map(|a| a.abs()).sum::<f64>() > bound_rad && worst(ps) > bound_rad {
-                return Control::Stop(format!(
-                    "|θ| = {:.1}° exceeded simulation.divergence_bound_deg = {}°",
-                    worst(ps).to_degrees(),
-                    self.settings.divergence_bound_deg
-                ));
+            if let Some(why) = divergence_check.check(y, sc) {
+                return end(RunEnd::Diverged(why));
             }
             // Amplitudes at the accepted step ends and, in the amplitude window, at the turning
             // points of u(l/4) and θ(l/4) inside the step.
             windows.record(
                 v.t_new,
                 sc.metres(u_quarter.of(y)),
-                theta_quarter.of(y) * deg,
+                theta_quarter.of(y) * DEG,
             );
             if v.t_new >= amplitude_start {
                 let theta_turns = TurningPoints::find(v, &theta_quarter, DECK_SUBINTERVALS);
                 for (t, _) in u_turns.iter().chain(theta_turns.iter()) {
-                    let [u, th, _, _] = quarter_at(v, t);
-                    windows.record(t, sc.metres(u), th * deg);
+                    let [u, th, _, _] = quarter.at(v, t);
+                    windows.record(t, sc.metres(u), th * DEG);
                 }
             }
-            // Strokes: the step ends and the turning points of each y_i inside the step.
-            for (c, cl) in self.array.clusters.iter().enumerate() {
-                for i in cl.devices.clone() {
-                    let stroke = Output {
-                        value: layout.y() + i,
-                        rate: layout.y_dot() + i,
-                        weights: &[1.0],
-                    };
-                    let mut largest = y[stroke.value].abs();
-                    if v.start(stroke.rate) * y[stroke.rate] < 0.0 {
-                        for (_, g) in TurningPoints::find(v, &stroke, 1).iter() {
-                            largest = largest.max(g.abs());
-                        }
-                    }
-                    strokes[c] = strokes[c].max(largest);
-                }
-            }
+            strokes.observe(v, self.array, layout);
             if let Some(w) = watch.as_mut() {
                 let progress = RunProgress {
                     time_s: sc.seconds(v.t_new),
                     traveled_m: sc.metres(traveled),
-                    max_stroke: &strokes,
+                    max_stroke: &strokes.strokes,
                     length_m: sc.length_m,
                 };
                 if w(&progress) {
-                    abandoned = true;
-                    return Control::Stop("abandoned".into());
+                    return end(RunEnd::Abandoned);
                 }
             }
-            // Samples inside (t_old, t_new].
-            while (next_sample as f64) * dt <= v.t_new + 1e-12 * t_end {
-                let ts = (next_sample as f64 * dt).min(t_end);
-                let at_quarter = quarter_at(v, ts);
-                windows.record(ts, sc.metres(at_quarter[0]), at_quarter[1] * deg);
-                if window_start.is_none() && ts >= amplitude_start {
-                    v.interpolate_all(ts, &mut deck);
-                    window_start = Some((deck.clone(), ts));
-                }
-                if record {
-                    let d = traveled_old + u_turns.variation(u_old, ts, at_quarter[0]);
-                    record_sample(at_quarter, d, ts, &mut history);
-                }
-                next_sample += 1;
-            }
+            sampler.sample_step(v, &quarter, &mut windows, sc, |ts, u| {
+                traveled_old + u_turns.variation(u_old, ts, u)
+            });
             Control::Continue
         };
         let (stats, stop) = integrate_with(
@@ -451,7 +355,7 @@ impl<'a> Simulator<'a> {
             &settings,
             observer,
         );
-        if interrupted {
+        if ended == Some(RunEnd::Interrupted) {
             return Err(ModelError::Interrupted);
         }
         let t_reached = match &stop {
@@ -461,80 +365,13 @@ impl<'a> Simulator<'a> {
             Some(Stop::Observer(_)) => t_last,
             None => t_end,
         };
-        let divergence = match &stop {
-            None => None,
-            Some(Stop::Observer(reason)) => Some(reason.clone()),
-            Some(Stop::NonFinite { .. }) => Some("the error estimate became non-finite".into()),
-            Some(Stop::StepTooSmall { t, h }) => {
-                return Err(ModelError::Integration {
-                    time_s: sc.seconds(*t),
-                    speed_m_s,
-                    reason: format!(
-                        "step size {:.3e} s fell below simulation.min_step_s = {:.3e} s",
-                        sc.seconds(*h),
-                        self.settings.min_step_s
-                    ),
-                })
-            }
-            Some(Stop::StepBudget { t }) => {
-                return Err(ModelError::Integration {
-                    time_s: sc.seconds(*t),
-                    speed_m_s,
-                    reason: format!(
-                        "the step budget simulation.max_steps = {} was exhausted",
-                        self.settings.max_steps
-                    ),
-                })
-            }
-        };
-        let divergence = divergence.filter(|_| !abandoned);
+        let abandoned = ended == Some(RunEnd::Abandoned);
+        let divergence = self.divergence_of(&stop, speed_m_s)?.filter(|_| !abandoned);
         let diverged = divergence.is_some();
         let (u_amp, th_amp) = windows.amplitudes();
-        let energy = sc.energy_j();
-        let clusters = self
-            .array
-            .clusters
-            .iter()
-            .enumerate()
-            .map(|(c, cl)| {
-                let work = x[layout.work_device(c)];
-                let stored: f64 = cl
-                    .devices
-                    .clone()
-                    .map(|i| {
-                        let z = system.hysteretic_force(i, &x);
-                        cl.law.stored_energy(x[layout.y() + i], z)
-                    })
-                    .sum();
-                ClusterResponse {
-                    name: cl.name.clone(),
-                    law: cl.law.name().into(),
-                    max_stroke_m: sc.metres(strokes[c]),
-                    work_j: finite_or_zero(work * energy),
-                    dissipated_energy_j: finite_or_zero((work - stored) * energy),
-                }
-            })
-            .collect();
-        let energy_last_quarter = match (&window_start, diverged) {
-            (Some((start, _)), false) => {
-                let mut s0 = start.clone();
-                let e0 = system.mechanical_energy(&s0);
-                let e1 = system.mechanical_energy(&x);
-                let dev = |st: &[f64]| -> f64 {
-                    (0..layout.clusters)
-                        .map(|c| st[layout.work_device(c)])
-                        .sum()
-                };
-                let b = EnergyBalance {
-                    aero_work_j: (x[layout.work_aero()] - s0[layout.work_aero()]) * energy,
-                    structural_dissipation_j: (x[layout.work_struct()] - s0[layout.work_struct()])
-                        * energy,
-                    device_work_j: (dev(&x) - dev(&s0)) * energy,
-                    mechanical_energy_change_j: (e1 - e0) * energy,
-                };
-                s0.clear();
-                b
-            }
+        let clusters = self.cluster_responses(&system, &x, &strokes.strokes);
+        let energy_last_quarter = match (&sampler.window_start, diverged) {
+            (Some((start, _)), false) => self.energy_balance(&mut system, start, &x),
             _ => EnergyBalance::default(),
         };
         let summary = SimulationSummary {
@@ -567,8 +404,98 @@ impl<'a> Simulator<'a> {
         };
         Ok(SimulationResult {
             summary,
-            history: record.then_some(history),
+            history: record.then_some(sampler.history),
         })
+    }
+
+    /// The divergence reason of how the integration stopped (`None`: it reached the end, or
+    /// the observer abandoned it); a step size or step budget exhausted is an error.
+    fn divergence_of(&self, stop: &Option<Stop>, speed_m_s: f64) -> Result<Option<String>> {
+        let sc = &self.bridge.scales;
+        match stop {
+            None => Ok(None),
+            Some(Stop::Observer(reason)) => Ok(Some(reason.clone())),
+            Some(Stop::NonFinite { .. }) => Ok(Some("the error estimate became non-finite".into())),
+            Some(Stop::StepTooSmall { t, h }) => Err(ModelError::Integration {
+                time_s: sc.seconds(*t),
+                speed_m_s,
+                reason: format!(
+                    "step size {:.3e} s fell below simulation.min_step_s = {:.3e} s",
+                    sc.seconds(*h),
+                    self.settings.min_step_s
+                ),
+            }),
+            Some(Stop::StepBudget { t }) => Err(ModelError::Integration {
+                time_s: sc.seconds(*t),
+                speed_m_s,
+                reason: format!(
+                    "the step budget simulation.max_steps = {} was exhausted",
+                    self.settings.max_steps
+                ),
+            }),
+        }
+    }
+
+    /// Per cluster at the end state `x`: largest stroke, work done on the devices and the part
+    /// dissipated (work minus the energy stored in the hysteretic springs).
+    fn cluster_responses(
+        &self,
+        system: &AeroelasticSystem,
+        x: &[f64],
+        strokes: &[f64],
+    ) -> Vec<ClusterResponse> {
+        let sc = &self.bridge.scales;
+        let layout = system.layout;
+        let energy = sc.energy_j();
+        self.array
+            .clusters
+            .iter()
+            .enumerate()
+            .map(|(c, cl)| {
+                let work = x[layout.work_device(c)];
+                let stored: f64 = cl
+                    .devices
+                    .clone()
+                    .map(|i| {
+                        let z = system.hysteretic_force(i, x);
+                        cl.law.stored_energy(x[layout.y() + i], z)
+                    })
+                    .sum();
+                ClusterResponse {
+                    name: cl.name.clone(),
+                    law: cl.law.name().into(),
+                    max_stroke_m: sc.metres(strokes[c]),
+                    work_j: finite_or_zero(work * energy),
+                    dissipated_energy_j: finite_or_zero((work - stored) * energy),
+                }
+            })
+            .collect()
+    }
+
+    /// The energy balance between the state `start` (the amplitude window's first sample) and
+    /// the end state `x`.
+    fn energy_balance(
+        &self,
+        system: &mut AeroelasticSystem,
+        start: &[f64],
+        x: &[f64],
+    ) -> EnergyBalance {
+        let layout = system.layout;
+        let energy = self.bridge.scales.energy_j();
+        let e0 = system.mechanical_energy(start);
+        let e1 = system.mechanical_energy(x);
+        let dev = |st: &[f64]| -> f64 {
+            (0..layout.clusters)
+                .map(|c| st[layout.work_device(c)])
+                .sum()
+        };
+        EnergyBalance {
+            aero_work_j: (x[layout.work_aero()] - start[layout.work_aero()]) * energy,
+            structural_dissipation_j: (x[layout.work_struct()] - start[layout.work_struct()])
+                * energy,
+            device_work_j: (dev(x) - dev(start)) * energy,
+            mechanical_energy_change_j: (e1 - e0) * energy,
+        }
     }
 }
 

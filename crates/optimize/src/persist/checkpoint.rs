@@ -32,7 +32,7 @@ pub struct PhaseSummary {
     pub best_param: Vec<f64>,
     pub best_cost: f64,
     pub iterations: u64,
-    pub termination: String,
+    pub termination: Termination,
     /// The best point of each run of a restarted strategy (CMA-ES): distinct local optima,
     /// reflected into [0, 1].
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -40,6 +40,49 @@ pub struct PhaseSummary {
     /// The costs of the phase's starting designs, in the order the phase was given them.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub seed_costs: Vec<f64>,
+}
+
+/// How a phase ended; written as the words of earlier checkpoints ("iterations", "collapsed",
+/// "interrupted", or a solver's own reason such as "evaluation budget spent").
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(from = "String", into = "String")]
+pub enum Termination {
+    /// Its iteration budget was used up.
+    Iterations,
+    /// The solver converged (a Nelder–Mead simplex collapsed, a CMA-ES stopped restarting).
+    Collapsed,
+    /// Ctrl-C or a signal.
+    Interrupted,
+    /// Any other reason, in words.
+    Other(String),
+}
+
+impl From<String> for Termination {
+    fn from(s: String) -> Termination {
+        match s.as_str() {
+            "iterations" => Termination::Iterations,
+            "collapsed" => Termination::Collapsed,
+            "interrupted" => Termination::Interrupted,
+            _ => Termination::Other(s),
+        }
+    }
+}
+
+impl From<Termination> for String {
+    fn from(t: Termination) -> String {
+        t.to_string()
+    }
+}
+
+impl std::fmt::Display for Termination {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Termination::Iterations => "iterations",
+            Termination::Collapsed => "collapsed",
+            Termination::Interrupted => "interrupted",
+            Termination::Other(s) => s,
+        })
+    }
 }
 
 /// A point with its cost.

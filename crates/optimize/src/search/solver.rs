@@ -14,6 +14,7 @@
 
 use crate::checkpoint::{
     read, Checkpointable, HistoryPoint, JsonCheckpoint, PhaseCheckpoint, PhaseSummary, RunRecord,
+    Termination,
 };
 use crate::evaluator::{Evaluator, Interrupted, Journal};
 use crate::objective::{Ledger, StudyObjective};
@@ -240,6 +241,120 @@ pub fn planned_evaluations(settings: &SolverSettings, dim: usize) -> u64 {
     }
 }
 
+/// A phase of the PSO / Nelder–Mead driver (module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    /// The particle swarm.
+    Swarm,
+    /// The k-th Nelder–Mead run (k ≥ 1: a restart around the best vertex).
+    Simplex(usize),
+}
+
+impl Phase {
+    /// The name in checkpoints and progress lines: `pso`, `nm-0`, `nm-1`, …
+    fn name(self) -> String {
+        match self {
+            Phase::Swarm => "pso".into(),
+            Phase::Simplex(k) => format!("nm-{k}"),
+        }
+    }
+
+    /// The phase at position `index` of `method`'s sequence (`None`: past its end).
+    fn at(method: Method, index: usize) -> Option<Phase> {
+        let swarm = matches!(method, Method::Pso | Method::PsoThenNm);
+        let simplex = matches!(method, Method::NelderMead | Method::PsoThenNm);
+        match (swarm, index) {
+            (true, 0) => Some(Phase::Swarm),
+            _ => {
+                let k = index - usize::from(swarm);
+                (simplex && k <= MAX_RESTARTS).then_some(Phase::Simplex(k))
+            }
+        }
+    }
+}
+
+/// Whether a Nelder–Mead phase should run after the phases `done`: iterations remain, the
+/// last restart improved on the one before, and the last simplex collapsed (rather than
+/// running out of iterations or budget).
+fn simplex_should_run(done: &[PhaseSummary], iterations: u64) -> bool {
+    let simplex: Vec<&PhaseSummary> = done.iter().filter(|p| p.name.starts_with("nm-")).collect();
+    let used: u64 = simplex.iter().map(|p| p.iterations).sum();
+    if used >= iterations {
+        return false;
+    }
+    if let [.., a, b] = simplex.as_slice() {
+        if b.best_cost >= a.best_cost {
+            return false;
+        }
+    }
+    simplex
+        .last()
+        .is_none_or(|last| last.termination == Termination::Collapsed)
+}
+
+/// The starting simplex around `from`: `from` and one vertex per coordinate, stepped inward
+/// so that every vertex stays inside [0, 1].
+fn simplex_around(from: &[f64], step: f64) -> Vec<Vec<f64>> {
+    let mut simplex = vec![from.to_vec()];
+    for d in 0..from.len() {
+        let mut v = from.to_vec();
+        v[d] += if from[d] + step <= 1.0 { step } else { -step };
+        simplex.push(v);
+    }
+    simplex
+}
+
+/// The checkpoint (if any) of an earlier session, restored into the run's ledger, record and
+/// journal; returns the wall time already spent (s).
+fn resume(
+    ctx: &RunContext,
+    ledger: &Ledger,
+    record: &Mutex<RunRecord>,
+    journal: &Journal,
+) -> Result<f64, Error> {
+    let Some(doc) = read(&ctx.checkpoint_path).map_err(|e| Error::msg(e.to_string()))? else {
+        return Ok(0.0);
+    };
+    ledger.restore(doc.record.ledger);
+    *record.lock().expect("record lock") = doc.record;
+    *journal.lock().expect("journal lock") = doc.pending;
+    Ok(doc.elapsed_s)
+}
+
+/// Runs one phase's solver with argmin's `Executor` (observer, checkpointing, no ctrlc: the
+/// stop guard handles interruption) and summarizes its end.
+fn execute<'e, 'a, O, S, St>(
+    evaluator: &'e Evaluator<'a, O>,
+    solver: Guarded<S>,
+    configure: impl FnOnce(St) -> St,
+    observer: RunObserver,
+    file: &JsonCheckpoint,
+    name: &str,
+) -> Result<PhaseSummary, Error>
+where
+    O: StudyObjective,
+    S: Serialize + serde::de::DeserializeOwned + Clone + 'static,
+    Guarded<S>: Solver<&'e Evaluator<'a, O>, St>,
+    St: State<Float = f64> + BestPoint + 'static,
+    PhaseCheckpoint<Guarded<S>>: argmin::core::checkpointing::Checkpoint<Guarded<S>, St>,
+{
+    let template = solver.with_core(solver.inner.clone());
+    let res = Executor::new(evaluator, solver)
+        .configure(configure)
+        .add_observer(observer, ObserverMode::Always)
+        .checkpointing(PhaseCheckpoint::new(file.clone(), template))
+        .ctrlc(false)
+        .run()?;
+    let st = res.state();
+    Ok(summarize(
+        name,
+        st.best_vector(),
+        st.get_best_cost(),
+        st.get_iter(),
+        st.get_termination_reason(),
+    ))
+}
+
 /// Runs the study's solver(s) from `start` (coordinates of the base design, or the best
 /// seed), resuming from the checkpoint if it matches (the caller has checked the hash).
 pub fn run<O: StudyObjective>(
@@ -253,13 +368,7 @@ pub fn run<O: StudyObjective>(
     let ledger = objective.ledger().clone();
     let record = Arc::new(Mutex::new(RunRecord::default()));
     let journal: Journal = Arc::new(Mutex::new(Vec::new()));
-    let mut elapsed_before = 0.0;
-    if let Some(doc) = read(&ctx.checkpoint_path).map_err(|e| Error::msg(e.to_string()))? {
-        ledger.restore(doc.record.ledger);
-        *record.lock().expect("record lock") = doc.record;
-        *journal.lock().expect("journal lock") = doc.pending;
-        elapsed_before = doc.elapsed_s;
-    }
+    let elapsed_before = resume(ctx, &ledger, &record, &journal)?;
     let progress = Arc::new(Progress::new(
         &ctx.name,
         planned_evaluations(settings, dim),
@@ -282,56 +391,22 @@ pub fn run<O: StudyObjective>(
         settings.early_abandonment,
         tick,
     );
-    let mut names: Vec<String> = Vec::new();
-    if matches!(settings.method, Method::Pso | Method::PsoThenNm) {
-        names.push("pso".into());
-    }
-    let use_nm = matches!(settings.method, Method::NelderMead | Method::PsoThenNm);
-    let mut phase = 0usize;
+    let mut index = 0usize;
     let mut interrupted = None;
-    loop {
-        let name = if phase < names.len() {
-            names[phase].clone()
-        } else if use_nm {
-            let k = phase - names.len();
-            if k > MAX_RESTARTS {
-                break;
-            }
-            format!("nm-{k}")
-        } else {
-            break;
-        };
+    while let Some(phase) = Phase::at(settings.method, index) {
         let done = record.lock().expect("record lock").phases_done.clone();
-        if phase < done.len() {
-            phase += 1;
+        if index < done.len() {
+            index += 1;
             continue;
         }
-        // Stop the restarts when the previous simplex phase did not improve or used up the budget.
-        let nm_used: u64 = done
-            .iter()
-            .filter(|p| p.name.starts_with("nm-"))
-            .map(|p| p.iterations)
-            .sum();
-        if name.starts_with("nm-") {
-            if nm_used >= settings.nm_iterations {
-                break;
-            }
-            let nm_phases: Vec<&PhaseSummary> =
-                done.iter().filter(|p| p.name.starts_with("nm-")).collect();
-            if let [.., a, b] = nm_phases.as_slice() {
-                if b.best_cost >= a.best_cost {
-                    break;
-                }
-            }
-            if let Some(last) = nm_phases.last() {
-                if last.termination != "collapsed" {
-                    break;
-                }
-            }
+        if matches!(phase, Phase::Simplex(_)) && !simplex_should_run(&done, settings.nm_iterations)
+        {
+            break;
         }
         if settings.max_evaluations > 0 && ledger.counts().evaluations >= settings.max_evaluations {
             break;
         }
+        let name = phase.name();
         let record_at_start = {
             let mut r = record.lock().expect("record lock").clone();
             r.ledger = ledger.counts();
@@ -340,7 +415,7 @@ pub fn run<O: StudyObjective>(
         let file = JsonCheckpoint {
             path: ctx.checkpoint_path.clone(),
             config_hash: ctx.config_hash.clone(),
-            phase,
+            phase: index,
             phase_name: name.clone(),
             record: record.clone(),
             ledger: ledger.clone(),
@@ -362,71 +437,49 @@ pub fn run<O: StudyObjective>(
             linear: false,
             last_report: None,
         };
-        let result = if name == "pso" {
-            let swarm = ParticleSwarm::new(
-                bounds.clone(),
-                settings.particles,
-                Xoshiro256PlusPlus::seed_from_u64(settings.seed),
-            )
-            .with_seeds(ctx.seeds.clone());
-            let solver = guard(swarm, ctx, &ledger, settings.max_evaluations);
-            let template = solver.with_core(solver.inner.clone());
-            Executor::new(&evaluator, solver)
-                .configure(|s: SwarmState| s.max_iters(settings.iterations))
-                .add_observer(observer, ObserverMode::Always)
-                .checkpointing(PhaseCheckpoint::new(file.clone(), template))
-                .ctrlc(false)
-                .run()
-                .map(|res| {
-                    let st = res.state();
-                    summarize(
-                        &name,
-                        st.best_vector(),
-                        st.get_best_cost(),
-                        st.get_iter(),
-                        st.get_termination_reason(),
-                    )
-                })
-        } else {
-            let from = best_of(&done)
-                .map(|p| p.best_param.clone())
-                .unwrap_or_else(|| start.to_vec());
-            let mut simplex = vec![from.clone()];
-            for d in 0..dim {
-                let mut v = from.clone();
-                // Step inward so that the vertex stays inside [0, 1].
-                v[d] += if from[d] + settings.nm_initial_step <= 1.0 {
-                    settings.nm_initial_step
-                } else {
-                    -settings.nm_initial_step
-                };
-                simplex.push(v);
+        let result = match phase {
+            Phase::Swarm => {
+                let swarm = ParticleSwarm::new(
+                    bounds.clone(),
+                    settings.particles,
+                    Xoshiro256PlusPlus::seed_from_u64(settings.seed),
+                )
+                .with_seeds(ctx.seeds.clone());
+                execute(
+                    &evaluator,
+                    guard(swarm, ctx, &ledger, settings.max_evaluations),
+                    |s: SwarmState| s.max_iters(settings.iterations),
+                    observer,
+                    &file,
+                    &name,
+                )
             }
-            let tol = settings.nm_collapse_tolerance * objective.cost_scale();
-            let solver = guard(
-                NelderMead::new(simplex, tol)?,
-                ctx,
-                &ledger,
-                settings.max_evaluations,
-            );
-            let template = solver.with_core(solver.inner.clone());
-            let remaining = settings.nm_iterations - nm_used;
-            Executor::new(&evaluator, solver)
-                .configure(|s: SimplexState| s.max_iters(remaining))
-                .add_observer(observer, ObserverMode::Always)
-                .checkpointing(PhaseCheckpoint::new(file.clone(), template))
-                .ctrlc(false)
-                .run()
-                .map(|res| {
-                    let st = res.state();
-                    summarize(
-                        &name,
-                        st.best_vector(),
-                        st.get_best_cost(),
-                        st.get_iter(),
-                        st.get_termination_reason(),
-                    )
-                })
+            Phase::Simplex(_) => {
+                let from = best_of(&done)
+                    .map(|p| p.best_param.clone())
+                    .unwrap_or_else(|| start.to_vec());
+                let simplex = simplex_around(&from, settings.nm_initial_step);
+                let tol = settings.nm_collapse_tolerance * objective.cost_scale();
+                let used: u64 = done
+                    .iter()
+                    .filter(|p| p.name.starts_with("nm-"))
+                    .map(|p| p.iterations)
+                    .sum();
+                let remaining = settings.nm_iterations - used;
+                execute(
+                    &evaluator,
+                    guard(
+                        NelderMead::new(simplex, tol)?,
+                        ctx,
+                        &ledger,
+                        settings.max_evaluations,
+                    ),
+                    |s: SimplexState| s.max_iters(remaining),
+                    observer,
+                    &file,
+                    &name,
+                )
+            }
         };
         let summary = match result {
             Ok(s) => s,
@@ -436,7 +489,7 @@ pub fn run<O: StudyObjective>(
             }
             Err(e) => return Err(e),
         };
-        if summary.termination == "interrupted" {
+        if summary.termination == Termination::Interrupted {
             interrupted = Some(0);
             break;
         }
@@ -445,7 +498,7 @@ pub fn run<O: StudyObjective>(
             .expect("record lock")
             .phases_done
             .push(summary);
-        phase += 1;
+        index += 1;
     }
     progress.finish();
     let mut rec = record.lock().expect("record lock").clone();
@@ -480,12 +533,12 @@ pub(crate) fn summarize(
     reason: Option<&TerminationReason>,
 ) -> PhaseSummary {
     let termination = match reason {
-        Some(TerminationReason::Interrupt) => "interrupted".to_string(),
-        Some(TerminationReason::MaxItersReached) => "iterations".to_string(),
-        Some(TerminationReason::SolverConverged) => "collapsed".to_string(),
-        Some(TerminationReason::SolverExit(s)) => s.clone(),
-        Some(r) => format!("{r:?}"),
-        None => "unknown".to_string(),
+        Some(TerminationReason::Interrupt) => Termination::Interrupted,
+        Some(TerminationReason::MaxItersReached) => Termination::Iterations,
+        Some(TerminationReason::SolverConverged) => Termination::Collapsed,
+        Some(TerminationReason::SolverExit(s)) => Termination::Other(s.clone()),
+        Some(r) => Termination::Other(format!("{r:?}")),
+        None => Termination::Other("unknown".into()),
     };
     PhaseSummary {
         name: name.to_string(),

@@ -281,7 +281,7 @@ impl Run<'_> {
             st.get_iter(),
             st.get_termination_reason(),
         );
-        if summary.termination == "interrupted" {
+        if summary.termination == crate::checkpoint::Termination::Interrupted {
             return Ok(PhaseEnd::Interrupted(0));
         }
         let strategy = &res.solver().inner;

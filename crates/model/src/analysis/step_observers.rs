@@ -1,0 +1,262 @@
+//! The pieces a time simulation ([`crate::simulate::Simulator::run_watched`]) runs after each
+//! accepted step, one job each (MODEL.md §8): the deck outputs at l/4, the divergence check,
+//! the device-stroke tracker, and the fixed-interval sampler with the amplitude window. They
+//! hold their buffers, so that a step allocates nothing.
+
+use crate::absorber::AbsorberArray;
+use crate::assembly::Layout;
+use crate::config::SimulationSettings;
+use crate::galerkin::basis;
+use crate::integrate::StepView;
+use crate::response::AmplitudeWindows;
+use crate::simulate::History;
+use crate::turning_points::{Output, TurningPoints};
+use crate::units::Scales;
+
+const DEG: f64 = 180.0 / std::f64::consts::PI;
+
+/// Why a run's observer ended it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunEnd {
+    /// Ctrl-C (the interrupt flag).
+    Interrupted,
+    /// The watcher asked to stop (an optimizer's exact early abandonment).
+    Abandoned,
+    /// The state left its bounds or became non-finite: the reason, in words.
+    Diverged(String),
+}
+
+/// u, θ and their rates at l/4 as outputs of the state (weights sin(kπ/4)).
+pub struct QuarterOutputs {
+    weights: Vec<f64>,
+    layout: Layout,
+}
+
+impl QuarterOutputs {
+    pub fn new(layout: Layout) -> QuarterOutputs {
+        QuarterOutputs {
+            weights: (1..=layout.n).map(|k| basis(k, 0.25)).collect(),
+            layout,
+        }
+    }
+
+    /// u(l/4) (value q_k, rate q̇_k).
+    #[inline]
+    pub fn u(&self) -> Output<'_> {
+        Output {
+            value: self.layout.q(),
+            rate: self.layout.q_dot(),
+            weights: &self.weights,
+        }
+    }
+
+    /// θ(l/4) (value p_k, rate ṗ_k).
+    #[inline]
+    pub fn theta(&self) -> Output<'_> {
+        Output {
+            value: self.layout.p(),
+            rate: self.layout.p_dot(),
+            weights: &self.weights,
+        }
+    }
+
+    /// u, θ, u̇, θ̇ at l/4 of a state (nondimensional).
+    pub fn of_state(&self, state: &[f64]) -> [f64; 4] {
+        let l = self.layout;
+        let mut out = [0.0; 4];
+        for (k, &phi) in self.weights.iter().enumerate() {
+            out[0] += phi * state[l.q() + k];
+            out[1] += phi * state[l.p() + k];
+            out[2] += phi * state[l.q_dot() + k];
+            out[3] += phi * state[l.p_dot() + k];
+        }
+        out
+    }
+
+    /// u, θ, u̇, θ̇ at l/4 on a step's dense output (only the deck components interpolated).
+    #[inline]
+    pub fn at(&self, v: &StepView, t: f64) -> [f64; 4] {
+        let u_dot = Output {
+            value: self.layout.q_dot(),
+            ..self.u()
+        };
+        let theta_dot = Output {
+            value: self.layout.p_dot(),
+            ..self.theta()
+        };
+        [
+            self.u().value_at(v, t),
+            self.theta().value_at(v, t),
+            u_dot.value_at(v, t),
+            theta_dot.value_at(v, t),
+        ]
+    }
+}
+
+/// |u| or |θ| anywhere on the deck past `simulation.divergence_bound_*` (Σ|q_k| bounds
+/// max|u|, so the fine grid is checked only when that bound is reached).
+pub struct DivergenceCheck {
+    grid: Vec<Vec<f64>>,
+    n: usize,
+    bound: f64,
+    bound_rad: f64,
+    bound_m: f64,
+    bound_deg: f64,
+}
+
+impl DivergenceCheck {
+    pub fn new(n: usize, scales: &Scales, settings: &SimulationSettings) -> DivergenceCheck {
+        DivergenceCheck {
+            grid: (0..=64)
+                .map(|i| (1..=n).map(|k| basis(k, i as f64 / 64.0)).collect())
+                .collect(),
+            n,
+            bound: scales.length(settings.divergence_bound_m),
+            bound_rad: settings.divergence_bound_deg.to_radians(),
+            bound_m: settings.divergence_bound_m,
+            bound_deg: settings.divergence_bound_deg,
+        }
+    }
+
+    fn worst(&self, coef: &[f64]) -> f64 {
+        self.grid
+            .iter()
+            .map(|row| row.iter().zip(coef).map(|(a, b)| a * b).sum::<f64>().abs())
+            .fold(0.0, f64::max)
+    }
+
+    /// The reason the (finite) state `y` is past a bound, if it is.
+    #[inline]
+    pub fn check(&self, y: &[f64], scales: &Scales) -> Option<String> {
+        let (qs, ps) = (&y[..self.n], &y[self.n..2 * self.n]);
+        if qs.iter().map(|a| a.abs()).sum::<f64>() > self.bound && self.worst(qs) > self.bound {
+            return Some(format!(
+                "|u| = {:.1} m exceeded simulation.divergence_bound_m = {} m",
+                scales.metres(self.worst(qs)),
+                self.bound_m
+            ));
+        }
+        if ps.iter().map(|a| a.abs()).sum::<f64>() > self.bound_rad
+            && self.worst(ps) > self.bound_rad
+        {
+            return Some(format!(
+                "|θ| = {:.1}° exceeded simulation.divergence_bound_deg = {}°",
+                self.worst(ps).to_degrees(),
+                self.bound_deg
+            ));
+        }
+        None
+    }
+}
+
+/// Largest |y_i| per cluster: the step ends and the turning points of each y_i inside the step.
+pub struct StrokeTracker {
+    /// Per cluster, nondimensional.
+    pub strokes: Vec<f64>,
+}
+
+impl StrokeTracker {
+    pub fn new(clusters: usize) -> StrokeTracker {
+        StrokeTracker {
+            strokes: vec![0.0; clusters],
+        }
+    }
+
+    #[inline]
+    pub fn observe(&mut self, v: &StepView, array: &AbsorberArray, layout: Layout) {
+        let y = v.y_new;
+        for (c, cl) in array.clusters.iter().enumerate() {
+            for i in cl.devices.clone() {
+                let stroke = Output {
+                    value: layout.y() + i,
+                    rate: layout.y_dot() + i,
+                    weights: &[1.0],
+                };
+                let mut largest = y[stroke.value].abs();
+                if v.start(stroke.rate) * y[stroke.rate] < 0.0 {
+                    for (_, g) in TurningPoints::find(v, &stroke, 1).iter() {
+                        largest = largest.max(g.abs());
+                    }
+                }
+                self.strokes[c] = self.strokes[c].max(largest);
+            }
+        }
+    }
+}
+
+/// The fixed-interval samples: each feeds the amplitude window; the first one in the window
+/// keeps the whole state (for the energy balance of the last quarter); with `record`, the
+/// history at l/4.
+pub struct Sampler {
+    dt: f64,
+    t_end: f64,
+    next: usize,
+    record: bool,
+    amplitude_start: f64,
+    deck: Vec<f64>,
+    pub history: History,
+    /// The state and time of the first sample in the amplitude window.
+    pub window_start: Option<(Vec<f64>, f64)>,
+}
+
+impl Sampler {
+    pub fn new(dt: f64, t_end: f64, amplitude_start: f64, record: bool, len: usize) -> Sampler {
+        Sampler {
+            dt,
+            t_end,
+            next: 0,
+            record,
+            amplitude_start,
+            deck: vec![0.0; len],
+            history: History::default(),
+            window_start: None,
+        }
+    }
+
+    /// The sample at t = 0 (recorded if asked; the amplitude window does not see it).
+    pub fn start(&mut self, at_quarter: [f64; 4], scales: &Scales) {
+        if self.record {
+            self.history.push(scales, at_quarter, 0.0, 0.0);
+        }
+        self.next += 1;
+    }
+
+    /// The samples inside (t_old, t_new] of a step; `traveled_at(t, u)` is D at time t of the
+    /// step where u(l/4) = u.
+    #[inline]
+    pub fn sample_step(
+        &mut self,
+        v: &StepView,
+        quarter: &QuarterOutputs,
+        windows: &mut AmplitudeWindows,
+        scales: &Scales,
+        traveled_at: impl Fn(f64, f64) -> f64,
+    ) {
+        while (self.next as f64) * self.dt <= v.t_new + 1e-12 * self.t_end {
+            let ts = (self.next as f64 * self.dt).min(self.t_end);
+            let at_quarter = quarter.at(v, ts);
+            windows.record(ts, scales.metres(at_quarter[0]), at_quarter[1] * DEG);
+            if self.window_start.is_none() && ts >= self.amplitude_start {
+                v.interpolate_all(ts, &mut self.deck);
+                self.window_start = Some((self.deck.clone(), ts));
+            }
+            if self.record {
+                let d = traveled_at(ts, at_quarter[0]);
+                self.history.push(scales, at_quarter, d, ts);
+            }
+            self.next += 1;
+        }
+    }
+}
+
+impl History {
+    /// Appends one sample (nondimensional u, θ, u̇, θ̇ at l/4, D and t) in physical units.
+    fn push(&mut self, sc: &Scales, [u, th, ud, thd]: [f64; 4], traveled: f64, t: f64) {
+        self.t_s.push(sc.seconds(t));
+        self.u_m.push(sc.metres(u));
+        self.theta_deg.push(th * DEG);
+        self.u_dot_m_s.push(sc.velocity_m_s(ud));
+        self.theta_dot_deg_s.push(sc.rate_rad_s(thd) * DEG);
+        self.traveled_m.push(sc.metres(traveled));
+    }
+}
