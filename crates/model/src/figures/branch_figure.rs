@@ -36,17 +36,16 @@ type Panel = (
     fn(&SweepPoint) -> f64,
 );
 
-const COLOURS: [RGBColor; 6] = [
-    BLACK,
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(255, 127, 14),
-];
-
+/// The uncontrolled bridge black, then the Okabe–Ito series colours of every other figure
+/// ([`super::series_color`]), so that a design has one colour throughout a report.
 fn colour(case: usize) -> RGBColor {
-    COLOURS[case % COLOURS.len()]
+    match case {
+        0 => BLACK,
+        k => {
+            let (r, g, b) = super::series_color(k - 1);
+            RGBColor(r, g, b)
+        }
+    }
 }
 
 /// Splits a branch into runs of equal stability; consecutive runs share their end point so

@@ -161,7 +161,44 @@ pub fn report_command(
         )
         .into());
     }
-    let results: Vec<StudyResult> = dirs
+    let results = read_results(dirs)?;
+    prepare_output_dir(out)?;
+    let report = Report::new(&results, duration_s, out, sweep, quiet)?;
+    let (loci, runs) = report.loci_and_histories()?;
+    let reports: Vec<ConfigurationReport> = report
+        .configs
+        .iter()
+        .enumerate()
+        .map(|(ci, (name, design))| ConfigurationReport {
+            name: name.clone(),
+            design: design.clone(),
+            flutter_speed_m_s: loci[ci].flutter_speed(),
+            responses: runs
+                .iter()
+                .filter(|(c, _, _)| *c == ci)
+                .map(|(_, s, _)| s.clone())
+                .collect(),
+            objective: (ci > 0).then(|| results[ci - 1].best_objective),
+        })
+        .collect();
+    report.draw_loci_and_histories(&loci, &runs)?;
+    if sweep {
+        report.sweep()?;
+    }
+    for r in &reports {
+        write_json(&out.join(format!("{}.json", slug(&r.name))), r)?;
+    }
+    report.progress.finish();
+    let md = markdown(&report.bridge, &reports, &results, sweep);
+    write_atomic(&out.join("report.md"), md.as_bytes()).context("writing report.md")?;
+    println!("{md}");
+    println!("wrote {}/report.md and figures", out.display());
+    Ok(())
+}
+
+/// The `result.json` of each study folder.
+fn read_results(dirs: &[PathBuf]) -> Result<Vec<StudyResult>> {
+    let results = dirs
         .iter()
         .map(|d| {
             let p = d.join("result.json");
@@ -178,179 +215,173 @@ pub fn report_command(
             })
         })
         .collect::<std::result::Result<_, model::ModelError>>()?;
-    prepare_output_dir(out)?;
-    let mut cfg = results[0].bridge_config.clone();
-    cfg.simulation.duration_s = duration_s;
-    let bridge = Bridge::new(&cfg)?;
-    let mut configs: Vec<(String, Option<DesignConfig>)> = vec![("uncontrolled".into(), None)];
-    for r in &results {
-        configs.push((r.study.clone(), Some(r.best_design.clone())));
-    }
-    let arrays: Vec<AbsorberArray> = configs
-        .iter()
-        .map(|(_, d)| {
-            d.as_ref()
-                .map(|d| d.build(&bridge))
-                .unwrap_or_else(|| Ok(AbsorberArray::empty()))
-        })
-        .collect::<model::Result<_>>()?;
-    // Linear analysis (Fig. 4) and time histories at 57 and 65 m/s (Fig. 6), in parallel.
-    let sweep_speeds = speed_grid(45.0, 70.0, 1.0);
-    let n = configs.len();
-    let total = n * (1 + REPORT_SPEEDS.len() + if sweep { sweep_speeds.len() + 1 } else { 0 });
-    let progress = JobProgress::new("report", total as u64, quiet);
-    let grid = speed_grid(0.0, 90.0, 0.5);
-    let loci: Vec<FlutterReport> = arrays
-        .iter()
-        .zip(&configs)
-        .map(|(a, (name, _))| {
-            let r = FlutterAnalysis::new(&bridge, a).analyse(&grid);
-            progress.finished(&format!("flutter loci of {name}"));
-            r
-        })
-        .collect::<model::Result<_>>()?;
-    let jobs: Vec<(usize, f64)> = (0..configs.len())
-        .flat_map(|c| REPORT_SPEEDS.iter().map(move |&u| (c, u)))
-        .collect();
-    let runs: Vec<(SimulationSummary, History)> = jobs
-        .par_iter()
-        .map(|&(c, u)| {
-            let r = Simulator::new(&bridge, &arrays[c], &cfg.simulation)?.run(u, true, None)?;
-            progress.finished(&format!(
-                "{} s of {} at {u} m/s",
-                cfg.simulation.duration_s, configs[c].0
-            ));
-            Ok((r.summary, r.history.unwrap_or_default()))
-        })
-        .collect::<model::Result<_>>()?;
-    let mut reports = Vec::new();
-    for (ci, (name, design)) in configs.iter().enumerate() {
-        let responses: Vec<SimulationSummary> = jobs
+    Ok(results)
+}
+
+/// Speeds of the report's sweep (Fig. 5) [m/s].
+fn sweep_speeds() -> Vec<f64> {
+    speed_grid(45.0, 70.0, 1.0)
+}
+
+/// One simulation of the report: configuration index, summary, history at l/4.
+type ReportRun = (usize, SimulationSummary, History);
+
+/// The configurations a report compares (the uncontrolled bridge first, then each study's
+/// optimum), on the first study's bridge with the report's duration.
+struct Report<'o> {
+    cfg: BridgeConfig,
+    bridge: Bridge,
+    configs: Vec<(String, Option<DesignConfig>)>,
+    arrays: Vec<AbsorberArray>,
+    progress: JobProgress,
+    out: &'o Path,
+}
+
+impl<'o> Report<'o> {
+    fn new(
+        results: &[StudyResult],
+        duration_s: f64,
+        out: &'o Path,
+        sweep: bool,
+        quiet: bool,
+    ) -> Result<Report<'o>> {
+        let mut cfg = results[0].bridge_config.clone();
+        cfg.simulation.duration_s = duration_s;
+        let bridge = Bridge::new(&cfg)?;
+        let mut configs: Vec<(String, Option<DesignConfig>)> = vec![("uncontrolled".into(), None)];
+        for r in results {
+            configs.push((r.study.clone(), Some(r.best_design.clone())));
+        }
+        let arrays: Vec<AbsorberArray> = configs
             .iter()
-            .zip(&runs)
-            .filter(|((c, _), _)| *c == ci)
-            .map(|(_, r)| r.0.clone())
+            .map(|(_, d)| {
+                d.as_ref()
+                    .map(|d| d.build(&bridge))
+                    .unwrap_or_else(|| Ok(AbsorberArray::empty()))
+            })
+            .collect::<model::Result<_>>()?;
+        let n = configs.len();
+        let sweep_jobs = if sweep { sweep_speeds().len() + 1 } else { 0 };
+        let total = n * (1 + REPORT_SPEEDS.len() + sweep_jobs);
+        Ok(Report {
+            cfg,
+            bridge,
+            configs,
+            arrays,
+            progress: JobProgress::new("report", total as u64, quiet),
+            out,
+        })
+    }
+
+    fn case(&self, c: usize) -> (&str, Option<&DesignConfig>) {
+        (self.configs[c].0.as_str(), self.configs[c].1.as_ref())
+    }
+
+    /// Linear analysis (Fig. 4) of every configuration, and its time histories at the report
+    /// speeds (Fig. 6), in parallel.
+    fn loci_and_histories(&self) -> Result<(Vec<FlutterReport>, Vec<ReportRun>)> {
+        let grid = speed_grid(0.0, 90.0, 0.5);
+        let loci: Vec<FlutterReport> = self
+            .arrays
+            .iter()
+            .zip(&self.configs)
+            .map(|(a, (name, _))| {
+                let r = FlutterAnalysis::new(&self.bridge, a).analyse(&grid);
+                self.progress.finished(&format!("flutter loci of {name}"));
+                r
+            })
+            .collect::<model::Result<_>>()?;
+        let jobs: Vec<(usize, f64)> = (0..self.configs.len())
+            .flat_map(|c| REPORT_SPEEDS.iter().map(move |&u| (c, u)))
             .collect();
-        reports.push(ConfigurationReport {
-            name: name.clone(),
-            design: design.clone(),
-            flutter_speed_m_s: loci[ci].flutter_speed(),
-            responses,
-            objective: (ci > 0).then(|| results[ci - 1].best_objective),
-        });
+        let runs: Vec<ReportRun> = jobs
+            .par_iter()
+            .map(|&(c, u)| {
+                let r = Simulator::new(&self.bridge, &self.arrays[c], &self.cfg.simulation)?
+                    .run(u, true, None)?;
+                self.progress.finished(&format!(
+                    "{} s of {} at {u} m/s",
+                    self.cfg.simulation.duration_s, self.configs[c].0
+                ));
+                Ok((c, r.summary, r.history.unwrap_or_default()))
+            })
+            .collect::<model::Result<_>>()?;
+        Ok((loci, runs))
     }
-    let names: Vec<&str> = configs.iter().map(|c| c.0.as_str()).collect();
-    let case = |c: usize| (names[c], configs[c].1.as_ref());
-    let fig4: Vec<Case<&FlutterReport>> = loci
-        .iter()
-        .enumerate()
-        .map(|(c, data)| Case {
-            name: case(c).0,
-            design: case(c).1,
-            data,
-        })
-        .collect();
-    model::paper_figures::fig4_loci(&out.join("fig4_loci.svg"), &fig4, DampingAxis::DecayRate)
-        .map_err(anyhow::Error::msg)?;
-    for &u in &REPORT_SPEEDS {
-        let cases: Vec<Case<&History>> = jobs
+
+    /// `fig4_loci.svg` and `fig6_<speed>.svg`.
+    fn draw_loci_and_histories(&self, loci: &[FlutterReport], runs: &[ReportRun]) -> Result<()> {
+        let fig4: Vec<Case<&FlutterReport>> = loci
             .iter()
-            .zip(&runs)
-            .filter(|((_, s), _)| *s == u)
-            .map(|((c, _), r)| Case {
-                name: case(*c).0,
-                design: case(*c).1,
-                data: &r.1,
+            .enumerate()
+            .map(|(c, data)| Case {
+                name: self.case(c).0,
+                design: self.case(c).1,
+                data,
             })
             .collect();
-        model::paper_figures::fig6_histories(&out.join(format!("fig6_{u:.0}.svg")), u, &cases)
+        model::paper_figures::fig4_loci(
+            &self.out.join("fig4_loci.svg"),
+            &fig4,
+            DampingAxis::DecayRate,
+        )
+        .map_err(anyhow::Error::msg)?;
+        for &u in &REPORT_SPEEDS {
+            let cases: Vec<Case<&History>> = runs
+                .iter()
+                .filter(|(_, s, _)| s.speed_m_s == u)
+                .map(|(c, _, h)| Case {
+                    name: self.case(*c).0,
+                    design: self.case(*c).1,
+                    data: h,
+                })
+                .collect();
+            model::paper_figures::fig6_histories(
+                &self.out.join(format!("fig6_{u:.0}.svg")),
+                u,
+                &cases,
+            )
             .map_err(anyhow::Error::msg)?;
+        }
+        Ok(())
     }
-    if sweep {
-        let speeds = &sweep_speeds;
-        let sj: Vec<(usize, f64)> = (0..configs.len())
+
+    /// The sweep: `fig5_bifurcation.svg`, the continued branches over it
+    /// (`fig5_continued.svg`) and `bifurcation.csv`.
+    fn sweep(&self) -> Result<()> {
+        let speeds = sweep_speeds();
+        let k = speeds.len();
+        let sj: Vec<(usize, f64)> = (0..self.configs.len())
             .flat_map(|c| speeds.iter().map(move |&u| (c, u)))
             .collect();
         let pts: Vec<BifurcationPoint> = sj
             .par_iter()
             .map(|&(c, u)| {
-                let run = Simulator::new(&bridge, &arrays[c], &cfg.simulation)
+                let run = Simulator::new(&self.bridge, &self.arrays[c], &self.cfg.simulation)
                     .and_then(|s| s.run(u, false, None));
-                progress.finished(&format!("sweep point {} at {u} m/s", configs[c].0));
+                self.progress
+                    .finished(&format!("sweep point {} at {u} m/s", self.configs[c].0));
                 match run {
                     Ok(r) => BifurcationPoint::of_summary(&r.summary),
                     Err(_) => BifurcationPoint::Missing,
                 }
             })
             .collect();
-        let cases: Vec<Case<&[BifurcationPoint]>> = (0..configs.len())
+        let cases: Vec<Case<&[BifurcationPoint]>> = (0..self.configs.len())
             .map(|c| Case {
-                name: case(c).0,
-                design: case(c).1,
-                data: &pts[c * speeds.len()..(c + 1) * speeds.len()],
+                name: self.case(c).0,
+                design: self.case(c).1,
+                data: &pts[c * k..(c + 1) * k],
             })
             .collect();
         model::paper_figures::fig5_bifurcation(
-            &out.join("fig5_bifurcation.svg"),
-            speeds,
+            &self.out.join("fig5_bifurcation.svg"),
+            &speeds,
             &cases,
             model::paper_figures::Fig5Labels::default(),
         )
         .map_err(anyhow::Error::msg)?;
-        // The whole diagram with stability: branches continued from every flutter condition
-        // in the sweep's range (stable solid, unstable dashed), over the sweep's points.
-        let (from, to) = (speeds[0], speeds[speeds.len() - 1]);
-        let options = LcoOptions {
-            from_m_s: from,
-            to_m_s: to,
-            ..LcoOptions::with_simulation(&cfg.simulation)
-        };
-        let diagrams: Vec<Option<LcoDiagram>> = arrays
-            .iter()
-            .zip(&configs)
-            .map(|(a, (name, _))| {
-                let d = continue_branches(&bridge, a, &options, None, |_| {}).ok();
-                progress.finished(&format!("continued branches of {name}"));
-                d
-            })
-            .collect();
-        let sweep_points: Vec<Vec<SweepPoint>> = (0..configs.len())
-            .map(|c| {
-                speeds
-                    .iter()
-                    .zip(&pts[c * speeds.len()..(c + 1) * speeds.len()])
-                    .filter_map(|(&v, p)| match *p {
-                        BifurcationPoint::Lco {
-                            u_m,
-                            theta_deg,
-                            settled,
-                        } => Some(SweepPoint {
-                            speed_m_s: v,
-                            u_amplitude_m: u_m,
-                            theta_amplitude_deg: theta_deg,
-                            settled,
-                        }),
-                        _ => None,
-                    })
-                    .collect()
-            })
-            .collect();
-        let diagram_cases: Vec<DiagramCase> = (0..configs.len())
-            .map(|c| DiagramCase {
-                name: names[c],
-                branches: diagrams[c]
-                    .as_ref()
-                    .map(|d| d.branches.iter().map(|b| b.points.as_slice()).collect())
-                    .unwrap_or_default(),
-                sweep: &sweep_points[c],
-            })
-            .collect();
-        model::branch_figure::branch_diagram(
-            &out.join("fig5_continued.svg"),
-            (from, to),
-            &diagram_cases,
-        )
-        .map_err(anyhow::Error::msg)?;
+        self.continued(&speeds, &pts)?;
         let mut csv = model::io::Csv::new(&[
             "configuration",
             "wind_speed_m_s",
@@ -367,24 +398,76 @@ pub fn report_command(
                 BifurcationPoint::Missing => (String::new(), String::new(), "failed"),
             };
             csv.row(&[
-                names[c.0].replace(',', ";"),
+                self.configs[c.0].0.replace(',', ";"),
                 format!("{:.2}", c.1),
                 u,
                 t,
                 status.into(),
             ]);
         }
-        csv.write(&out.join("bifurcation.csv"))?;
+        csv.write(&self.out.join("bifurcation.csv"))?;
+        Ok(())
     }
-    for r in &reports {
-        write_json(&out.join(format!("{}.json", slug(&r.name))), r)?;
+
+    /// The whole diagram with stability: branches continued from every flutter condition in
+    /// the sweep's range (stable solid, unstable dashed), over the sweep's points.
+    fn continued(&self, speeds: &[f64], pts: &[BifurcationPoint]) -> Result<()> {
+        let k = speeds.len();
+        let (from, to) = (speeds[0], speeds[k - 1]);
+        let options = LcoOptions {
+            from_m_s: from,
+            to_m_s: to,
+            ..LcoOptions::with_simulation(&self.cfg.simulation)
+        };
+        let diagrams: Vec<Option<LcoDiagram>> = self
+            .arrays
+            .iter()
+            .zip(&self.configs)
+            .map(|(a, (name, _))| {
+                let d = continue_branches(&self.bridge, a, &options, None, |_| {}).ok();
+                self.progress
+                    .finished(&format!("continued branches of {name}"));
+                d
+            })
+            .collect();
+        let sweep_points: Vec<Vec<SweepPoint>> = (0..self.configs.len())
+            .map(|c| {
+                speeds
+                    .iter()
+                    .zip(&pts[c * k..(c + 1) * k])
+                    .filter_map(|(&v, p)| match *p {
+                        BifurcationPoint::Lco {
+                            u_m,
+                            theta_deg,
+                            settled,
+                        } => Some(SweepPoint {
+                            speed_m_s: v,
+                            u_amplitude_m: u_m,
+                            theta_amplitude_deg: theta_deg,
+                            settled,
+                        }),
+                        _ => None,
+                    })
+                    .collect()
+            })
+            .collect();
+        let diagram_cases: Vec<DiagramCase> = (0..self.configs.len())
+            .map(|c| DiagramCase {
+                name: self.case(c).0,
+                branches: diagrams[c]
+                    .as_ref()
+                    .map(|d| d.branches.iter().map(|b| b.points.as_slice()).collect())
+                    .unwrap_or_default(),
+                sweep: &sweep_points[c],
+            })
+            .collect();
+        model::branch_figure::branch_diagram(
+            &self.out.join("fig5_continued.svg"),
+            (from, to),
+            &diagram_cases,
+        )
+        .map_err(anyhow::Error::msg)
     }
-    progress.finish();
-    let md = markdown(&bridge, &reports, &results, sweep);
-    write_atomic(&out.join("report.md"), md.as_bytes()).context("writing report.md")?;
-    println!("{md}");
-    println!("wrote {}/report.md and figures", out.display());
-    Ok(())
 }
 
 fn slug(s: &str) -> String {
