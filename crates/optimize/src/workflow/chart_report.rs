@@ -75,6 +75,42 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
     let mut s = String::new();
     let reference = e.speeds_m_s.last().copied().unwrap_or(65.0);
     let _ = writeln!(s, "# Design chart — {}\n", c.name);
+    header(&mut s, chart, cells);
+    let u_ref = u_at(uncontrolled, reference);
+    let _ = writeln!(
+        s,
+        "Uncontrolled: flutter speed {} m/s; u / θ at l/4 {}.\n",
+        speed(uncontrolled.flutter_speed_m_s),
+        e.speeds_m_s
+            .iter()
+            .map(|&v| format!("{} at {v:.0} m/s", amplitude(at(uncontrolled, v))))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    verdicts(&mut s, chart, cells, u_ref, reference);
+    cells_table(&mut s, chart, cells, u_ref, reference);
+    robustness_tables(&mut s, chart, cells);
+    long_runs(&mut s, cells);
+    optimizations(&mut s, cells);
+    convergence(&mut s, cells);
+    invariants(&mut s, cells);
+    hysteresis(&mut s, chart, cells, reference);
+    let _ = writeln!(
+        s,
+        "\nFigures: [chart.svg](chart.svg); branches per mass: {}.",
+        c.mass_budgets
+            .iter()
+            .map(|&m| format!("[{0}](fig5_{0}.svg)", mass_label(m)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    s
+}
+
+/// What each cell ran: bridge, studies, the search and its budgets.
+fn header(s: &mut String, chart: &Chart, cells: &[CellOutcome]) {
+    let c = &chart.config;
+    let e = &c.evaluation;
     if let Some(first) = cells.first() {
         let r = first.result();
         let st = &r.effective_study.solver;
@@ -123,18 +159,17 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
             if c.hysteretic_seeds.len() == 1 { "" } else { "s" },
         );
     }
-    let u_ref = u_at(uncontrolled, reference);
-    let _ = writeln!(
-        s,
-        "Uncontrolled: flutter speed {} m/s; u / θ at l/4 {}.\n",
-        speed(uncontrolled.flutter_speed_m_s),
-        e.speeds_m_s
-            .iter()
-            .map(|&v| format!("{} at {v:.0} m/s", amplitude(at(uncontrolled, v))))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    // Verdict table: mass × stroke limit.
+}
+
+/// The verdict table: mass × stroke limit, VE against H at the reference speed.
+fn verdicts(
+    s: &mut String,
+    chart: &Chart,
+    cells: &[CellOutcome],
+    u_ref: Option<f64>,
+    reference: f64,
+) {
+    let c = &chart.config;
     let _ = writeln!(s, "## Which absorber? u(l/4) at {reference:.0} m/s [m]\n");
     let mut header = "| mass |".to_string();
     let mut rule = "|---|".to_string();
@@ -197,7 +232,17 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
          the uncontrolled bridge ({}).\n",
         u_ref.map(|u| format!("{u:.3} m")).unwrap_or("diverged".into())
     );
-    // Per cell.
+}
+
+/// One row per cell: flutter speed, amplitudes, D, strokes, long run, worst case.
+fn cells_table(
+    s: &mut String,
+    chart: &Chart,
+    cells: &[CellOutcome],
+    u_ref: Option<f64>,
+    reference: f64,
+) {
+    let e = &chart.config.evaluation;
     let _ = writeln!(s, "## Cells\n");
     let mut head = "| cell | flutter speed [m/s] |".to_string();
     for &v in &e.speeds_m_s {
@@ -289,7 +334,11 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
             "{row} {d:.1} | {stroke:.2}{limit} | {reduction} | {long} | {worst} |"
         );
     }
-    // Robustness, per cell.
+}
+
+/// Per cell: the nominal design and each perturbation at the robustness speed.
+fn robustness_tables(s: &mut String, chart: &Chart, cells: &[CellOutcome]) {
+    let e = &chart.config.evaluation;
     let _ = writeln!(
         s,
         "\n## Robustness (u and stroke at {:.0} m/s)\n",
@@ -324,7 +373,10 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
         }
         let _ = writeln!(s);
     }
-    // Long run.
+}
+
+/// u(l/4) over each long-run duration, per cell.
+fn long_runs(s: &mut String, cells: &[CellOutcome]) {
     let _ = writeln!(s, "## Long-run check (u(l/4) [m] over each duration)\n");
     for x in cells {
         let parts: Vec<String> = x
@@ -355,7 +407,10 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
             .collect();
         let _ = writeln!(s, "- {}: {}", x.cell.name(), parts.join("; "));
     }
-    // Optimizations.
+}
+
+/// The optimizations behind the cells: objective, counts, parameters.
+fn optimizations(s: &mut String, cells: &[CellOutcome]) {
     let _ = writeln!(s, "\n## Optimizations\n");
     let _ = writeln!(
         s,
@@ -371,9 +426,13 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
             .collect();
         let _ = writeln!(
             s,
-            "| {} | {:.4e} | {:.4e} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {:.4e} | {} | {} | {} | {} | {} |",
             x.cell.name(),
-            r.best_objective,
+            if r.best_status == Status::Ok {
+                format!("{:.4e}", r.best_objective)
+            } else {
+                format!("{:.4e} (a penalty, not a distance)", r.best_objective)
+            },
             r.uncontrolled_objective,
             r.evaluations,
             r.abandoned_evaluations,
@@ -382,19 +441,6 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
             params.join(", ")
         );
     }
-    convergence(&mut s, cells);
-    invariants(&mut s, cells);
-    hysteresis(&mut s, chart, cells, reference);
-    let _ = writeln!(
-        s,
-        "\nFigures: [chart.svg](chart.svg); branches per mass: {}.",
-        c.mass_budgets
-            .iter()
-            .map(|&m| format!("[{0}](fig5_{0}.svg)", mass_label(m)))
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    s
 }
 
 /// Every independent run of each cell, the spread, and the reruns.

@@ -161,6 +161,18 @@ impl<F: VectorField> Shooting<F> {
         Ok(r)
     }
 
+    /// A corrector step that sends the period T to zero or below (a Newton step far outside
+    /// its basin, e.g. at a non-smooth hysteretic onset) is refused in those words.
+    fn check_period(&self, period: f64) -> Result<(), OrbitError> {
+        if period.is_finite() && period > 0.0 {
+            return Ok(());
+        }
+        Err(OrbitError::Solver(format!(
+            "the corrector sent the period to {period:.3e} (nondimensional; it must stay > 0): \
+             no periodic orbit near this guess"
+        )))
+    }
+
     fn phase_residual(&self, x: &[f64]) -> f64 {
         self.phase
             .iter()
@@ -183,6 +195,7 @@ impl<F: VectorField> ZeroProblem for Shooting<F> {
 
     fn residual(&mut self, u: &[f64], p: f64) -> Result<Vec<f64>, OrbitError> {
         let n = self.field.dim();
+        self.check_period(u[n])?;
         let r = self.sample_orbit(u, p, 0, |_, _| {})?;
         let mut g: Vec<f64> = r.end.iter().zip(&u[..n]).map(|(a, b)| a - b).collect();
         g.push(self.phase_residual(&u[..n]));
@@ -191,6 +204,7 @@ impl<F: VectorField> ZeroProblem for Shooting<F> {
 
     fn linearize(&mut self, u: &[f64], p: f64) -> Result<Linearization, OrbitError> {
         let n = self.field.dim();
+        self.check_period(u[n])?;
         self.at_parameter(p);
         let r = flow(
             &mut self.field,
