@@ -64,14 +64,14 @@ impl System<f64, State> for &Rhs {
 }
 
 #[derive(Clone, Copy, PartialEq)]
-enum Method {
+enum RungeKuttaPair {
     Dopri5,
     Dop853,
 }
 
 #[derive(Clone, Copy)]
 struct Variant {
-    method: Method,
+    method: RungeKuttaPair,
     /// Scalar atol: the smallest of `Simulator::tolerances` (true) or `absolute_tolerance`.
     atol_min: bool,
     dense: bool,
@@ -210,7 +210,7 @@ fn library(case: &'static str, design: &str, v: Variant) -> Row {
         };
         let n_max = s.max_steps as u32;
         let (stats, res): (Result<_, IntegrationError>, _) = match v.method {
-            Method::Dopri5 => {
+            RungeKuttaPair::Dopri5 => {
                 // The defaults of `Dopri5::new` except n_max and n_stiff.
                 let mut solver = Dopri5::from_param(
                     &rhs,
@@ -233,7 +233,7 @@ fn library(case: &'static str, design: &str, v: Variant) -> Row {
                 let stats = solver.integrate();
                 (stats, SolverResult::from(solver))
             }
-            Method::Dop853 => {
+            RungeKuttaPair::Dop853 => {
                 // The defaults of `Dop853::new` except n_max and n_stiff.
                 let mut solver = Dop853::from_param(
                     &rhs,
@@ -306,7 +306,7 @@ fn library(case: &'static str, design: &str, v: Variant) -> Row {
         case,
         integrator: format!(
             "ode_solvers {}",
-            if v.method == Method::Dopri5 {
+            if v.method == RungeKuttaPair::Dopri5 {
                 "Dopri5"
             } else {
                 "Dop853"
@@ -373,14 +373,14 @@ fn main() {
         ("H-TMD (h-paper.json)", "configs/designs/h-paper.json"),
     ];
     let variants = [
-        (Method::Dopri5, true, true, false),
-        (Method::Dopri5, false, true, false),
-        (Method::Dopri5, true, false, false),
-        (Method::Dopri5, true, true, true),
-        (Method::Dop853, true, true, false),
-        (Method::Dop853, false, true, false),
-        (Method::Dop853, true, false, false),
-        (Method::Dop853, true, true, true),
+        (RungeKuttaPair::Dopri5, true, true, false),
+        (RungeKuttaPair::Dopri5, false, true, false),
+        (RungeKuttaPair::Dopri5, true, false, false),
+        (RungeKuttaPair::Dopri5, true, true, true),
+        (RungeKuttaPair::Dop853, true, true, false),
+        (RungeKuttaPair::Dop853, false, true, false),
+        (RungeKuttaPair::Dop853, true, false, false),
+        (RungeKuttaPair::Dop853, true, true, true),
     ]
     .map(|(method, atol_min, dense, dynamic_only)| Variant {
         method,

@@ -7,7 +7,7 @@ mod common;
 use common::*;
 
 use model::eigen::C64;
-use model::orbits::continuation::{Branch, BranchPoint, Control, Start};
+use model::orbits::continuation::{Branch, BranchControl, BranchPoint, Start};
 use model::orbits::flow::FlowSettings;
 use model::orbits::hopf::{first_lyapunov, locate_hopf};
 use model::orbits::{Continuation, ContinuationSettings, Shooting, SpecialKind, VectorField};
@@ -121,7 +121,7 @@ fn settings(min: f64, max: f64) -> ContinuationSettings {
 
 fn run<F: VectorField>(solver: &mut Shooting<F>, s: ContinuationSettings, start: &Start) -> Branch {
     Continuation::new(solver, s)
-        .run(start, None, |_, _| Control::Continue)
+        .run(start, None, |_, _| BranchControl::Continue)
         .expect("branch")
 }
 

@@ -7,7 +7,7 @@ use model::absorber::{AbsorberArray, RestoringLaw, ViscoElastic};
 use model::assembly::AeroelasticSystem;
 use model::config::{CoefficientSource, HysteresisForm, IntegratorChoice, SimulationSettings};
 use model::flutter::FlutterAnalysis;
-use model::integrate::{integrate, Control, Method, OdeSystem, Settings};
+use model::integrate::{integrate, OdeSystem, RungeKuttaPair, Settings, StepControl};
 use model::simulate::Simulator;
 use model::Bridge;
 
@@ -55,7 +55,7 @@ fn ve_device_free_decay_matches_damped_oscillator() {
     let t_end = 20.0 * 2.0 * std::f64::consts::PI / w;
     let (_, stop) = integrate(&mut sys, 0.0, &mut y, t_end, &tight(2), |v| {
         worst = worst.max((v.y_new[0] - exact(v.t_new)).abs());
-        Control::Continue
+        StepControl::Continue
     });
     assert!(stop.is_none());
     assert!(worst < 1e-6, "max error {worst}");
@@ -518,7 +518,10 @@ fn dop853_lands_on_the_switches_of_the_h_design() {
     };
     let (auto_method, a) = run(IntegratorChoice::Auto);
     let (method, b) = run(IntegratorChoice::Dop853);
-    assert_eq!((auto_method, method), (Method::Dopri5, Method::Dop853));
+    assert_eq!(
+        (auto_method, method),
+        (RungeKuttaPair::Dopri5, RungeKuttaPair::Dop853)
+    );
     let rel = |x: f64, y: f64| (x / y - 1.0).abs();
     assert!(rel(a.u_amplitude_m.unwrap(), b.u_amplitude_m.unwrap()) < 1e-5);
     assert!(
@@ -560,11 +563,17 @@ fn integrator_choice_is_read_and_resolved() {
         s.integrator = choice;
         Simulator::new(&bridge, array, &s).unwrap().method()
     };
-    assert_eq!(method(&none, IntegratorChoice::Auto), Method::Dop853);
-    assert_eq!(method(&ve, IntegratorChoice::Auto), Method::Dop853);
-    assert_eq!(method(&h, IntegratorChoice::Auto), Method::Dopri5);
-    assert_eq!(method(&h, IntegratorChoice::Dop853), Method::Dop853);
-    assert_eq!(method(&none, IntegratorChoice::Dopri5), Method::Dopri5);
+    assert_eq!(
+        method(&none, IntegratorChoice::Auto),
+        RungeKuttaPair::Dop853
+    );
+    assert_eq!(method(&ve, IntegratorChoice::Auto), RungeKuttaPair::Dop853);
+    assert_eq!(method(&h, IntegratorChoice::Auto), RungeKuttaPair::Dopri5);
+    assert_eq!(method(&h, IntegratorChoice::Dop853), RungeKuttaPair::Dop853);
+    assert_eq!(
+        method(&none, IntegratorChoice::Dopri5),
+        RungeKuttaPair::Dopri5
+    );
     let text = std::fs::read_to_string(repo("configs/runyang.json")).unwrap();
     let with = |name: &str| {
         let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();

@@ -8,7 +8,7 @@ use optimize::checkpoint::{read, read_matching, CheckpointError};
 use optimize::objective::{Evaluation, Ledger, Status, StudyObjective};
 use optimize::solver::{run, RunContext, RunOutcome};
 use optimize::space::reflect;
-use optimize::study::{Method, SolverSettings};
+use optimize::study::{SearchMethod, SolverSettings};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
@@ -81,7 +81,7 @@ fn dir(tag: &str) -> PathBuf {
     d
 }
 
-fn settings(method: Method) -> SolverSettings {
+fn settings(method: SearchMethod) -> SolverSettings {
     SolverSettings {
         method,
         seed: 11,
@@ -96,13 +96,18 @@ fn settings(method: Method) -> SolverSettings {
     }
 }
 
-fn solve(method: Method, tag: &str, stop: &'static AtomicBool, stop_after: u64) -> RunOutcome {
+fn solve(
+    method: SearchMethod,
+    tag: &str,
+    stop: &'static AtomicBool,
+    stop_after: u64,
+) -> RunOutcome {
     let d = dir(tag);
     solve_in(method, &d, stop, stop_after)
 }
 
 fn solve_in(
-    method: Method,
+    method: SearchMethod,
     d: &std::path::Path,
     stop: &'static AtomicBool,
     stop_after: u64,
@@ -145,7 +150,7 @@ static NEVER: AtomicBool = AtomicBool::new(false);
 /// The particle swarm finds the bowl's minimum (to 2e-2 in u, 1e-3 in f).
 #[test]
 fn particle_swarm_finds_known_optimum() {
-    let o = solve(Method::Pso, "pso", &NEVER, 0);
+    let o = solve(SearchMethod::Pso, "pso", &NEVER, 0);
     assert!(distance(&o) < 2e-2, "{:?}", o.best_param);
     assert!(o.best_cost - 1.0 < 1e-3);
     assert_eq!(o.record.ledger.evaluations, 16 * 61);
@@ -157,7 +162,7 @@ fn particle_swarm_finds_known_optimum() {
 #[test]
 fn seeded_particles_start_at_their_seeds() {
     let d = dir("seeded");
-    let mut s = settings(Method::Pso);
+    let mut s = settings(SearchMethod::Pso);
     s.iterations = 0;
     let seeded = |seeds: Vec<Vec<f64>>, tag: &str| {
         let ctx = RunContext {
@@ -226,7 +231,7 @@ fn reflected_particles_converge_onto_a_bound() {
     };
     let o = run(
         &Corner(Arc::new(Ledger::default())),
-        &settings(Method::Pso),
+        &settings(SearchMethod::Pso),
         &[0.5, 0.5, 0.5],
         &ctx,
     )
@@ -237,7 +242,7 @@ fn reflected_particles_converge_onto_a_bound() {
 /// Nelder–Mead (bounds by reflection, restarts on collapse) finds it to 1e-4.
 #[test]
 fn nelder_mead_finds_known_optimum() {
-    let o = solve(Method::NelderMead, "nm", &NEVER, 0);
+    let o = solve(SearchMethod::NelderMead, "nm", &NEVER, 0);
     assert!(
         distance(&o) < 1e-4,
         "{:?} {:?}",
@@ -250,7 +255,7 @@ fn nelder_mead_finds_known_optimum() {
 /// PSO then Nelder–Mead refines the swarm's best.
 #[test]
 fn pso_then_nm_refines() {
-    let o = solve(Method::PsoThenNm, "both", &NEVER, 0);
+    let o = solve(SearchMethod::PsoThenNm, "both", &NEVER, 0);
     assert!(distance(&o) < 1e-4);
     assert_eq!(o.record.phases_done[0].name, "pso");
     assert!(o.record.phases_done.len() >= 2);
@@ -268,9 +273,9 @@ static STOP_C: AtomicBool = AtomicBool::new(false);
 #[test]
 fn interrupt_then_resume_equals_uninterrupted() {
     for (method, stop, after, initial) in [
-        (Method::Pso, &STOP_A, 5, true),
-        (Method::Pso, &STOP_B, 16 * 7 + 3, false),
-        (Method::PsoThenNm, &STOP_C, 16 * 61 + 40, false),
+        (SearchMethod::Pso, &STOP_A, 5, true),
+        (SearchMethod::Pso, &STOP_B, 16 * 7 + 3, false),
+        (SearchMethod::PsoThenNm, &STOP_C, 16 * 61 + 40, false),
     ] {
         let reference = solve(method, &format!("ref-{method:?}-{after}"), &NEVER, 0);
         let d = dir(&format!("resume-{method:?}-{after}"));
@@ -278,7 +283,7 @@ fn interrupt_then_resume_equals_uninterrupted() {
         let kept = first.interrupted.expect("the stop flag interrupts the run");
         let ck = read(&d.join("checkpoint.json")).unwrap().unwrap();
         assert_eq!(ck.pending.len(), kept);
-        if method == Method::Pso {
+        if method == SearchMethod::Pso {
             // A swarm iteration evaluates 16 points: the flag is raised inside one.
             assert!(kept >= 1, "the evaluation that raised the flag is kept");
         }
@@ -298,7 +303,11 @@ fn interrupt_then_resume_equals_uninterrupted() {
 /// same steps as with complete evaluations — same best, same history.
 #[test]
 fn early_abandonment_changes_no_decision() {
-    for method in [Method::Pso, Method::NelderMead, Method::PsoThenNm] {
+    for method in [
+        SearchMethod::Pso,
+        SearchMethod::NelderMead,
+        SearchMethod::PsoThenNm,
+    ] {
         let run_with = |abandon: bool, tag: &str| {
             let mut b = Bowl::new(0, &NEVER);
             b.abandon = abandon;
@@ -410,7 +419,7 @@ impl<I: State<Float = f64>> Observe<I> for BestCosts {
 fn swarm_and_simplex_reproduce_argmin() {
     use rand_xoshiro::rand_core::SeedableRng;
     type Rng = rand_xoshiro::Xoshiro256PlusPlus;
-    let mut s = settings(Method::NelderMead);
+    let mut s = settings(SearchMethod::NelderMead);
     s.nm_iterations = 150;
     // Ours, through the driver (one Nelder–Mead phase: no restart before 150 iterations).
     let ours = solve_with(Bowl::new(0, &NEVER), &s, &dir("vs-argmin-nm"), &NEVER);
@@ -494,7 +503,7 @@ fn swarm_and_simplex_reproduce_argmin() {
 #[test]
 fn checkpoint_round_trip_and_foreign_refusal() {
     let d = dir("roundtrip");
-    let _ = solve_in(Method::Pso, &d, &NEVER, 0);
+    let _ = solve_in(SearchMethod::Pso, &d, &NEVER, 0);
     let path = d.join("checkpoint.json");
     let doc = read(&path).unwrap().unwrap();
     assert_eq!(

@@ -9,7 +9,9 @@ use crate::assembly::AeroelasticSystem;
 use crate::bridge::Bridge;
 use crate::config::SimulationSettings;
 use crate::error::{ModelError, Result};
-use crate::integrate::{integrate_with, Control, Method, OdeSystem, Settings, StepView, Stop};
+use crate::integrate::{
+    integrate_with, OdeSystem, RungeKuttaPair, Settings, StepControl, StepView, Stop,
+};
 use crate::response::{AmplitudeWindows, ClusterResponse, EnergyBalance};
 use crate::step_observers::{DivergenceCheck, QuarterOutputs, RunEnd, Sampler, StrokeTracker};
 use crate::turning_points::TurningPoints;
@@ -80,7 +82,7 @@ pub struct SimulationSummary {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub abandoned_at_s: Option<f64>,
     /// The Runge–Kutta pair used (`simulation.integrator`, `auto` resolved).
-    pub integrator: Method,
+    pub integrator: RungeKuttaPair,
     pub steps: u64,
     pub rejected_steps: u64,
     /// Steps ended early on a branch change of a hysteretic device.
@@ -153,7 +155,7 @@ impl<'a> Simulator<'a> {
 
     /// The Runge–Kutta pair used (`simulation.integrator`, `auto` resolved on whether a device
     /// has a switching law).
-    pub fn method(&self) -> Method {
+    pub fn method(&self) -> RungeKuttaPair {
         self.settings
             .integrator
             .method(self.array.hysteretic_devices() > 0)
@@ -290,7 +292,7 @@ impl<'a> Simulator<'a> {
         let mut traveled = 0.0;
         let mut t_last = 0.0;
         let mut ended: Option<RunEnd> = None;
-        let observer = |v: &StepView| -> Control {
+        let observer = |v: &StepView| -> StepControl {
             t_last = v.t_new;
             let mut end = |e: RunEnd| {
                 let words = match &e {
@@ -299,7 +301,7 @@ impl<'a> Simulator<'a> {
                     RunEnd::Diverged(why) => why.clone(),
                 };
                 ended = Some(e);
-                Control::Stop(words)
+                StepControl::Stop(words)
             };
             if interrupt.is_some_and(|flag| flag.load(Ordering::Relaxed)) {
                 return end(RunEnd::Interrupted);
@@ -344,7 +346,7 @@ impl<'a> Simulator<'a> {
             sampler.sample_step(v, &quarter, &mut windows, sc, |ts, u| {
                 traveled_old + u_turns.variation(u_old, ts, u)
             });
-            Control::Continue
+            StepControl::Continue
         };
         let (stats, stop) = integrate_with(
             self.method(),

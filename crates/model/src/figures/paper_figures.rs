@@ -383,6 +383,68 @@ pub struct Fig5Labels<'a> {
     pub partial: Option<&'a str>,
 }
 
+/// One configuration's series in a Fig. 5 panel: the line (broken where a run diverged or is
+/// missing), filled markers at settled runs, rings at unsettled ones, crosses at `cross_y` for
+/// diverged ones; `pick` chooses u or θ.
+fn fig5_series(
+    speeds: &[f64],
+    data: &[BifurcationPoint],
+    style: &Style,
+    pick: fn(f64, f64) -> f64,
+    cross_y: f64,
+) -> [Series; 4] {
+    let at = |keep: &dyn Fn(&BifurcationPoint) -> bool| -> Vec<(f64, f64)> {
+        speeds
+            .iter()
+            .zip(data)
+            .filter(|(_, p)| keep(p))
+            .filter_map(|(&u, p)| match *p {
+                BifurcationPoint::Lco { u_m, theta_deg, .. } => Some((u, pick(u_m, theta_deg))),
+                _ => None,
+            })
+            .collect()
+    };
+    // NaN breaks the drawn line.
+    let line: Vec<(f64, f64)> = speeds
+        .iter()
+        .zip(data)
+        .map(|(&u, p)| match *p {
+            BifurcationPoint::Lco { u_m, theta_deg, .. } => (u, pick(u_m, theta_deg)),
+            _ => (u, f64::NAN),
+        })
+        .collect();
+    let settled = at(&|p| matches!(p, BifurcationPoint::Lco { settled: true, .. }));
+    let unsettled = at(&|p| matches!(p, BifurcationPoint::Lco { settled: false, .. }));
+    let diverged: Vec<(f64, f64)> = speeds
+        .iter()
+        .zip(data)
+        .filter(|(_, p)| **p == BifurcationPoint::Diverged)
+        .map(|(&u, _)| (u, cross_y))
+        .collect();
+    let markers = |marker: Marker| Style {
+        width: 0,
+        marker,
+        ..*style
+    };
+    let series = |points, style| Series {
+        name: String::new(),
+        points,
+        style,
+    };
+    [
+        series(
+            line,
+            Style {
+                marker: Marker::None,
+                ..*style
+            },
+        ),
+        series(settled, markers(style.marker)),
+        series(unsettled, markers(Marker::Ring)),
+        series(diverged, markers(Marker::Cross)),
+    ]
+}
+
 /// Fig. 5: LCO amplitude max|u(l/4)| (m) and max|θ(l/4)| (deg) against U_w, one point per
 /// speed and configuration; unsettled runs are open rings, diverged runs crosses at the top.
 pub fn fig5_bifurcation(
@@ -428,65 +490,14 @@ pub fn fig5_bifurcation(
         let diverged_here = cases
             .iter()
             .any(|c| c.data.contains(&BifurcationPoint::Diverged));
-        let mut series = Vec::new();
         // Crosses of diverged runs sit above the data, one row per configuration.
         let cross_row = |ci: usize| top * (1.05 + 0.04 * ci as f64);
+        let mut series = Vec::new();
         for (ci, (case, style)) in cases.iter().zip(&styles).enumerate() {
-            let at = |keep: &dyn Fn(&BifurcationPoint) -> bool| -> Vec<(f64, f64)> {
-                speeds
-                    .iter()
-                    .zip(case.data.iter())
-                    .filter(|(_, p)| keep(p))
-                    .filter_map(|(&u, p)| match *p {
-                        BifurcationPoint::Lco { u_m, theta_deg, .. } => {
-                            Some((u, pick(u_m, theta_deg)))
-                        }
-                        _ => None,
-                    })
-                    .collect()
-            };
-            // A diverged or missing speed breaks the line (NaN: the drawing skips it).
-            let line: Vec<(f64, f64)> = speeds
-                .iter()
-                .zip(case.data.iter())
-                .map(|(&u, p)| match *p {
-                    BifurcationPoint::Lco { u_m, theta_deg, .. } => (u, pick(u_m, theta_deg)),
-                    _ => (u, f64::NAN),
-                })
-                .collect();
-            let settled = at(&|p| matches!(p, BifurcationPoint::Lco { settled: true, .. }));
-            let unsettled = at(&|p| matches!(p, BifurcationPoint::Lco { settled: false, .. }));
-            any_unsettled |= !unsettled.is_empty();
-            let diverged: Vec<(f64, f64)> = speeds
-                .iter()
-                .zip(case.data.iter())
-                .filter(|(_, p)| **p == BifurcationPoint::Diverged)
-                .map(|(&u, _)| (u, cross_row(ci)))
-                .collect();
-            any_diverged |= !diverged.is_empty();
-            let markers = |marker: Marker| Style {
-                width: 0,
-                marker,
-                ..*style
-            };
-            for (points, style) in [
-                (
-                    line,
-                    Style {
-                        marker: Marker::None,
-                        ..*style
-                    },
-                ),
-                (settled, markers(style.marker)),
-                (unsettled, markers(Marker::Ring)),
-                (diverged, markers(Marker::Cross)),
-            ] {
-                series.push(Series {
-                    name: String::new(),
-                    points,
-                    style,
-                });
-            }
+            let s = fig5_series(speeds, case.data, style, pick, cross_row(ci));
+            any_unsettled |= !s[2].points.is_empty();
+            any_diverged |= !s[3].points.is_empty();
+            series.extend(s);
         }
         panels.push(Panel {
             title: title.into(),

@@ -232,7 +232,7 @@ impl Default for SimulationSettings {
     }
 }
 
-/// The Runge–Kutta pair of the time integration ([`crate::integrate::Method`]).
+/// The Runge–Kutta pair of the time integration ([`crate::integrate::RungeKuttaPair`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum IntegratorChoice {
@@ -249,13 +249,13 @@ pub enum IntegratorChoice {
 
 impl IntegratorChoice {
     /// The method for an array with (`switching` = true) or without switching laws.
-    pub fn method(self, switching: bool) -> crate::integrate::Method {
-        use crate::integrate::Method;
+    pub fn method(self, switching: bool) -> crate::integrate::RungeKuttaPair {
+        use crate::integrate::RungeKuttaPair;
         match self {
-            IntegratorChoice::Auto if switching => Method::Dopri5,
-            IntegratorChoice::Auto => Method::Dop853,
-            IntegratorChoice::Dopri5 => Method::Dopri5,
-            IntegratorChoice::Dop853 => Method::Dop853,
+            IntegratorChoice::Auto if switching => RungeKuttaPair::Dopri5,
+            IntegratorChoice::Auto => RungeKuttaPair::Dop853,
+            IntegratorChoice::Dopri5 => RungeKuttaPair::Dopri5,
+            IntegratorChoice::Dop853 => RungeKuttaPair::Dop853,
         }
     }
 }

@@ -42,7 +42,6 @@ fn describe(
     text: &str,
     specs: &[FieldSpec],
 ) -> String {
-    use serde_json::error::Category;
     let inner = err.inner();
     // serde_path_to_error writes "?" for the segments it could not name (inside a document
     // that ends early, for instance): keep only the named part.
@@ -59,36 +58,6 @@ fn describe(
         .rsplit_once(" at line ")
         .map(|(c, _)| c.to_string())
         .unwrap_or(full.clone());
-    let position = if inner.line() > 0 {
-        format!(" (line {}, column {})", inner.line(), inner.column())
-    } else {
-        String::new()
-    };
-    let spec = |field: &str| specs.iter().find(|s| s.path == generic_path(field));
-    let range = |field: &str| {
-        spec(field)
-            .map(|s| format!("; valid range {}", s.bound))
-            .unwrap_or_default()
-    };
-    let unit = |field: &str| {
-        spec(field)
-            .map(|s| format!(" [{}]", s.unit))
-            .unwrap_or_default()
-    };
-    let inside = |path: &str| {
-        if path.is_empty() {
-            "at the top level".to_string()
-        } else {
-            format!("inside `{path}`")
-        }
-    };
-    // A document of another kind (a bridge configuration given as a study, ...) is named for
-    // what it is instead of a complaint about its first field.
-    let wrong_kind = |expected: Option<DocumentKind>| -> Option<String> {
-        let expected = expected?;
-        let found = DocumentKind::of_value(&serde_json::from_str::<serde_json::Value>(text).ok()?)?;
-        (found != expected).then(|| mismatch(found, expected))
-    };
     if text.trim().is_empty() {
         return "the file is empty: expected a JSON object {…}".into();
     }
@@ -103,29 +72,140 @@ fn describe(
             return format!("the document is {what}: expected a JSON object {{…}}");
         }
     }
-    let message = if let Some(name) = between(&core, "missing field `", "`") {
-        let field = join(&path, name);
-        if path.is_empty() {
-            if let Some(m) = wrong_kind(DocumentKind::of_field_names(&[name])) {
-                return m;
+    let d = Describer {
+        path,
+        core,
+        text,
+        specs,
+        line: inner.line(),
+        column: inner.column(),
+    };
+    let message = match d.message(inner.classify()) {
+        Message::Whole(m) => return m,
+        Message::AtPosition(m) => m,
+    };
+    let position = if inner.line() > 0 {
+        format!(" (line {}, column {})", inner.line(), inner.column())
+    } else {
+        String::new()
+    };
+    format!("{message}{position}")
+}
+
+/// A refusal's text, with or without the position of the error appended.
+enum Message {
+    /// Complete as it is (a document of another kind).
+    Whole(String),
+    /// Followed by " (line L, column C)".
+    AtPosition(String),
+}
+
+/// What [`describe`] knows about one error: the field path, serde's message without its
+/// position, the document and the field table.
+struct Describer<'a> {
+    path: String,
+    core: String,
+    text: &'a str,
+    specs: &'a [FieldSpec],
+    line: usize,
+    column: usize,
+}
+
+impl Describer<'_> {
+    fn spec(&self, field: &str) -> Option<&FieldSpec> {
+        self.specs.iter().find(|s| s.path == generic_path(field))
+    }
+
+    fn range(&self, field: &str) -> String {
+        self.spec(field)
+            .map(|s| format!("; valid range {}", s.bound))
+            .unwrap_or_default()
+    }
+
+    fn unit(&self, field: &str) -> String {
+        self.spec(field)
+            .map(|s| format!(" [{}]", s.unit))
+            .unwrap_or_default()
+    }
+
+    fn inside(&self) -> String {
+        if self.path.is_empty() {
+            "at the top level".to_string()
+        } else {
+            format!("inside `{}`", self.path)
+        }
+    }
+
+    /// A document of another kind (a bridge configuration given as a study, ...) is named for
+    /// what it is instead of a complaint about its first field.
+    fn wrong_kind(&self, expected: Option<DocumentKind>) -> Option<String> {
+        let expected = expected?;
+        let value = serde_json::from_str::<serde_json::Value>(self.text).ok()?;
+        let found = DocumentKind::of_value(&value)?;
+        (found != expected).then(|| mismatch(found, expected))
+    }
+
+    fn message(&self, category: serde_json::error::Category) -> Message {
+        use serde_json::error::Category;
+        let core = self.core.as_str();
+        if let Some(name) = between(core, "missing field `", "`") {
+            self.missing(name)
+        } else if let Some(name) = between(core, "unknown field `", "`") {
+            self.unknown(name)
+        } else if let Some(rest) = core.strip_prefix("unknown variant `") {
+            Message::AtPosition(self.unknown_variant(rest))
+        } else if let Some(rest) = core
+            .strip_prefix("invalid type: ")
+            .or_else(|| core.strip_prefix("invalid value: "))
+        {
+            Message::AtPosition(self.invalid(rest))
+        } else if core == "recursion limit exceeded" {
+            Message::AtPosition(self.too_deep())
+        } else if category == Category::Eof {
+            Message::AtPosition(format!(
+                "the JSON document ends too early {} (is the file truncated?): {core}",
+                self.inside()
+            ))
+        } else if category == Category::Syntax {
+            Message::AtPosition(self.syntax())
+        } else if self.path.is_empty() {
+            Message::AtPosition(core.to_string())
+        } else {
+            Message::AtPosition(format!("{} is invalid: {core}", self.path))
+        }
+    }
+
+    fn missing(&self, name: &str) -> Message {
+        let field = join(&self.path, name);
+        if self.path.is_empty() {
+            if let Some(m) = self.wrong_kind(DocumentKind::of_field_names(&[name])) {
+                return Message::Whole(m);
             }
         }
-        format!(
+        Message::AtPosition(format!(
             "{field}{} is missing: the field is required{}",
-            unit(&field),
-            range(&field)
-        )
-    } else if let Some(name) = between(&core, "unknown field `", "`") {
+            self.unit(&field),
+            self.range(&field)
+        ))
+    }
+
+    fn unknown(&self, name: &str) -> Message {
+        let path = &self.path;
         let field = if path.ends_with(name) {
             path.clone()
         } else {
-            join(&path, name)
+            join(path, name)
         };
-        let known = backticked(core.split_once(", expected ").map(|x| x.1).unwrap_or(""));
+        let known = backticked(
+            self.core
+                .split_once(", expected ")
+                .map(|x| x.1)
+                .unwrap_or(""),
+        );
         let parent = field.rsplit_once('.').map(|x| x.0).unwrap_or("");
         if parent.is_empty() {
-            if let Some(m) = wrong_kind(DocumentKind::of_field_names(&known)) {
-                return m;
+            if let Some(m) = self.wrong_kind(DocumentKind::of_field_names(&known)) {
+                return Message::Whole(m);
             }
         }
         let hint = match closest(name, &known) {
@@ -148,23 +228,31 @@ fn describe(
                     .join(", ")
             ),
         };
-        format!("{field} is an unknown field{hint} ({list})")
-    } else if let Some(rest) = core.strip_prefix("unknown variant `") {
+        Message::AtPosition(format!("{field} is an unknown field{hint} ({list})"))
+    }
+
+    fn unknown_variant(&self, rest: &str) -> String {
         let (got, expected) = rest.split_once("`, expected ").unwrap_or((rest, ""));
         let options = backticked(expected);
         let hint = match closest(got, &options) {
             Some(k) => format!("did you mean `{k}`? "),
             None => String::new(),
         };
-        format!("{path} = \"{got}\" is not a known value: {hint}expected {expected}")
-    } else if let Some(rest) = core
-        .strip_prefix("invalid type: ")
-        .or_else(|| core.strip_prefix("invalid value: "))
-    {
+        format!(
+            "{} = \"{got}\" is not a known value: {hint}expected {expected}",
+            self.path
+        )
+    }
+
+    fn invalid(&self, rest: &str) -> String {
         let (got, expected) = rest.split_once(", expected ").unwrap_or((rest, "?"));
-        let field = if path.is_empty() { "(document)" } else { &path };
+        let field = if self.path.is_empty() {
+            "(document)"
+        } else {
+            &self.path
+        };
         let number = got.starts_with("floating point") || got.starts_with("integer");
-        match spec(field) {
+        match self.spec(field) {
             // A number of the wrong kind (negative or fractional for a count): its range says it.
             Some(s) if number => format!(
                 "{field} = {} [{}] is invalid: valid range {}",
@@ -176,20 +264,22 @@ fn describe(
             None if number && plain_type(expected).starts_with("a whole number") => format!(
                 "{field} = {}{} is invalid: valid range {}",
                 plain_value(got),
-                unit(field),
+                self.unit(field),
                 plain_type(expected)
             ),
             _ => format!(
                 "{field} = {}{} is invalid: expected {}{}",
                 plain_value(got),
-                unit(field),
+                self.unit(field),
                 plain_type(expected),
-                range(field)
+                self.range(field)
             ),
         }
-    } else if core == "recursion limit exceeded" {
-        // The lists nested inside a field: name the field, not the 128 indices.
-        let mut field = path.as_str();
+    }
+
+    /// The lists nested inside a field: name the field, not the 128 indices.
+    fn too_deep(&self) -> String {
+        let mut field = self.path.as_str();
         while let Some(stripped) = field.strip_suffix(']').and_then(|f| f.rsplit_once('[')) {
             field = stripped.0;
         }
@@ -198,56 +288,50 @@ fn describe(
         } else {
             field
         };
-        let expected = match spec(field) {
+        let expected = match self.spec(field) {
             Some(s) => format!("expected a number; valid range {}", s.bound),
             None => "expected a value of the field's type".into(),
         };
         format!(
             "{field}{} is invalid: it is nested more than 128 levels deep: {expected}",
-            unit(field)
+            self.unit(field)
         )
-    } else if inner.classify() == Category::Eof {
-        format!(
-            "the JSON document ends too early {} (is the file truncated?): {core}",
-            inside(&path)
-        )
-    } else if inner.classify() == Category::Syntax {
-        let token = token_at(text, inner.line(), inner.column());
+    }
+
+    fn syntax(&self) -> String {
+        let path = &self.path;
+        let token = token_at(self.text, self.line, self.column);
         let bare = token.trim_start_matches(['-', '+']);
         if !path.is_empty() && (bare.starts_with("NaN") || bare.starts_with("Infinity")) {
-            let what = match spec(&path) {
+            let what = match self.spec(path) {
                 Some(s) => format!("write a finite number; valid range {}", s.bound),
                 None => "expected a value of the field's type".into(),
             };
             format!(
                 "{path} = {token}{} is invalid: JSON has no NaN or Infinity: {what}",
-                unit(&path)
+                self.unit(path)
             )
-        } else if let Some(value) = value_at_path(text, &path) {
+        } else if let Some(value) = value_at_path(self.text, path) {
             // A well-formed value of the wrong shape given to an option field (an enum:
             // `"given"`, or `{"polynomial": {…}}`), which serde_json reports as a syntax error.
             format!(
                 "{path} = {value} is invalid: expected one of the field's options, a name in \
                  quotes or an object {{\"name\": {{…}}}} (see the configuration reference)"
             )
-        } else if !path.is_empty() && nested_too_deep(text, inner.line(), inner.column()) {
+        } else if !path.is_empty() && nested_too_deep(self.text, self.line, self.column) {
             format!(
                 "{path} is invalid: it is nested more than 128 levels deep: expected one of the \
                  field's options"
             )
         } else {
             format!(
-                "malformed JSON {} near `{}`: {core}",
-                inside(&path),
-                line_excerpt(text, inner.line(), inner.column())
+                "malformed JSON {} near `{}`: {}",
+                self.inside(),
+                line_excerpt(self.text, self.line, self.column),
+                self.core
             )
         }
-    } else if path.is_empty() {
-        core.clone()
-    } else {
-        format!("{path} is invalid: {core}")
-    };
-    format!("{message}{position}")
+    }
 }
 
 /// serde's description of a value ("string \"wide\"", "floating point `1.5`") as written in

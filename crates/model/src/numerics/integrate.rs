@@ -52,7 +52,7 @@ pub trait OdeSystem {
 /// The Runge–Kutta pair.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Method {
+pub enum RungeKuttaPair {
     /// Dormand–Prince 5(4), 6 evaluations per step, 4th-order dense output.
     #[default]
     Dopri5,
@@ -61,12 +61,12 @@ pub enum Method {
     Dop853,
 }
 
-impl Method {
+impl RungeKuttaPair {
     /// The name used in configuration documents.
     pub fn name(self) -> &'static str {
         match self {
-            Method::Dopri5 => "dopri5",
-            Method::Dop853 => "dop853",
+            RungeKuttaPair::Dopri5 => "dopri5",
+            RungeKuttaPair::Dop853 => "dop853",
         }
     }
 }
@@ -170,7 +170,7 @@ impl StepView<'_> {
 }
 
 /// Observer decision after each accepted step.
-pub enum Control {
+pub enum StepControl {
     Continue,
     Stop(String),
 }
@@ -183,24 +183,36 @@ pub fn integrate<S: OdeSystem>(
     y: &mut [f64],
     t_end: f64,
     settings: &Settings,
-    observer: impl FnMut(&StepView) -> Control,
+    observer: impl FnMut(&StepView) -> StepControl,
 ) -> (Stats, Option<Stop>) {
-    integrate_with(Method::Dopri5, system, t0, y, t_end, settings, observer)
+    integrate_with(
+        RungeKuttaPair::Dopri5,
+        system,
+        t0,
+        y,
+        t_end,
+        settings,
+        observer,
+    )
 }
 
 /// As [`integrate`], with the chosen method.
 pub fn integrate_with<S: OdeSystem>(
-    method: Method,
+    method: RungeKuttaPair,
     system: &mut S,
     t0: f64,
     y: &mut [f64],
     t_end: f64,
     settings: &Settings,
-    observer: impl FnMut(&StepView) -> Control,
+    observer: impl FnMut(&StepView) -> StepControl,
 ) -> (Stats, Option<Stop>) {
     match method {
-        Method::Dopri5 => drive::<S, dopri5::Dopri5>(system, t0, y, t_end, settings, observer),
-        Method::Dop853 => drive::<S, dop853::Dop853>(system, t0, y, t_end, settings, observer),
+        RungeKuttaPair::Dopri5 => {
+            drive::<S, dopri5::Dopri5>(system, t0, y, t_end, settings, observer)
+        }
+        RungeKuttaPair::Dop853 => {
+            drive::<S, dop853::Dop853>(system, t0, y, t_end, settings, observer)
+        }
     }
 }
 
@@ -253,7 +265,7 @@ fn drive<S: OdeSystem, M: Scheme>(
     y: &mut [f64],
     t_end: f64,
     settings: &Settings,
-    mut observer: impl FnMut(&StepView) -> Control,
+    mut observer: impl FnMut(&StepView) -> StepControl,
 ) -> (Stats, Option<Stop>) {
     let n = system.dim();
     assert_eq!(y.len(), n, "state dimension");
@@ -341,7 +353,7 @@ fn drive<S: OdeSystem, M: Scheme>(
                         y_new: y,
                         dense: m.dense(),
                     };
-                    if let Control::Stop(reason) = observer(&view) {
+                    if let StepControl::Stop(reason) = observer(&view) {
                         return (stats, Some(Stop::Observer(reason)));
                     }
                     last_rejected = false;
@@ -376,7 +388,7 @@ fn drive<S: OdeSystem, M: Scheme>(
                 y_new: y,
                 dense: m.dense(),
             };
-            if let Control::Stop(reason) = observer(&view) {
+            if let StepControl::Stop(reason) = observer(&view) {
                 return (stats, Some(Stop::Observer(reason)));
             }
             if last_rejected {
@@ -552,7 +564,7 @@ mod tests {
         }
     }
 
-    const METHODS: [Method; 2] = [Method::Dopri5, Method::Dop853];
+    const METHODS: [RungeKuttaPair; 2] = [RungeKuttaPair::Dopri5, RungeKuttaPair::Dop853];
 
     /// Damped oscillator, each method: final state and dense output match the closed form
     /// x(t) = e^{−ζωt}(cos ω_d t + ζω/ω_d sin ω_d t), and the evaluation count is the method's
@@ -573,7 +585,7 @@ mod tests {
                         let tm = v.t_old + s * (v.t_new - v.t_old);
                         max_dense_err = max_dense_err.max((v.interpolate(0, tm) - exact(tm)).abs());
                     }
-                    Control::Continue
+                    StepControl::Continue
                 });
             assert!(stop.is_none());
             assert!(
@@ -587,8 +599,8 @@ mod tests {
             );
             let trials = stats.accepted_steps + stats.rejected_steps;
             let expected = match method {
-                Method::Dopri5 => 2 + 6 * trials,
-                Method::Dop853 => 2 + 11 * trials + 4 * stats.accepted_steps,
+                RungeKuttaPair::Dopri5 => 2 + 6 * trials,
+                RungeKuttaPair::Dop853 => 2 + 11 * trials + 4 * stats.accepted_steps,
             };
             assert_eq!(stats.rhs_evaluations, expected, "{method:?}");
         }
@@ -603,7 +615,7 @@ mod tests {
             let mut s = settings(1e-12);
             s.max_steps = 10;
             let (_, stop) = integrate_with(method, &mut sys, 0.0, &mut y, 100.0, &s, |_| {
-                Control::Continue
+                StepControl::Continue
             });
             assert!(matches!(stop, Some(Stop::StepBudget { .. })), "{method:?}");
         }
@@ -628,7 +640,10 @@ mod tests {
         }
         let t_end = 4.0;
         let exact = |t: f64| t.sin().exp();
-        for (method, p, q, steps) in [(Method::Dopri5, 5, 4, 40usize), (Method::Dop853, 8, 7, 10)] {
+        for (method, p, q, steps) in [
+            (RungeKuttaPair::Dopri5, 5, 4, 40usize),
+            (RungeKuttaPair::Dop853, 8, 7, 10),
+        ] {
             let run = |steps: usize| -> (f64, f64) {
                 // Slightly long, so that rounding in t never leaves a sliver of a last step.
                 let h = t_end / steps as f64 * (1.0 + 1e-12);
@@ -649,7 +664,7 @@ mod tests {
                             let tm = v.t_old + f * (v.t_new - v.t_old);
                             dense = dense.max((v.interpolate(0, tm) - exact(tm)).abs());
                         }
-                        Control::Continue
+                        StepControl::Continue
                     });
                 assert!(
                     stop.is_none() && stats.rejected_steps == 0,
@@ -742,7 +757,7 @@ mod tests {
                 &settings(1e-10),
                 |v| {
                     worst = worst.max((v.y_new[0] - exact(v.t_new)).abs());
-                    Control::Continue
+                    StepControl::Continue
                 },
             );
             assert!(stop.is_none());

@@ -143,7 +143,7 @@ fn regula_falsi(f: impl Fn(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64, tol: f
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::integrate::{integrate_with, Control, Method, OdeSystem, Settings};
+    use crate::integrate::{integrate_with, OdeSystem, RungeKuttaPair, Settings, StepControl};
 
     /// y = sin t, ẏ = cos t as a system; y's turning points are at t = π/2 + mπ.
     struct Harmonic;
@@ -170,7 +170,7 @@ mod tests {
             // (−1)^m to sin t_end.
             1.0 + 2.0 * m as f64 + (t_end.sin() - (-1f64).powi(m)).abs()
         };
-        for method in [Method::Dopri5, Method::Dop853] {
+        for method in [RungeKuttaPair::Dopri5, RungeKuttaPair::Dop853] {
             let s = Settings {
                 rtol: 1e-12,
                 atol: vec![1e-14; 2],
@@ -195,7 +195,7 @@ mod tests {
                     times.push(t);
                 }
                 variation += tp.variation(output.value_at(v, v.t_old), v.t_new, output.of(v.y_new));
-                Control::Continue
+                StepControl::Continue
             });
             assert!(stop.is_none());
             let expected: Vec<f64> = (0..)

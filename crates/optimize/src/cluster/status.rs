@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 
 /// Progress recorded in a checkpoint.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Progress {
+pub struct CheckpointProgress {
     /// Solver phase: `pso`, `nm-0`, `nm-1`, ...
     pub phase: String,
     /// Iterations finished in this phase, of `of` planned for it.
@@ -41,9 +41,9 @@ pub enum StudyState {
     /// Locked by a live process (`holder`: its pid, host and start time).
     Running {
         holder: String,
-        progress: Option<Progress>,
+        progress: Option<CheckpointProgress>,
     },
-    Partial(Progress),
+    Partial(CheckpointProgress),
     Finished {
         best_objective: f64,
         /// The study's target (`None` in result files that do not name it).
@@ -103,7 +103,7 @@ fn read_value(path: &Path) -> Result<Option<Value>, String> {
 }
 
 /// Progress from a checkpoint document (read loosely: only the fields shown).
-fn progress(doc: &Value) -> Progress {
+fn progress(doc: &Value) -> CheckpointProgress {
     let u = |v: &Value| v.as_u64();
     let record = &doc["record"];
     let best = record["history"]
@@ -112,7 +112,7 @@ fn progress(doc: &Value) -> Progress {
         .flatten()
         .filter_map(|h| h["best_cost"].as_f64())
         .fold(None, |b: Option<f64>, c| Some(b.map_or(c, |b| b.min(c))));
-    Progress {
+    CheckpointProgress {
         phase: doc["phase_name"].as_str().unwrap_or("?").to_string(),
         iteration: u(&doc["state"]["iter"]).unwrap_or(0),
         of: u(&doc["state"]["max_iters"]),
@@ -399,7 +399,7 @@ pub fn render(root: &Path, rows: &[StudyStatus]) -> String {
     out
 }
 
-fn describe(p: &Progress) -> String {
+fn describe(p: &CheckpointProgress) -> String {
     let mut s = format!("{} iteration {}", p.phase, p.iteration);
     if let Some(n) = p.of {
         let _ = write!(s, " of {n}");
@@ -440,7 +440,7 @@ mod tests {
         let p = progress(&doc);
         assert_eq!(
             p,
-            Progress {
+            CheckpointProgress {
                 phase: "nm-0".into(),
                 iteration: 3,
                 of: Some(40),

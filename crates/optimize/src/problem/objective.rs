@@ -183,23 +183,25 @@ impl Evaluation {
 
 /// The bridge design objective.
 pub struct BridgeObjective {
-    pub bridge: Bridge,
-    pub space: DesignSpace,
-    pub target: Target,
-    pub post_flutter: PostFlutterSettings,
-    pub flutter: FlutterSettings,
-    pub simulation: SimulationSettings,
-    /// Per-cluster stroke limits (m), if the study has any.
-    pub stroke_limits_m: Option<Vec<f64>>,
-    /// Robust studies: the perturbations whose worst case is minimized, each with its bridge.
-    pub variants: Vec<(Perturbation, Bridge)>,
+    /// The bridge, design space, target and settings it was built from (its fields are read
+    /// through `Deref`: `objective.space`, `objective.bridge`, …).
+    pub parts: ObjectiveParts,
     /// Objective of the uncontrolled bridge: post-flutter, the reference of the penalty;
     /// flutter, minus its flutter speed (m/s).
     pub uncontrolled: f64,
     ledger: Arc<Ledger>,
 }
 
+impl std::ops::Deref for BridgeObjective {
+    type Target = ObjectiveParts;
+    fn deref(&self) -> &ObjectiveParts {
+        &self.parts
+    }
+}
+
 /// What a [`BridgeObjective`] is made of.
+/// Robust studies list in `variants` the perturbations whose worst case is minimized, each
+/// with its bridge; `stroke_limits_m` are per cluster (m), if the study has any.
 pub struct ObjectiveParts {
     pub bridge: Bridge,
     pub space: DesignSpace,
@@ -215,25 +217,9 @@ impl BridgeObjective {
     /// Builds the objective; the uncontrolled bridge is evaluated once (post-flutter: to scale
     /// the divergence penalty; flutter: for the report).
     pub fn new(parts: ObjectiveParts) -> model::Result<BridgeObjective> {
-        let ObjectiveParts {
-            bridge,
-            space,
-            target,
-            post_flutter,
-            flutter,
-            simulation,
-            stroke_limits_m,
-            variants,
-        } = parts;
+        let target = parts.target;
         let mut o = BridgeObjective {
-            bridge,
-            space,
-            target,
-            post_flutter,
-            flutter,
-            simulation,
-            stroke_limits_m,
-            variants,
+            parts,
             uncontrolled: 0.0,
             ledger: Arc::new(Ledger::default()),
         };

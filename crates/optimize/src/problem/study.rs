@@ -364,7 +364,7 @@ pub struct Variable {
 /// Optimization method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
-pub enum Method {
+pub enum SearchMethod {
     /// The staged search ([`crate::staged`]): a global CMA-ES on the linear stability analysis,
     /// then a CMA-ES on the study's objective from the linear optima (post-flutter target).
     #[default]
@@ -374,14 +374,14 @@ pub enum Method {
     PsoThenNm,
 }
 
-impl std::str::FromStr for Method {
+impl std::str::FromStr for SearchMethod {
     type Err = String;
     fn from_str(s: &str) -> std::result::Result<Self, String> {
         match s {
-            "staged" => Ok(Method::Staged),
-            "pso" => Ok(Method::Pso),
-            "nelder-mead" => Ok(Method::NelderMead),
-            "pso-then-nm" => Ok(Method::PsoThenNm),
+            "staged" => Ok(SearchMethod::Staged),
+            "pso" => Ok(SearchMethod::Pso),
+            "nelder-mead" => Ok(SearchMethod::NelderMead),
+            "pso-then-nm" => Ok(SearchMethod::PsoThenNm),
             _ => Err(format!(
                 "'{s}' is not a solver: staged, pso, nelder-mead or pso-then-nm"
             )),
@@ -393,7 +393,7 @@ impl std::str::FromStr for Method {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SolverSettings {
-    pub method: Method,
+    pub method: SearchMethod,
     /// Seed of the particle swarm's random generator.
     pub seed: u64,
     /// Swarm size.
@@ -471,7 +471,7 @@ impl Default for StagedSettings {
 impl Default for SolverSettings {
     fn default() -> Self {
         SolverSettings {
-            method: Method::Pso,
+            method: SearchMethod::Pso,
             seed: 1,
             particles: 30,
             iterations: 40,

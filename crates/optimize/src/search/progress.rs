@@ -10,8 +10,8 @@ use crate::progress_display::Bar;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
-/// Progress reporter of one study run.
-pub struct Progress {
+/// The progress reporter of one study run.
+pub struct SearchProgress {
     name: String,
     planned: u64,
     /// Evaluations done when this session started (resumed work).
@@ -24,17 +24,23 @@ pub struct Progress {
     plain: bool,
 }
 
-impl Progress {
+impl SearchProgress {
     /// A reporter for `planned` evaluations of which `done` were made by earlier sessions
     /// that took `elapsed_before` seconds; `quiet` reports nothing.
-    pub fn new(name: &str, planned: u64, done: u64, elapsed_before: f64, quiet: bool) -> Progress {
+    pub fn new(
+        name: &str,
+        planned: u64,
+        done: u64,
+        elapsed_before: f64,
+        quiet: bool,
+    ) -> SearchProgress {
         let bar = if quiet {
             None
         } else {
             crate::progress_display::bar(name, "evaluations", planned.max(done), done)
         };
         let plain = !quiet && bar.is_none();
-        Progress {
+        SearchProgress {
             name: name.to_string(),
             planned: planned.max(done),
             resumed: done,
@@ -127,7 +133,7 @@ mod tests {
     /// as done in no time.
     #[test]
     fn remaining_time_ignores_resumed_work() {
-        let p = Progress::new("t", 100, 50, 10.0, true);
+        let p = SearchProgress::new("t", 100, 50, 10.0, true);
         assert!(p.remaining().is_none());
         std::thread::sleep(std::time::Duration::from_millis(20));
         p.evaluation();

@@ -18,9 +18,9 @@ use crate::checkpoint::{
 };
 use crate::evaluator::{Evaluator, Interrupted, Journal};
 use crate::objective::{Ledger, StudyObjective};
-use crate::progress::Progress;
+use crate::progress::SearchProgress;
 use crate::simplex::{NelderMead, SimplexState};
-use crate::study::{Method, SolverSettings};
+use crate::study::{SearchMethod, SolverSettings};
 use crate::swarm::{ParticleSwarm, SwarmState};
 use argmin::core::observers::{Observe, ObserverMode};
 use argmin::core::{
@@ -119,7 +119,7 @@ pub(crate) struct RunObserver {
     pub phase: String,
     pub record: Arc<Mutex<RunRecord>>,
     pub ledger: Arc<Ledger>,
-    pub progress: Arc<Progress>,
+    pub progress: Arc<SearchProgress>,
     pub on_best: BestCallback,
     pub describe_cost: Arc<dyn Fn(f64) -> String + Send + Sync>,
     pub last_best: f64,
@@ -196,7 +196,7 @@ pub struct RunContext {
     pub seeds: Vec<Vec<f64>>,
     /// Reports nothing when true.
     pub quiet: bool,
-    /// Progress name (the study).
+    /// SearchProgress name (the study).
     pub name: String,
     /// Formats a cost for the progress lines (unit of the objective).
     pub describe_cost: Arc<dyn Fn(f64) -> String + Send + Sync>,
@@ -229,10 +229,10 @@ pub fn planned_evaluations(settings: &SolverSettings, dim: usize) -> u64 {
     let pso = settings.particles as u64 * (settings.iterations + 1);
     let nm = (dim as u64 + 1) + settings.nm_iterations * 3 / 2;
     let planned = match settings.method {
-        Method::Staged => crate::staged::planned_evaluations(settings),
-        Method::Pso => pso,
-        Method::NelderMead => nm,
-        Method::PsoThenNm => pso + nm,
+        SearchMethod::Staged => crate::staged::planned_evaluations(settings),
+        SearchMethod::Pso => pso,
+        SearchMethod::NelderMead => nm,
+        SearchMethod::PsoThenNm => pso + nm,
     };
     if settings.max_evaluations > 0 {
         planned.min(settings.max_evaluations)
@@ -260,9 +260,9 @@ impl Phase {
     }
 
     /// The phase at position `index` of `method`'s sequence (`None`: past its end).
-    fn at(method: Method, index: usize) -> Option<Phase> {
-        let swarm = matches!(method, Method::Pso | Method::PsoThenNm);
-        let simplex = matches!(method, Method::NelderMead | Method::PsoThenNm);
+    fn at(method: SearchMethod, index: usize) -> Option<Phase> {
+        let swarm = matches!(method, SearchMethod::Pso | SearchMethod::PsoThenNm);
+        let simplex = matches!(method, SearchMethod::NelderMead | SearchMethod::PsoThenNm);
         match (swarm, index) {
             (true, 0) => Some(Phase::Swarm),
             _ => {
@@ -369,7 +369,7 @@ pub fn run<O: StudyObjective>(
     let record = Arc::new(Mutex::new(RunRecord::default()));
     let journal: Journal = Arc::new(Mutex::new(Vec::new()));
     let elapsed_before = resume(ctx, &ledger, &record, &journal)?;
-    let progress = Arc::new(Progress::new(
+    let progress = Arc::new(SearchProgress::new(
         &ctx.name,
         planned_evaluations(settings, dim),
         ledger.counts().evaluations,

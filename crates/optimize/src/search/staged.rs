@@ -35,7 +35,7 @@ use crate::cmaes::{CmaEs, CmaesSettings, CmaesState, RestartFrom};
 use crate::evaluator::{Evaluator, Interrupted, Journal};
 use crate::linear_objective::{LinearCriterion, LinearObjective};
 use crate::objective::{BridgeObjective, StudyObjective, Target};
-use crate::progress::Progress;
+use crate::progress::SearchProgress;
 use crate::seed_designs::{diverse, nonlinear_forms};
 use crate::solver::{
     guard, summarize, BestCallback, BestPoint, RunContext, RunObserver, RunOutcome,
@@ -185,7 +185,7 @@ impl Run<'_> {
             StagedPhase::Linear => format!("{} (linear stage)", self.ctx.name),
             _ => self.ctx.name.clone(),
         };
-        let progress = Arc::new(Progress::new(
+        let progress = Arc::new(SearchProgress::new(
             &label,
             spec.planned,
             ledger.counts().evaluations,

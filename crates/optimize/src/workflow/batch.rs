@@ -5,7 +5,7 @@
 //! (`--report-only`, what the dependent report job calls).
 
 use crate::objective::Target;
-use crate::study::Method;
+use crate::study::SearchMethod;
 use crate::study_run::{run_study, Outcome, Overrides, PreparedStudy, StudyResult};
 use crate::summary::Completion;
 use anyhow::Result;
@@ -45,7 +45,7 @@ pub struct BatchEntry {
     #[serde(default)]
     pub target: Option<Target>,
     #[serde(default)]
-    pub method: Option<Method>,
+    pub method: Option<SearchMethod>,
     #[serde(default)]
     pub seed: Option<u64>,
     #[serde(default)]

@@ -116,7 +116,7 @@ fn header(s: &mut String, chart: &Chart, cells: &[CellOutcome]) {
         let st = &r.effective_study.solver;
         let g = &st.staged;
         let search = match st.method {
-            crate::study::Method::Staged => format!(
+            crate::study::SearchMethod::Staged => format!(
                 "the staged search (linear stage: IPOP-CMA-ES, {} evaluations of the {} at {:?} \
                  m/s; nonlinear stage: CMA-ES on the simulations from the {} best distinct \
                  linear optima — in the H space as non-yielding H-TMDs and as {} kinds of \

@@ -8,7 +8,7 @@ use crate::objective::{
 };
 use crate::solver::{run, RunContext};
 use crate::space::{reflect, DesignSpace};
-use crate::study::{Method, Seed, StrokeLimit, StudyConfig};
+use crate::study::{SearchMethod, Seed, StrokeLimit, StudyConfig};
 use anyhow::{Context, Result};
 use model::design::DesignConfig;
 use model::io::{prepare_output_dir, write_json};
@@ -24,7 +24,7 @@ use std::sync::Arc;
 pub struct Overrides {
     /// Study name (a batch names each study after its folder).
     pub name: Option<String>,
-    pub method: Option<Method>,
+    pub method: Option<SearchMethod>,
     pub seed: Option<u64>,
     pub particles: Option<usize>,
     pub iterations: Option<u64>,
@@ -405,7 +405,7 @@ pub fn run_study(
         .cloned()
         .unwrap_or_else(|| objective.space.start_point());
     let outcome = match s.method {
-        Method::Staged => crate::staged::run_staged(&objective, s, &ctx),
+        SearchMethod::Staged => crate::staged::run_staged(&objective, s, &ctx),
         _ => run(&objective, s, &start, &ctx),
     }
     .map_err(|e| anyhow::anyhow!("{e}"))?;

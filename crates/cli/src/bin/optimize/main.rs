@@ -21,7 +21,7 @@ use anyhow::Result;
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand};
 use optimize::objective::Target;
-use optimize::study::Method;
+use optimize::study::SearchMethod;
 use optimize::study_run::{run_study, Outcome, Overrides, PreparedStudy};
 use optimize::summary::Completion;
 use std::path::PathBuf;
@@ -103,13 +103,13 @@ struct RunArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Solver (overrides solver.method).
-    #[arg(long, value_parser = choices::<Method>(&[
+    #[arg(long, value_parser = choices::<SearchMethod>(&[
         ("staged", "CMA-ES on the linear stability analysis, then CMA-ES on the simulations from its optima (the default)"),
         ("pso", "particle swarm (argmin), seeded, particles evaluated in parallel"),
         ("nelder-mead", "Nelder–Mead simplex (argmin) from the base design"),
         ("pso-then-nm", "particle swarm, then Nelder–Mead from its best point"),
     ]))]
-    solver: Option<Method>,
+    solver: Option<SearchMethod>,
     /// Swarm seed (overrides solver.seed).
     #[arg(long, allow_negative_numbers = true)]
     seed: Option<i64>,

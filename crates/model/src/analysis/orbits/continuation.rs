@@ -235,7 +235,7 @@ pub enum Start {
 }
 
 /// Observer decision after each accepted point.
-pub enum Control {
+pub enum BranchControl {
     Continue,
     Stop(String),
 }
@@ -517,7 +517,7 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
         &mut self,
         start: &Start,
         interrupt: Option<&AtomicBool>,
-        mut observe: impl FnMut(&mut P, &BranchPoint) -> Control,
+        mut observe: impl FnMut(&mut P, &BranchPoint) -> BranchControl,
     ) -> Result<Branch, OrbitError> {
         let s = self.settings.clone();
         let first = self
@@ -525,7 +525,7 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
             .map_err(|f| OrbitError::Solver(format!("no first orbit: {}", f.0)))?;
         let mut points = vec![first];
         let mut end = None;
-        if let Control::Stop(r) = observe(self.problem, &points[0]) {
+        if let BranchControl::Stop(r) = observe(self.problem, &points[0]) {
             end = Some(EndReason::Stopped(r));
         }
         let mut ds = s.ds_initial;
@@ -610,7 +610,7 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
                     Located::Inside => {
                         let stop = observe(self.problem, &sp);
                         points.push(sp);
-                        if let Control::Stop(r) = stop {
+                        if let BranchControl::Stop(r) = stop {
                             end = Some(EndReason::Stopped(r));
                             break;
                         }
@@ -619,7 +619,7 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
             }
             let stop = observe(self.problem, &point);
             points.push(point);
-            if let Control::Stop(r) = stop {
+            if let BranchControl::Stop(r) = stop {
                 end = Some(EndReason::Stopped(r));
                 break;
             }

@@ -29,7 +29,7 @@
 
 use super::vector_field::{ProductWorkspace, VectorField};
 use super::OrbitError;
-use crate::integrate::{integrate, Control, OdeSystem, Settings, Stats, StepView, Stop};
+use crate::integrate::{integrate, OdeSystem, Settings, Stats, StepControl, StepView, Stop};
 use nalgebra::{DMatrix, DVector};
 
 /// Integration settings of the flow (in the field's own time unit).
@@ -139,7 +139,7 @@ pub fn flow<F: VectorField>(
     };
     let mut buffer = vec![0.0; n];
     let reached = std::cell::Cell::new(0.0);
-    let mut observer = |v: &StepView| -> Control {
+    let mut observer = |v: &StepView| -> StepControl {
         reached.set(v.t_new);
         if samples_per_step > 0 {
             for k in 0..samples_per_step {
@@ -151,9 +151,9 @@ pub fn flow<F: VectorField>(
             }
         }
         if v.y_new[..n].iter().any(|a| !a.is_finite()) {
-            return Control::Stop("the state became non-finite".into());
+            return StepControl::Stop("the state became non-finite".into());
         }
-        Control::Continue
+        StepControl::Continue
     };
     let (end, sens, (stats, stop)) = if sensitivity {
         let mut y = vec![0.0; n + n * (n + 1)];

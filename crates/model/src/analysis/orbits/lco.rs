@@ -24,7 +24,7 @@
 //!   onset is non-smooth and ℓ₁ is not reported.
 
 use super::continuation::{
-    BranchPoint, Continuation, ContinuationSettings, Control, EndReason, SpecialKind, Start,
+    BranchControl, BranchPoint, Continuation, ContinuationSettings, EndReason, SpecialKind, Start,
 };
 use super::flow::FlowSettings;
 use super::hopf::{first_lyapunov, locate_hopf, HopfPoint};
@@ -291,7 +291,7 @@ pub struct LcoDiagram {
 
 /// Progress of a continuation (for a progress bar).
 #[derive(Debug, Clone, Copy)]
-pub struct Progress {
+pub struct BranchProgress {
     pub branch: usize,
     pub branches: usize,
     pub speed_m_s: f64,
@@ -422,31 +422,31 @@ fn run_branch(
     let branch = cont.run(start, interrupt, |solver, point| {
         let m = measure(solver, point);
         let control = match &m {
-            Err(e) => Control::Stop(format!("cannot integrate the orbit: {e}")),
+            Err(e) => BranchControl::Stop(format!("cannot integrate the orbit: {e}")),
             Ok(p) => {
                 progress(p.speed_m_s);
                 if p.u_amplitude_m > options.amplitude_bound_m {
-                    Control::Stop(format!(
+                    BranchControl::Stop(format!(
                         "max |u(l/4)| = {:.1} m exceeds the bound {} m",
                         p.u_amplitude_m, options.amplitude_bound_m
                     ))
                 } else if p.theta_amplitude_deg > options.amplitude_bound_deg {
-                    Control::Stop(format!(
+                    BranchControl::Stop(format!(
                         "max |θ(l/4)| = {:.1}° exceeds the bound {}°",
                         p.theta_amplitude_deg, options.amplitude_bound_deg
                     ))
                 } else if p.period > 20.0 * period0 {
-                    Control::Stop(format!(
+                    BranchControl::Stop(format!(
                         "the period grew to {:.1} s (a homoclinic orbit?)",
                         p.period_s
                     ))
                 } else if shrinks(p) {
-                    Control::Stop(format!(
+                    BranchControl::Stop(format!(
                         "the cycle shrank onto the equilibrium at {:.2} m/s (another Hopf point)",
                         p.speed_m_s
                     ))
                 } else {
-                    Control::Continue
+                    BranchControl::Continue
                 }
             }
         };
@@ -611,7 +611,7 @@ pub fn continue_branches(
     array: &AbsorberArray,
     options: &LcoOptions,
     interrupt: Option<&AtomicBool>,
-    progress: impl Fn(Progress) + Sync,
+    progress: impl Fn(BranchProgress) + Sync,
 ) -> Result<LcoDiagram> {
     use rayon::prelude::*;
     options.validate()?;
@@ -629,7 +629,7 @@ pub fn continue_branches(
             let mut solver = Shooting::new(field, flow, bridge.scales.time(1.0));
             let started_branch =
                 run_branch(&mut solver, &start, options, interrupt, true, |speed_m_s| {
-                    progress(Progress {
+                    progress(BranchProgress {
                         branch: bi,
                         branches: count,
                         speed_m_s,
@@ -869,7 +869,7 @@ pub fn stable_lco_amplitudes(
         let settings = continuation_settings(bridge, &o);
         let mut cont = Continuation::new(&mut solver, settings);
         let branch = cont
-            .run(&start, None, |_, _| Control::Continue)
+            .run(&start, None, |_, _| BranchControl::Continue)
             .map_err(|e| orbit_error(e, report.speed_m_s, bridge))?;
         for w in branch.points.windows(2) {
             let (a, b) = (&w[0], &w[1]);
