@@ -301,6 +301,108 @@ impl Run<'_> {
     }
 }
 
+/// The checkpoint (if any) of an earlier session, restored into the study objective's and the
+/// linear objective's ledgers, the record and the journal; returns the wall time already spent.
+fn resume(
+    ctx: &RunContext,
+    ledger: &crate::objective::Ledger,
+    linear_ledger: &crate::objective::Ledger,
+    record: &Mutex<RunRecord>,
+    journal: &Journal,
+) -> Result<f64, Error> {
+    let Some(doc) = read(&ctx.checkpoint_path).map_err(|e| Error::msg(e.to_string()))? else {
+        return Ok(0.0);
+    };
+    ledger.restore(doc.record.ledger);
+    if let Some(l) = doc.record.linear_ledger {
+        linear_ledger.restore(l);
+    }
+    *record.lock().expect("record lock") = doc.record;
+    *journal.lock().expect("journal lock") = doc.pending;
+    Ok(doc.elapsed_s)
+}
+
+/// A linear-stage cost in its unit, for the progress lines.
+fn describe_linear_cost(criterion: LinearCriterion) -> Arc<dyn Fn(f64) -> String + Send + Sync> {
+    let unit = criterion.unit();
+    match criterion {
+        LinearCriterion::GrowthRate => Arc::new(move |c| format!("{c:.4e} {unit}")),
+        LinearCriterion::FlutterSpeed => Arc::new(|c| format!("flutter speed {:.2} m/s", -c)),
+    }
+}
+
+/// The global search of the linear and flutter stages: IPOP-CMA-ES from `start` with random
+/// restarts, `budget` evaluations.
+fn global_search(
+    budget: u64,
+    scale: f64,
+    start: Vec<f64>,
+    rng: Xoshiro256PlusPlus,
+) -> Result<CmaEs, Error> {
+    CmaEs::new(
+        CmaesSettings {
+            sigma0: 0.3,
+            population: 0,
+            budget,
+            max_restarts: 1000,
+            tol_x: 1e-4,
+            tol_fun: 1e-5,
+            restart_from: RestartFrom::Random,
+        },
+        start,
+        Vec::new(),
+        rng,
+        scale,
+        false,
+    )
+}
+
+/// The nonlinear stage's CMA-ES from the seeds of [`nonlinear_seeds`] (the linear stage is the
+/// last phase `done`), with its budget: the seeds plus the refine budget where the linear
+/// optimum holds every post-flutter speed stable, the explore budget where it does not.
+fn nonlinear_search(
+    objective: &BridgeObjective,
+    settings: &SolverSettings,
+    done: &[PhaseSummary],
+    ctx: &RunContext,
+    rng: Xoshiro256PlusPlus,
+) -> Result<(CmaEs, u64), Error> {
+    let g = &settings.staged;
+    let linear = done
+        .last()
+        .ok_or_else(|| Error::msg("staged search: the nonlinear stage needs the linear one"))?;
+    let seeds = nonlinear_seeds(objective, settings, linear, &ctx.seeds);
+    let stable = holds_speeds_stable(
+        g.linear_criterion,
+        linear.best_cost,
+        &objective.post_flutter.speeds_m_s,
+    );
+    let budget = seeds.len() as u64
+        + if stable {
+            g.refine_evaluations
+        } else {
+            g.explore_evaluations
+        };
+    let solver = CmaEs::new(
+        CmaesSettings {
+            sigma0: g.refine_step,
+            population: 0,
+            budget,
+            max_restarts: 1000,
+            tol_x: 1e-3,
+            tol_fun: 1e-5,
+            restart_from: RestartFrom::Incumbent,
+        },
+        seeds[0].clone(),
+        seeds.clone(),
+        rng,
+        objective.cost_scale(),
+        settings.early_abandonment,
+    )?
+    .with_min_seed_distance(g.diversity);
+    Ok((solver, budget))
+}
+
 /// Runs (or resumes) the staged search of `objective` (module documentation); `start` is the
 /// base design's coordinates (or the first seed's), `ctx.seeds` the study's seeds.
 pub fn run_staged(
@@ -313,16 +415,7 @@ pub fn run_staged(
     let ledger = objective.ledger().clone();
     let record = Arc::new(Mutex::new(RunRecord::default()));
     let journal: Journal = Arc::new(Mutex::new(Vec::new()));
-    let mut before = 0.0;
-    if let Some(doc) = read(&ctx.checkpoint_path).map_err(|e| Error::msg(e.to_string()))? {
-        ledger.restore(doc.record.ledger);
-        if let Some(l) = doc.record.linear_ledger {
-            linear_objective.ledger().restore(l);
-        }
-        *record.lock().expect("record lock") = doc.record;
-        *journal.lock().expect("journal lock") = doc.pending;
-        before = doc.elapsed_s;
-    }
+    let before = resume(ctx, &ledger, linear_objective.ledger(), &record, &journal)?;
     let run = Run {
         ctx,
         record: record.clone(),
@@ -333,12 +426,7 @@ pub fn run_staged(
         },
     };
     let no_best: BestCallback = Arc::new(|_: &[f64], _: f64| {});
-    let unit = g.linear_criterion.unit();
-    let describe_linear: Arc<dyn Fn(f64) -> String + Send + Sync> = match g.linear_criterion {
-        LinearCriterion::GrowthRate => Arc::new(move |c| format!("{c:.4e} {unit}")),
-        LinearCriterion::FlutterSpeed => Arc::new(|c| format!("flutter speed {:.2} m/s", -c)),
-    };
-    let speeds = objective.post_flutter.speeds_m_s.clone();
+    let describe_linear = describe_linear_cost(g.linear_criterion);
     {
         let mut r = record.lock().expect("record lock");
         r.linear_key = ctx.linear_key.clone();
@@ -357,22 +445,7 @@ pub fn run_staged(
         }
         let rng = phase_rng(settings.seed, index);
         let global = |budget: u64, scale: f64, start: Vec<f64>| {
-            CmaEs::new(
-                CmaesSettings {
-                    sigma0: 0.3,
-                    population: 0,
-                    budget,
-                    max_restarts: 1000,
-                    tol_x: 1e-4,
-                    tol_fun: 1e-5,
-                    restart_from: RestartFrom::Random,
-                },
-                start,
-                Vec::new(),
-                rng.clone(),
-                scale,
-                false,
-            )
+            global_search(budget, scale, start, rng.clone())
         };
         let start = objective.space.start_point();
         let end = match phase {
@@ -403,34 +476,7 @@ pub fn run_staged(
                 },
             )?,
             StagedPhase::Nonlinear => {
-                let linear = done.last().ok_or_else(|| {
-                    Error::msg("staged search: the nonlinear stage needs the linear one")
-                })?;
-                let seeds = nonlinear_seeds(objective, settings, linear, &ctx.seeds);
-                let stable = holds_speeds_stable(g.linear_criterion, linear.best_cost, &speeds);
-                let budget = seeds.len() as u64
-                    + if stable {
-                        g.refine_evaluations
-                    } else {
-                        g.explore_evaluations
-                    };
-                let solver = CmaEs::new(
-                    CmaesSettings {
-                        sigma0: g.refine_step,
-                        population: 0,
-                        budget,
-                        max_restarts: 1000,
-                        tol_x: 1e-3,
-                        tol_fun: 1e-5,
-                        restart_from: RestartFrom::Incumbent,
-                    },
-                    seeds[0].clone(),
-                    seeds.clone(),
-                    rng,
-                    objective.cost_scale(),
-                    settings.early_abandonment,
-                )?
-                .with_min_seed_distance(g.diversity);
+                let (solver, budget) = nonlinear_search(objective, settings, &done, ctx, rng)?;
                 run.phase(
                     objective,
                     PhaseSpec {
