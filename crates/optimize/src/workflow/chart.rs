@@ -596,6 +596,38 @@ impl Chart {
             )
             .into());
         }
+        let Some(mut cells) = self.search_cells(quiet, stop)? else {
+            return Ok(None);
+        };
+        let Some(repairs) = self.repair(&mut cells, quiet, stop)? else {
+            return Ok(None);
+        };
+        let mut done = Vec::new();
+        for ((cell, runs), repairs) in cells.into_iter().zip(repairs) {
+            let best = best_run(&runs);
+            let dir = self.root.join(cell.name());
+            let evaluation = self.evaluate(&cell, &runs[best].result, &dir, quiet)?;
+            done.push(CellOutcome {
+                cell,
+                runs,
+                best,
+                evaluation,
+                repairs,
+            });
+        }
+        let order = self.cells();
+        done.sort_by_key(|x| order.iter().position(|c| *c == x.cell));
+        Ok(Some(done))
+    }
+
+
+    /// Every cell's runs (one per solver seed, or the looser limit's optimum where it is
+    /// within this limit), in the run order; `None` if interrupted.
+    fn search_cells(
+        &self,
+        quiet: bool,
+        stop: &'static AtomicBool,
+    ) -> Result<Option<Vec<(Cell, Vec<CellRun>)>>> {
         let mut cells: Vec<(Cell, Vec<CellRun>)> = Vec::new();
         for cell in self.run_order() {
             let mut runs = Vec::new();
@@ -645,15 +677,26 @@ impl Chart {
             self.write_answer(&cell, &runs, "seeds")?;
             cells.push((cell, runs));
         }
+        Ok(Some(cells))
+    }
+
+    /// Checks the invariants and reruns each violating cell from the better design, up to
+    /// [`REPAIR_PASSES`] times; returns per cell what was rerun and why (`None`: interrupted).
+    fn repair(
+        &self,
+        cells: &mut [(Cell, Vec<CellRun>)],
+        quiet: bool,
+        stop: &'static AtomicBool,
+    ) -> Result<Option<Vec<Vec<String>>>> {
         let mut repairs: Vec<Vec<String>> = vec![Vec::new(); cells.len()];
-        let largest_yield = self.largest_yield_m(&cells);
+        let largest_yield = self.largest_yield_m(cells);
         for pass in 1..=REPAIR_PASSES {
             let previous = if pass == 1 {
                 "seeds".to_string()
             } else {
                 format!("pass-{}", pass - 1)
             };
-            let rows = Self::rows(&cells);
+            let rows = Self::rows(cells);
             let found = violations(&rows, largest_yield);
             if found.is_empty() {
                 break;
@@ -716,12 +759,12 @@ impl Chart {
                     ));
                 }
             }
-            for (cell, runs) in &cells {
+            for (cell, runs) in cells.iter() {
                 self.write_answer(cell, runs, &format!("pass-{pass}"))?;
             }
         }
-        let remaining = violations(&Self::rows(&cells), largest_yield);
-        let rows = Self::rows(&cells);
+        let remaining = violations(&Self::rows(cells), largest_yield);
+        let rows = Self::rows(cells);
         for v in &remaining {
             let (target, _) = v.repair();
             repairs[target].push(format!(
@@ -729,22 +772,7 @@ impl Chart {
                 v.describe(&rows)
             ));
         }
-        let mut done = Vec::new();
-        for ((cell, runs), repairs) in cells.into_iter().zip(repairs) {
-            let best = best_run(&runs);
-            let dir = self.root.join(cell.name());
-            let evaluation = self.evaluate(&cell, &runs[best].result, &dir, quiet)?;
-            done.push(CellOutcome {
-                cell,
-                runs,
-                best,
-                evaluation,
-                repairs,
-            });
-        }
-        let order = self.cells();
-        done.sort_by_key(|x| order.iter().position(|c| *c == x.cell));
-        Ok(Some(done))
+        Ok(Some(repairs))
     }
 
     /// The evaluation of a cell's optimum, from `evaluation.json` if it matches.
