@@ -620,7 +620,6 @@ impl Chart {
         Ok(Some(done))
     }
 
-
     /// Every cell's runs (one per solver seed, or the looser limit's optimum where it is
     /// within this limit), in the run order; `None` if interrupted.
     fn search_cells(

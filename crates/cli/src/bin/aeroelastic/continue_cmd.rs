@@ -155,16 +155,7 @@ pub fn run(a: Args) -> Result<()> {
         arrays.push((d.name.clone(), d.build(&bridge)?));
     }
     let stop = interrupt_flag();
-    let bar = if a.quiet || a.json {
-        ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden())
-    } else {
-        ProgressBar::new_spinner()
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} {elapsed_precise} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
-    );
-    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    let bar = spinner(a.quiet || a.json);
     let mut cases = Vec::new();
     for (name, array) in &arrays {
         let points = AtomicUsize::new(0);
@@ -178,40 +169,17 @@ pub fn run(a: Args) -> Result<()> {
             ));
         })?;
         let mut branches = diagram.branches;
-        // A Hopf branch that could not start (a device yielding at millimetres bends it
-        // within the first step) is found again from the orbit a time simulation settles on
-        // a little above its flutter speed, continued both ways.
-        let unstarted: Vec<f64> = branches
-            .iter()
-            .filter(|b| matches!(b.end, EndReason::NoFirstOrbit(_)))
-            .filter_map(|b| match &b.origin {
-                Origin::Hopf(h) => Some(h.speed_m_s),
-                _ => None,
-            })
-            .collect();
-        for u_hopf in unstarted {
-            if stop.load(Ordering::Relaxed) {
-                break;
-            }
-            let v = (u_hopf + FALLBACK_ABOVE_HOPF_M_S).min(a.to);
-            bar.set_message(format!(
-                "{name}: branch at {u_hopf:.2} m/s did not start; transient at {v:.2} m/s"
-            ));
-            match continue_from_transient(
-                &bridge,
-                array,
-                &simulation,
-                v,
-                simulation.duration_s,
-                &opts,
-                Some(stop),
-            ) {
-                Ok(b) => branches.push(b),
-                Err(e) => bar.println(format!(
-                    "warning: {name}: no branch from the transient at {v:.2} m/s either: {e}"
-                )),
-            }
-        }
+        let fallback = restart_unstarted(
+            name,
+            &branches,
+            &bridge,
+            array,
+            &simulation,
+            &opts,
+            a.to,
+            &bar,
+        );
+        branches.extend(fallback.into_iter().map(|(_, b)| b));
         if let (Some(v), false) = (a.from_transient, stop.load(Ordering::Relaxed)) {
             bar.set_message(format!("{name}: transient at {v} m/s"));
             branches.push(continue_from_transient(
@@ -257,6 +225,72 @@ pub fn run(a: Args) -> Result<()> {
         return Err(ModelError::Interrupted.into());
     }
     Ok(())
+}
+
+/// A spinner with the elapsed time and a message (hidden when `quiet`).
+fn spinner(quiet: bool) -> ProgressBar {
+    let bar = if quiet {
+        ProgressBar::with_draw_target(None, ProgressDrawTarget::hidden())
+    } else {
+        ProgressBar::new_spinner()
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {elapsed_precise} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(200));
+    bar
+}
+
+/// A Hopf branch that could not start (a device yielding at millimetres bends it within the
+/// first step) is found again from the orbit a time simulation settles on
+/// [`FALLBACK_ABOVE_HOPF_M_S`] above its flutter speed, continued both ways. Returns each
+/// such Hopf speed with the branch found there (a failure is a warning, not an error).
+#[allow(clippy::too_many_arguments)]
+fn restart_unstarted(
+    name: &str,
+    branches: &[LcoBranch],
+    bridge: &Bridge,
+    array: &AbsorberArray,
+    simulation: &SimulationSettings,
+    opts: &LcoOptions,
+    to: f64,
+    bar: &ProgressBar,
+) -> Vec<(f64, LcoBranch)> {
+    let stop = interrupt_flag();
+    let unstarted: Vec<f64> = branches
+        .iter()
+        .filter(|b| matches!(b.end, EndReason::NoFirstOrbit(_)))
+        .filter_map(|b| match &b.origin {
+            Origin::Hopf(h) => Some(h.speed_m_s),
+            _ => None,
+        })
+        .collect();
+    let mut found = Vec::new();
+    for u_hopf in unstarted {
+        if stop.load(Ordering::Relaxed) {
+            break;
+        }
+        let v = (u_hopf + FALLBACK_ABOVE_HOPF_M_S).min(to);
+        bar.set_message(format!(
+            "{name}: branch at {u_hopf:.2} m/s did not start; transient at {v:.2} m/s"
+        ));
+        match continue_from_transient(
+            bridge,
+            array,
+            simulation,
+            v,
+            simulation.duration_s,
+            opts,
+            Some(stop),
+        ) {
+            Ok(b) => found.push((u_hopf, b)),
+            Err(e) => bar.println(format!(
+                "warning: {name}: no branch from the transient at {v:.2} m/s either: {e}"
+            )),
+        }
+    }
+    found
 }
 
 /// The runs of `aeroelastic sweep` (same simulator, settings and perturbation), in parallel.
