@@ -629,6 +629,27 @@ impl StudyConfig {
 
     /// Checks the study's own fields (the variables are checked against the design later).
     pub fn validate(&self) -> Result<()> {
+        self.validate_targets()?;
+        self.validate_solver()?;
+        if let Some(n) = self.modes_per_field {
+            model::config::spec::MODES.check_count_at("modes_per_field", n)?;
+        }
+        self.validate_variables()?;
+        self.validate_seeds_and_limits()?;
+        if self.variables.is_empty() {
+            return Err(invalid(
+                "variables",
+                "[]",
+                "-",
+                "at least one design variable",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The post-flutter speeds, duration, tolerance and penalty, the flutter search window and
+    /// the mass budget.
+    fn validate_targets(&self) -> Result<()> {
         use spec::*;
         if let Some(m) = self.mass_budget_fraction {
             MASS_BUDGET.check(m)?;
@@ -667,6 +688,12 @@ impl StudyConfig {
             self.flutter.to_m_s,
             self.flutter.step_m_s,
         )?;
+        Ok(())
+    }
+
+    /// The solver's budgets and steps, the swarm's size cap and the staged search's settings.
+    fn validate_solver(&self) -> Result<()> {
+        use spec::*;
         let s = &self.solver;
         PARTICLES.check_count_at(PARTICLES.path, s.particles)?;
         ITERATIONS.check_at(ITERATIONS.path, s.iterations as f64)?;
@@ -698,9 +725,11 @@ impl StudyConfig {
         for (i, y) in g.yielding_seeds.iter().enumerate() {
             y.validate(&format!("solver.staged.yielding_seeds[{i}]"))?;
         }
-        if let Some(n) = self.modes_per_field {
-            model::config::spec::MODES.check_count_at("modes_per_field", n)?;
-        }
+        Ok(())
+    }
+
+    /// Each variable's bounds inside its parameter's range.
+    fn validate_variables(&self) -> Result<()> {
         for (i, v) in self.variables.iter().enumerate() {
             let p = |f: &str| format!("variables[{i}].{f}");
             let spec = v.parameter.spec();
@@ -717,6 +746,12 @@ impl StudyConfig {
                 return Err(spec.reject_at(&p("min"), v.min, "> 0 for a log-scale variable"));
             }
         }
+        Ok(())
+    }
+
+    /// The seeds' forms, the robust perturbations and the stroke limits.
+    fn validate_seeds_and_limits(&self) -> Result<()> {
+        use spec::*;
         for (i, seed) in self.seeds.iter().enumerate() {
             if let Some(y) = &seed.as_yielding_ve {
                 y.validate(&format!("seeds[{i}].as_yielding_ve"))?;
@@ -757,14 +792,6 @@ impl StudyConfig {
                 }
             }
             None => {}
-        }
-        if self.variables.is_empty() {
-            return Err(invalid(
-                "variables",
-                "[]",
-                "-",
-                "at least one design variable",
-            ));
         }
         Ok(())
     }
