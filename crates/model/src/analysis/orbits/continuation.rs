@@ -701,12 +701,7 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
                 p.unstable == from.unstable
             }
         };
-        let fold_estimate = |a: &(f64, BranchPoint), b: &(f64, BranchPoint)| -> (f64, f64) {
-            // τ_p linear in s between the ends: root s_f, and p(s_f) from ∫τ_p ds.
-            let (ta, tb) = (a.1.tangent[m], b.1.tangent[m]);
-            let sf = a.0 + ta * (b.0 - a.0) / (ta - tb);
-            (sf, a.1.p + 0.5 * ta * (sf - a.0))
-        };
+        let fold_estimate = |a: &(f64, BranchPoint), b: &(f64, BranchPoint)| fold_estimate(m, a, b);
         // Multiplier crossings: regula falsi (Illinois) on ψ = |μ_c| − 1 of the tracked
         // critical multiplier; the side of a trial point is decided by its unstable count.
         let crit0 = critical_multiplier(&from.multipliers, &to.multipliers);
@@ -767,33 +762,11 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
             }
         }
         self.problem.set_reference(&from.u, from.p, None);
-        let before = &lo.1;
-        let after = &hi.1;
-        let critical = critical_multiplier(&before.multipliers, &after.multipliers);
+        let critical = critical_multiplier(&lo.1.multipliers, &hi.1.multipliers);
         let (kind, parameter) = if fold {
             (SpecialKind::Fold, fold_estimate(&lo, &hi).1)
         } else {
-            let kind = match critical.map(crossing_kind) {
-                Some(Crossing::PlusOne) | None => SpecialKind::BranchPoint,
-                Some(Crossing::MinusOne) => SpecialKind::PeriodDoubling,
-                Some(Crossing::ComplexPair) => SpecialKind::NeimarkSacker,
-            };
-            // Interpolate the critical multiplier's modulus to 1 (the multiplier nearest to
-            // it in the complex plane on the other side).
-            let modulus = |set: &[C64]| -> Option<f64> {
-                let c = critical?;
-                set.iter()
-                    .min_by(|a, b| (*a - c).norm().total_cmp(&(*b - c).norm()))
-                    .map(|m| m.norm())
-            };
-            let p = match (modulus(&before.multipliers), modulus(&after.multipliers)) {
-                (Some(a), Some(b)) if (b - a).abs() > 0.0 => {
-                    let f = ((1.0 - a) / (b - a)).clamp(0.0, 1.0);
-                    before.p + f * (after.p - before.p)
-                }
-                _ => 0.5 * (before.p + after.p),
-            };
-            (kind, p)
+            crossing_at(&lo.1, &hi.1, critical)
         };
         let (s, mut point) = if (lo.1.p - parameter).abs() <= (hi.1.p - parameter).abs() {
             (lo.0, lo.1.clone())
@@ -815,4 +788,43 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
         });
         Some((at, point))
     }
+}
+
+/// A fold between two points at step lengths a.0 < b.0: τ_p linear in s between them, its
+/// root s_f, and p(s_f) from ∫τ_p ds.
+fn fold_estimate(m: usize, a: &(f64, BranchPoint), b: &(f64, BranchPoint)) -> (f64, f64) {
+    let (ta, tb) = (a.1.tangent[m], b.1.tangent[m]);
+    let sf = a.0 + ta * (b.0 - a.0) / (ta - tb);
+    (sf, a.1.p + 0.5 * ta * (sf - a.0))
+}
+
+/// The kind of a multiplier crossing between `before` and `after` (from the critical
+/// multiplier: +1 a branch point, −1 a period doubling, a complex pair a Neimark–Sacker
+/// point) and its parameter, where the critical multiplier's modulus, interpolated between
+/// the two points, is 1.
+fn crossing_at(
+    before: &BranchPoint,
+    after: &BranchPoint,
+    critical: Option<C64>,
+) -> (SpecialKind, f64) {
+    let kind = match critical.map(crossing_kind) {
+        Some(Crossing::PlusOne) | None => SpecialKind::BranchPoint,
+        Some(Crossing::MinusOne) => SpecialKind::PeriodDoubling,
+        Some(Crossing::ComplexPair) => SpecialKind::NeimarkSacker,
+    };
+    // The multiplier nearest to the critical one in the complex plane on each side.
+    let modulus = |set: &[C64]| -> Option<f64> {
+        let c = critical?;
+        set.iter()
+            .min_by(|a, b| (*a - c).norm().total_cmp(&(*b - c).norm()))
+            .map(|m| m.norm())
+    };
+    let p = match (modulus(&before.multipliers), modulus(&after.multipliers)) {
+        (Some(a), Some(b)) if (b - a).abs() > 0.0 => {
+            let f = ((1.0 - a) / (b - a)).clamp(0.0, 1.0);
+            before.p + f * (after.p - before.p)
+        }
+        _ => 0.5 * (before.p + after.p),
+    };
+    (kind, p)
 }
