@@ -187,6 +187,110 @@ fn branches(report: &FlutterReport, symmetry: Symmetry) -> (Option<&Track>, Vec<
     (main, extra)
 }
 
+/// The frequency and damping panels of Fig. 4 for one symmetry: every configuration's main
+/// branch (thick), its other branches that go unstable (thin, with rings) and its flutter
+/// conditions (diamonds).
+fn fig4_panels(
+    cases: &[Case<&FlutterReport>],
+    styles: &[Style],
+    symmetry: Symmetry,
+    damping: DampingAxis,
+    x_range: Option<(f64, f64)>,
+) -> [Panel; 2] {
+    let (mut freq, mut damp) = (Vec::new(), Vec::new());
+    for (ci, (case, style)) in cases.iter().zip(styles).enumerate() {
+        let (main, extra) = branches(case.data, symmetry);
+        let line = |t: &Track, width: u32, f: &dyn Fn(&LocusPoint) -> f64| Series {
+            name: String::new(),
+            points: t.points.iter().map(|p| (p.speed_m_s, f(p))).collect(),
+            style: Style {
+                width,
+                marker: Marker::None,
+                ..*style
+            },
+        };
+        // About six open circles per branch tell a thin "other branch" from the main one;
+        // staggered between configurations so that overlapping branches stay apart.
+        let rings = |t: &Track, f: &dyn Fn(&LocusPoint) -> f64| {
+            let step = (t.points.len() / RINGS_PER_BRANCH).max(1);
+            Series {
+                name: String::new(),
+                points: t
+                    .points
+                    .iter()
+                    .skip(step * ci / cases.len().max(1))
+                    .step_by(step)
+                    .map(|p| (p.speed_m_s, f(p)))
+                    .collect(),
+                style: Style {
+                    width: 0,
+                    marker: Marker::Ring,
+                    ..*style
+                },
+            }
+        };
+        let frequency = |p: &LocusPoint| p.frequency_hz;
+        let decay = |p: &LocusPoint| damping.value(p);
+        if let Some(t) = main {
+            freq.push(line(t, 2, &frequency));
+            damp.push(line(t, 2, &decay));
+        }
+        for t in extra {
+            freq.push(line(t, 1, &frequency));
+            freq.push(rings(t, &frequency));
+            damp.push(line(t, 1, &decay));
+            damp.push(rings(t, &decay));
+        }
+        let onsets: Vec<_> = case
+            .data
+            .conditions
+            .iter()
+            .filter(|c| c.symmetry == symmetry)
+            .collect();
+        let diamonds = |points: Vec<(f64, f64)>| Series {
+            name: String::new(),
+            points,
+            style: Style {
+                width: 0,
+                marker: Marker::Diamond,
+                ..*style
+            },
+        };
+        freq.push(diamonds(
+            onsets
+                .iter()
+                .map(|c| (c.speed_m_s, c.frequency_hz))
+                .collect(),
+        ));
+        damp.push(diamonds(
+            onsets.iter().map(|c| (c.speed_m_s, 0.0)).collect(),
+        ));
+    }
+    let name = match symmetry {
+        Symmetry::Skew => "Skew",
+        Symmetry::Symmetric => "Symmetric",
+    };
+    [
+        Panel {
+            title: format!("{name} branches: frequency"),
+            x_label: "U_w [m/s]".into(),
+            y_label: "f [Hz]".into(),
+            series: freq,
+            x_range,
+            ..Panel::default()
+        },
+        Panel {
+            title: format!("{name} branches: damping (> 0 stable)"),
+            x_label: "U_w [m/s]".into(),
+            y_label: damping.label().into(),
+            series: damp,
+            zero_line: true,
+            x_range,
+            ..Panel::default()
+        },
+    ]
+}
+
 /// Open circles drawn along each thin "other branch" of Fig. 4.
 const RINGS_PER_BRANCH: usize = 6;
 
@@ -208,96 +312,7 @@ pub fn fig4_loci(
         });
     let mut panels = Vec::new();
     for symmetry in [Symmetry::Skew, Symmetry::Symmetric] {
-        let (mut freq, mut damp) = (Vec::new(), Vec::new());
-        for (ci, (case, style)) in cases.iter().zip(&styles).enumerate() {
-            let (main, extra) = branches(case.data, symmetry);
-            let line = |t: &Track, width: u32, f: &dyn Fn(&LocusPoint) -> f64| Series {
-                name: String::new(),
-                points: t.points.iter().map(|p| (p.speed_m_s, f(p))).collect(),
-                style: Style {
-                    width,
-                    marker: Marker::None,
-                    ..*style
-                },
-            };
-            // About six open circles per branch tell a thin "other branch" from the main one;
-            // staggered between configurations so that overlapping branches stay apart.
-            let rings = |t: &Track, f: &dyn Fn(&LocusPoint) -> f64| {
-                let step = (t.points.len() / RINGS_PER_BRANCH).max(1);
-                Series {
-                    name: String::new(),
-                    points: t
-                        .points
-                        .iter()
-                        .skip(step * ci / cases.len().max(1))
-                        .step_by(step)
-                        .map(|p| (p.speed_m_s, f(p)))
-                        .collect(),
-                    style: Style {
-                        width: 0,
-                        marker: Marker::Ring,
-                        ..*style
-                    },
-                }
-            };
-            let frequency = |p: &LocusPoint| p.frequency_hz;
-            let decay = |p: &LocusPoint| damping.value(p);
-            if let Some(t) = main {
-                freq.push(line(t, 2, &frequency));
-                damp.push(line(t, 2, &decay));
-            }
-            for t in extra {
-                freq.push(line(t, 1, &frequency));
-                freq.push(rings(t, &frequency));
-                damp.push(line(t, 1, &decay));
-                damp.push(rings(t, &decay));
-            }
-            let onsets: Vec<_> = case
-                .data
-                .conditions
-                .iter()
-                .filter(|c| c.symmetry == symmetry)
-                .collect();
-            let diamonds = |points: Vec<(f64, f64)>| Series {
-                name: String::new(),
-                points,
-                style: Style {
-                    width: 0,
-                    marker: Marker::Diamond,
-                    ..*style
-                },
-            };
-            freq.push(diamonds(
-                onsets
-                    .iter()
-                    .map(|c| (c.speed_m_s, c.frequency_hz))
-                    .collect(),
-            ));
-            damp.push(diamonds(
-                onsets.iter().map(|c| (c.speed_m_s, 0.0)).collect(),
-            ));
-        }
-        let name = match symmetry {
-            Symmetry::Skew => "Skew",
-            Symmetry::Symmetric => "Symmetric",
-        };
-        panels.push(Panel {
-            title: format!("{name} branches: frequency"),
-            x_label: "U_w [m/s]".into(),
-            y_label: "f [Hz]".into(),
-            series: freq,
-            x_range,
-            ..Panel::default()
-        });
-        panels.push(Panel {
-            title: format!("{name} branches: damping (> 0 stable)"),
-            x_label: "U_w [m/s]".into(),
-            y_label: damping.label().into(),
-            series: damp,
-            zero_line: true,
-            x_range,
-            ..Panel::default()
-        });
+        panels.extend(fig4_panels(cases, &styles, symmetry, damping, x_range));
     }
     let grey = (110, 110, 110);
     let mut entries = legend(cases, &styles, false);
