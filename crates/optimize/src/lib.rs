@@ -39,6 +39,6 @@ pub use search::{
     cmaes, evaluator, progress, progress_display, seed_designs, simplex, solver, staged, swarm,
 };
 pub use workflow::{
-    batch, best_design_check, cell_evaluation, chart, chart_figure, chart_invariants, chart_report,
-    document_check, job_progress, report, study_run, summary,
+    batch, best_design_check, cell_evaluation, chart, chart_cells, chart_figure, chart_invariants,
+    chart_report, document_check, job_progress, report, study_run, summary,
 };

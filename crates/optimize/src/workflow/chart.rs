@@ -23,14 +23,12 @@
 //! Interrupted, the chart resumes where it stopped (finished runs are skipped, a partial one
 //! resumes from its checkpoint, evaluations are kept) and ends with the same files.
 
-use crate::cell_evaluation::{evaluate_design, DesignEvaluation, EvaluationSettings};
-use crate::chart_invariants::{violations, CellRow};
+use crate::cell_evaluation::{evaluate_design, DesignEvaluation};
+use crate::chart_invariants::{invariant_rows, violations, CellRow};
 use crate::objective::Target;
-use crate::study::Parameter;
 use crate::study::{Seed, StrokeLimit};
 use crate::study_run::{run_study, Outcome, Overrides, PreparedStudy, StudyResult};
 use anyhow::{Context, Result};
-use model::hysteretic_tuning::YieldingVe;
 use model::io::{prepare_output_dir, write_atomic, write_json};
 use model::paper_figures::{BifurcationPoint, Case};
 use serde::{Deserialize, Serialize};
@@ -39,109 +37,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
-/// The chart document.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ChartConfig {
-    pub name: String,
-    /// Output folder, relative to the chart file (default `out/<name>` in the working folder).
-    #[serde(default)]
-    pub out: Option<PathBuf>,
-    /// Total device mass as fractions of m_d·l.
-    pub mass_budgets: Vec<f64>,
-    /// Stroke limits (m); `null` is a column without a limit.
-    pub stroke_limits_m: Vec<Option<f64>>,
-    /// Study documents (relative to the chart file) whose variables, speeds and solver are
-    /// used for the visco-elastic and for the hysteretic cells.
-    pub viscoelastic_study: PathBuf,
-    pub hysteretic_study: PathBuf,
-    /// Seeds of the hysteretic swarm: the cell's visco-elastic optimum turned into yielding VEs
-    /// with these settings (one particle each).
-    #[serde(default)]
-    pub hysteretic_seeds: Vec<YieldingVe>,
-    /// Solver overrides for every cell (particle-swarm studies).
-    #[serde(default)]
-    pub particles: Option<usize>,
-    #[serde(default)]
-    pub iterations: Option<u64>,
-    /// Solver seeds: every cell is optimized once per seed (its evidence of convergence).
-    #[serde(default = "default_seeds")]
-    pub seeds: Vec<u64>,
-    /// What each optimum is evaluated for.
-    #[serde(default)]
-    pub evaluation: EvaluationSettings,
-}
-
-fn default_seeds() -> Vec<u64> {
-    vec![1, 2]
-}
-
-/// A cell whose runs differ by more than this (relative spread of their best objectives) is
-/// flagged "not converged".
-pub const CONVERGENCE_SPREAD: f64 = 0.05;
-
 /// Rerun passes for violated invariants.
 const REPAIR_PASSES: usize = 3;
-
-/// The two laws of a cell.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Law {
-    Viscoelastic,
-    Hysteretic,
-}
-
-impl Law {
-    fn short(self) -> &'static str {
-        match self {
-            Law::Viscoelastic => "ve",
-            Law::Hysteretic => "h",
-        }
-    }
-    /// "VE" or "H".
-    pub fn label(self) -> &'static str {
-        match self {
-            Law::Viscoelastic => "VE",
-            Law::Hysteretic => "H",
-        }
-    }
-}
-
-/// One cell of the chart.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Cell {
-    pub law: Law,
-    pub mass_budget_fraction: f64,
-    pub stroke_limit_m: Option<f64>,
-}
-
-impl Cell {
-    /// Folder name, e.g. `h-0.3pct-2m`, `ve-1pct-none`.
-    pub fn name(&self) -> String {
-        format!(
-            "{}-{}-{}",
-            self.law.short(),
-            mass_label(self.mass_budget_fraction),
-            stroke_label(self.stroke_limit_m)
-        )
-    }
-}
-
-/// `0.3pct` for 0.003.
-pub fn mass_label(f: f64) -> String {
-    format!("{}pct", trim(100.0 * f))
-}
-
-/// `2m` or `none`.
-pub fn stroke_label(s: Option<f64>) -> String {
-    s.map(|x| format!("{}m", trim(x)))
-        .unwrap_or_else(|| "none".into())
-}
-
-fn trim(x: f64) -> String {
-    let s = format!("{x:.4}");
-    s.trim_end_matches('0').trim_end_matches('.').to_string()
-}
 
 /// A loaded chart.
 pub struct Chart {
@@ -150,109 +47,10 @@ pub struct Chart {
     pub root: PathBuf,
 }
 
-/// One optimization of a cell.
-#[derive(Debug, Clone)]
-pub struct CellRun {
-    /// `seed 1`, `repair 1`, ...
-    pub label: String,
-    /// Whether it is one of the chart's independent seeds (not a repair).
-    pub independent: bool,
-    pub result: StudyResult,
-}
+pub use crate::chart_cells::*;
 
-/// A finished cell: its runs, the best of them, and the evaluation of that optimum.
-pub struct CellOutcome {
-    pub cell: Cell,
-    pub runs: Vec<CellRun>,
-    /// Index of the best run.
-    pub best: usize,
-    pub evaluation: DesignEvaluation,
-    /// Invariant violations that made the chart rerun this cell, in words.
-    pub repairs: Vec<String>,
-}
-
-impl CellOutcome {
-    /// The result of the best run.
-    pub fn result(&self) -> &StudyResult {
-        &self.runs[self.best].result
-    }
-
-    /// Relative spread (max − min)/|min| of the independent runs' best objectives.
-    pub fn spread(&self) -> f64 {
-        let v: Vec<f64> = self
-            .runs
-            .iter()
-            .filter(|r| r.independent)
-            .map(|r| r.result.best_objective)
-            .collect();
-        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        if v.len() < 2 {
-            0.0
-        } else {
-            (hi - lo) / lo.abs().max(1e-300)
-        }
-    }
-}
-
-/// The largest yield displacement of a study's design space (m): the top of its
-/// `yield_displacement_m` variable, else the base design's largest y_y (as in its optimum).
-pub fn largest_yield_m(r: &StudyResult) -> f64 {
-    r.effective_study
-        .variables
-        .iter()
-        .filter(|v| v.parameter == Parameter::YieldDisplacementM)
-        .map(|v| v.max)
-        .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))))
-        .unwrap_or_else(|| {
-            r.best_design
-                .clusters
-                .iter()
-                .filter_map(|c| match c.law {
-                    model::design::LawConfig::Hysteretic {
-                        yield_displacement_m,
-                        ..
-                    } => Some(yield_displacement_m),
-                    _ => None,
-                })
-                .fold(0.0, f64::max)
-        })
-}
-
-/// The invariants' view of cells and their runs ([`crate::chart_invariants`]).
-pub fn invariant_rows<'a>(cells: impl Iterator<Item = (&'a Cell, &'a [CellRun])>) -> Vec<CellRow> {
-    cells
-        .map(|(cell, runs)| {
-            let best = &runs[best_run(runs)].result;
-            let seed_cost = best
-                .record
-                .phases_done
-                .iter()
-                .flat_map(|p| p.seed_costs.iter().copied())
-                .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.min(x))));
-            CellRow {
-                name: cell.name(),
-                law: cell.law,
-                mass_budget_fraction: cell.mass_budget_fraction,
-                stroke_limit_m: cell.stroke_limit_m,
-                objective: best.best_objective,
-                largest_stroke_m: best.best_strokes_m.iter().copied().fold(0.0, f64::max),
-                best_seed_cost: seed_cost,
-            }
-        })
-        .collect()
-}
-
-/// The index of the best of `runs` (lowest objective, the first on ties).
-fn best_run(runs: &[CellRun]) -> usize {
-    runs.iter().enumerate().fold(0, |b, (i, r)| {
-        if r.result.best_objective < runs[b].result.best_objective {
-            i
-        } else {
-            b
-        }
-    })
-}
+/// A cell with its runs so far.
+type CellRuns = (Cell, Vec<CellRun>);
 
 /// `evaluation.json`: the evaluation of a study's optimum, valid for one study configuration and
 /// one set of evaluation settings.
@@ -626,7 +424,7 @@ impl Chart {
         &self,
         quiet: bool,
         stop: &'static AtomicBool,
-    ) -> Result<Option<Vec<(Cell, Vec<CellRun>)>>> {
+    ) -> Result<Option<Vec<CellRuns>>> {
         let mut cells: Vec<(Cell, Vec<CellRun>)> = Vec::new();
         for cell in self.run_order() {
             let mut runs = Vec::new();
@@ -844,14 +642,28 @@ impl Chart {
         Ok(evaluation)
     }
 
+    /// The chart's N (from its visco-elastic study, as its cells run), for the figure's title.
+    fn modes(&self) -> String {
+        crate::study::StudyConfig::load(&self.relative(&self.config.viscoelastic_study))
+            .ok()
+            .and_then(|s| s.modes_per_field)
+            .map_or("of the bridge configuration".into(), |n| n.to_string())
+    }
+
     /// Writes `chart.md`, `chart.svg` and the per-mass branch figures.
     pub fn write(&self, cells: &[CellOutcome]) -> Result<()> {
         let Some(first) = cells.first() else {
             return Ok(());
         };
         let uncontrolled = self.uncontrolled(first.result())?;
-        crate::chart_figure::chart_svg(&self.root.join("chart.svg"), self, cells, &uncontrolled)
-            .map_err(anyhow::Error::msg)?;
+        crate::chart_figure::chart_svg(
+            &self.root.join("chart.svg"),
+            &self.config,
+            &self.modes(),
+            cells,
+            &uncontrolled,
+        )
+        .map_err(anyhow::Error::msg)?;
         let points = |e: &DesignEvaluation| -> Vec<BifurcationPoint> {
             e.sweep
                 .iter()
@@ -915,7 +727,7 @@ impl Chart {
             )
             .map_err(anyhow::Error::msg)?;
         }
-        let md = crate::chart_report::markdown(self, cells, &uncontrolled);
+        let md = crate::chart_report::markdown(&self.config, cells, &uncontrolled);
         write_atomic(&self.root.join("chart.md"), md.as_bytes())?;
         Ok(())
     }
@@ -967,7 +779,7 @@ mod tests {
                 particles: None,
                 iterations: None,
                 seeds: vec![1, 2],
-                evaluation: EvaluationSettings::default(),
+                evaluation: crate::cell_evaluation::EvaluationSettings::default(),
             },
             root: PathBuf::from("out/t"),
         }

@@ -5,7 +5,7 @@
 //! limit and a marker per law, the legend in its own strip below the panels.
 
 use crate::cell_evaluation::DesignEvaluation;
-use crate::chart::{stroke_label, CellOutcome, Chart, Law};
+use crate::chart_cells::{stroke_label, CellOutcome, ChartConfig, Law};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -42,11 +42,12 @@ fn u_at(e: &DesignEvaluation, speed: f64) -> Option<f64> {
 /// Writes the chart figure.
 pub fn chart_svg(
     path: &Path,
-    chart: &Chart,
+    config: &ChartConfig,
+    modes: &str,
     cells: &[CellOutcome],
     uncontrolled: &DesignEvaluation,
 ) -> Result<(), String> {
-    let c = &chart.config;
+    let c = config;
     let speed = c.evaluation.speeds_m_s.last().copied().unwrap_or(65.0);
     let masses: Vec<f64> = c.mass_budgets.iter().map(|m| 100.0 * m).collect();
     let mut amplitude_lines = Vec::new();
@@ -133,9 +134,7 @@ pub fn chart_svg(
     let title = format!(
         "Design chart {}: VE vs H per total device mass (N = {}, optimized on D over 900 s, \
          evaluated over {} s)",
-        c.name,
-        chart_modes(chart),
-        c.evaluation.duration_s
+        c.name, modes, c.evaluation.duration_s
     );
     draw(
         path,
@@ -146,14 +145,6 @@ pub fn chart_svg(
         &flutter_lines,
     )
     .map_err(|e| format!("{}: {e}", path.display()))
-}
-
-/// The chart's N (from its visco-elastic study, as its cells run), for the title.
-fn chart_modes(chart: &Chart) -> String {
-    crate::study::StudyConfig::load(&chart.relative(&chart.config.viscoelastic_study))
-        .ok()
-        .and_then(|s| s.modes_per_field)
-        .map_or("of the bridge configuration".into(), |n| n.to_string())
 }
 
 fn draw(

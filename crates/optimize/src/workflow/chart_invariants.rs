@@ -13,7 +13,7 @@
 //! A violation is a search failure, not physics: the chart reruns the cell from the better
 //! design ([`crate::chart`]) and reports it.
 
-use crate::chart::Law;
+use crate::chart_cells::{best_run, Cell, CellRun, Law};
 
 /// Relative tolerance of H ≤ VE: the non-yielding form of a VE design is the VE design only up
 /// to the Bouc–Wen loop's departure from the pre-yield line below y_y.
@@ -128,6 +128,30 @@ pub fn violations(rows: &[CellRow], largest_yield_m: f64) -> Vec<Violation> {
         }
     }
     v
+}
+
+/// The invariants' view of cells and their runs.
+pub fn invariant_rows<'a>(cells: impl Iterator<Item = (&'a Cell, &'a [CellRun])>) -> Vec<CellRow> {
+    cells
+        .map(|(cell, runs)| {
+            let best = &runs[best_run(runs)].result;
+            let seed_cost = best
+                .record
+                .phases_done
+                .iter()
+                .flat_map(|p| p.seed_costs.iter().copied())
+                .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.min(x))));
+            CellRow {
+                name: cell.name(),
+                law: cell.law,
+                mass_budget_fraction: cell.mass_budget_fraction,
+                stroke_limit_m: cell.stroke_limit_m,
+                objective: best.best_objective,
+                largest_stroke_m: best.best_strokes_m.iter().copied().fold(0.0, f64::max),
+                best_seed_cost: seed_cost,
+            }
+        })
+        .collect()
 }
 
 #[cfg(test)]

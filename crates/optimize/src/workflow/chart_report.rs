@@ -7,11 +7,10 @@
 //! machine paths.
 
 use crate::cell_evaluation::{DesignEvaluation, Onset, Response};
-use crate::chart::{
-    invariant_rows, largest_yield_m, mass_label, stroke_label, CellOutcome, Chart, Law,
-    CONVERGENCE_SPREAD,
+use crate::chart_cells::{
+    largest_yield_m, mass_label, stroke_label, CellOutcome, ChartConfig, Law, CONVERGENCE_SPREAD,
 };
-use crate::chart_invariants::{violations, H_VERSUS_VE_TOLERANCE};
+use crate::chart_invariants::{invariant_rows, violations, H_VERSUS_VE_TOLERANCE};
 use crate::objective::Status;
 use model::design::LawConfig;
 use std::fmt::Write as _;
@@ -69,13 +68,17 @@ pub fn feasible(x: &CellOutcome) -> bool {
 }
 
 /// The chart's markdown.
-pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvaluation) -> String {
-    let c = &chart.config;
+pub fn markdown(
+    config: &ChartConfig,
+    cells: &[CellOutcome],
+    uncontrolled: &DesignEvaluation,
+) -> String {
+    let c = config;
     let e = &c.evaluation;
     let mut s = String::new();
     let reference = e.speeds_m_s.last().copied().unwrap_or(65.0);
     let _ = writeln!(s, "# Design chart — {}\n", c.name);
-    header(&mut s, chart, cells);
+    header(&mut s, config, cells);
     let u_ref = u_at(uncontrolled, reference);
     let _ = writeln!(
         s,
@@ -87,14 +90,14 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
             .collect::<Vec<_>>()
             .join(", ")
     );
-    verdicts(&mut s, chart, cells, u_ref, reference);
-    cells_table(&mut s, chart, cells, u_ref, reference);
-    robustness_tables(&mut s, chart, cells);
+    verdicts(&mut s, config, cells, u_ref, reference);
+    cells_table(&mut s, config, cells, u_ref, reference);
+    robustness_tables(&mut s, config, cells);
     long_runs(&mut s, cells);
     optimizations(&mut s, cells);
     convergence(&mut s, cells);
     invariants(&mut s, cells);
-    hysteresis(&mut s, chart, cells, reference);
+    hysteresis(&mut s, config, cells, reference);
     let _ = writeln!(
         s,
         "\nFigures: [chart.svg](chart.svg); branches per mass: {}.",
@@ -108,8 +111,8 @@ pub fn markdown(chart: &Chart, cells: &[CellOutcome], uncontrolled: &DesignEvalu
 }
 
 /// What each cell ran: bridge, studies, the search and its budgets.
-fn header(s: &mut String, chart: &Chart, cells: &[CellOutcome]) {
-    let c = &chart.config;
+fn header(s: &mut String, config: &ChartConfig, cells: &[CellOutcome]) {
+    let c = config;
     let e = &c.evaluation;
     if let Some(first) = cells.first() {
         let r = first.result();
@@ -164,12 +167,12 @@ fn header(s: &mut String, chart: &Chart, cells: &[CellOutcome]) {
 /// The verdict table: mass × stroke limit, VE against H at the reference speed.
 fn verdicts(
     s: &mut String,
-    chart: &Chart,
+    config: &ChartConfig,
     cells: &[CellOutcome],
     u_ref: Option<f64>,
     reference: f64,
 ) {
-    let c = &chart.config;
+    let c = config;
     let _ = writeln!(s, "## Which absorber? u(l/4) at {reference:.0} m/s [m]\n");
     let mut header = "| mass |".to_string();
     let mut rule = "|---|".to_string();
@@ -237,12 +240,12 @@ fn verdicts(
 /// One row per cell: flutter speed, amplitudes, D, strokes, long run, worst case.
 fn cells_table(
     s: &mut String,
-    chart: &Chart,
+    config: &ChartConfig,
     cells: &[CellOutcome],
     u_ref: Option<f64>,
     reference: f64,
 ) {
-    let e = &chart.config.evaluation;
+    let e = &config.evaluation;
     let _ = writeln!(s, "## Cells\n");
     let mut head = "| cell | flutter speed [m/s] |".to_string();
     for &v in &e.speeds_m_s {
@@ -337,8 +340,8 @@ fn cells_table(
 }
 
 /// Per cell: the nominal design and each perturbation at the robustness speed.
-fn robustness_tables(s: &mut String, chart: &Chart, cells: &[CellOutcome]) {
-    let e = &chart.config.evaluation;
+fn robustness_tables(s: &mut String, config: &ChartConfig, cells: &[CellOutcome]) {
+    let e = &config.evaluation;
     let _ = writeln!(
         s,
         "\n## Robustness (u and stroke at {:.0} m/s)\n",
@@ -582,8 +585,8 @@ fn yield_of(x: &CellOutcome) -> Option<f64> {
 
 /// Whether each H optimum yields, and VE beside H where an engineer looks: strokes, onset, the
 /// branch.
-fn hysteresis(s: &mut String, chart: &Chart, cells: &[CellOutcome], reference: f64) {
-    let e = &chart.config.evaluation;
+fn hysteresis(s: &mut String, config: &ChartConfig, cells: &[CellOutcome], reference: f64) {
+    let e = &config.evaluation;
     let _ = writeln!(s, "\n## Does H buy anything?\n");
     let _ = writeln!(
         s,

@@ -7,6 +7,7 @@ pub mod batch;
 pub mod best_design_check;
 pub mod cell_evaluation;
 pub mod chart;
+pub mod chart_cells;
 pub mod chart_figure;
 pub mod chart_invariants;
 pub mod chart_report;
