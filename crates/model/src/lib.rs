@@ -27,15 +27,16 @@ pub mod physics;
 
 // Every module at the crate root too, so that a path names a concept (`model::flutter`) and
 // not its layer.
-pub use analysis::{flutter, orbits, response, simulate, step_observers};
+pub(crate) use analysis::step_observers;
+pub use analysis::{flutter, orbits, response, simulate};
 pub use figures::{branch_figure, paper_figures};
 pub use io::{config, design, document_kind, fields, json, plausibility};
-pub use numerics::{
-    atan, complex, dense_root, eigen, fit, hqr, integrate, quadrature, simd, turning_points,
-};
+pub use numerics::{complex, eigen, fit, hqr, integrate, quadrature};
+// Kernels of the right-hand side and of the step observers: internal.
+pub(crate) use numerics::{atan, dense_root, simd, turning_points};
+pub(crate) use physics::aero_loads;
 pub use physics::{
-    absorber, aero, aero_loads, assembly, bridge, cable, galerkin, hysteretic_tuning, linear,
-    modes, units,
+    absorber, aero, assembly, bridge, cable, galerkin, hysteretic_tuning, linear, modes, units,
 };
 
 pub use bridge::Bridge;

@@ -13,7 +13,7 @@
 //! drives argmin's particle swarm and Nelder–Mead, [`staged`] the CMA-ES stages ([`cmaes`]),
 //! with [`checkpoint`]ing; [`tuning`] solves the linear-TMD allocation LP with
 //! clarabel and tunes by Den Hartog; [`study_run`] runs one study into a folder (locked by
-//! [`folder_lock`]), [`batch`] a list, [`chart`] a grid of them (VE vs H), and [`report`]
+//! `folder_lock`), [`batch`] a list, [`chart`] a grid of them (VE vs H), and [`report`]
 //! compares the results; [`summary`] words a result in physical units; [`slurm`] writes a
 //! batch's job-array scripts and [`status`] reads the state of its study folders.
 //!
@@ -33,12 +33,16 @@ pub mod workflow;
 // Every module at the crate root too, so that a path names a concept (`optimize::chart`) and
 // not its layer.
 pub use cluster::{slurm, status};
-pub use persist::{checkpoint, folder_lock};
+pub use persist::checkpoint;
+pub(crate) use persist::folder_lock;
 pub use problem::{linear_objective, objective, robustness, space, study, tuning};
+pub(crate) use search::progress;
 pub use search::{
-    cmaes, evaluator, progress, progress_display, seed_designs, simplex, solver, staged, swarm,
+    cmaes, evaluator, progress_display, seed_designs, simplex, solver, staged, swarm,
 };
 pub use workflow::{
-    batch, best_design_check, cell_evaluation, chart, chart_cells, chart_figure, chart_invariants,
-    chart_report, document_check, job_progress, report, study_run, summary,
+    batch, best_design_check, cell_evaluation, chart, chart_cells, chart_invariants,
+    document_check, report, study_run, summary,
 };
+// How the chart and the reports are drawn and written, and their progress lines: internal.
+pub(crate) use workflow::{chart_figure, chart_report, job_progress};

@@ -6,4 +6,4 @@ pub mod flutter;
 pub mod orbits;
 pub mod response;
 pub mod simulate;
-pub mod step_observers;
+pub(crate) mod step_observers;

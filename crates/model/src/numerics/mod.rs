@@ -2,13 +2,13 @@
 //! and events, eigen-solvers (Hessenberg QR), Gauss–Legendre quadrature, SIMD kernels, roots
 //! on a step's dense output, a branch-free arctangent, complex scalars and polynomial fits.
 
-pub mod atan;
+pub(crate) mod atan;
 pub mod complex;
-pub mod dense_root;
+pub(crate) mod dense_root;
 pub mod eigen;
 pub mod fit;
 pub mod hqr;
 pub mod integrate;
 pub mod quadrature;
-pub mod simd;
-pub mod turning_points;
+pub(crate) mod simd;
+pub(crate) mod turning_points;

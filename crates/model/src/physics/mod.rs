@@ -4,7 +4,7 @@
 
 pub mod absorber;
 pub mod aero;
-pub mod aero_loads;
+pub(crate) mod aero_loads;
 pub mod assembly;
 pub mod bridge;
 pub mod cable;

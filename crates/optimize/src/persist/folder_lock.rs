@@ -38,6 +38,7 @@ pub enum LockError {
 #[derive(Debug)]
 pub struct FolderLock {
     _file: File,
+    #[cfg_attr(not(test), allow(dead_code))]
     path: PathBuf,
 }
 
@@ -89,7 +90,8 @@ impl FolderLock {
         Ok(FolderLock { _file: file, path })
     }
 
-    /// The lock file.
+    /// The lock file (for the tests).
+    #[cfg(test)]
     pub fn path(&self) -> &Path {
         &self.path
     }

@@ -1,5 +1,5 @@
 //! What survives a killed process: digest-checked JSON checkpoints written atomically
-//! ([`checkpoint`]) and the lock that keeps two runs out of one study folder ([`folder_lock`]).
+//! ([`checkpoint`]) and the lock that keeps two runs out of one study folder (`folder_lock`).
 
 pub mod checkpoint;
-pub mod folder_lock;
+pub(crate) mod folder_lock;

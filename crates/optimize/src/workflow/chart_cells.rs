@@ -1,7 +1,7 @@
 //! The cells of a design chart and their outcomes ([`crate::chart`] runs them): the chart
 //! document, a cell (law × mass budget × stroke limit), its runs and its evaluated answer, with
 //! the labels and the rows the invariants are checked on. Plain data, shared by the runner,
-//! the report ([`crate::chart_report`]) and the figure ([`crate::chart_figure`]), so that
+//! the report (`chart_report`) and the figure (`chart_figure`), so that
 //! neither of those depends on the runner.
 
 use crate::cell_evaluation::{DesignEvaluation, EvaluationSettings};
