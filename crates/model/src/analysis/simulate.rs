@@ -244,38 +244,12 @@ impl<'a> Simulator<'a> {
     ) -> Result<SimulationResult> {
         let started = Instant::now();
         let sc = &self.bridge.scales;
-        let mut system = AeroelasticSystem::new(self.bridge, self.array, sc.speed(speed_m_s));
-        system.set_frozen_regimes(self.settings.switching_events);
-        system.set_hysteresis(self.settings.hysteresis);
+        let (mut system, mut x, settings) = self.prepare(speed_m_s, initial)?;
         let layout = system.layout;
-        let mut x = match initial {
-            Some(x0) if x0.len() == layout.len() => x0.to_vec(),
-            Some(x0) => {
-                return Err(crate::error::invalid(
-                    "initial state",
-                    format!("{} entries", x0.len()),
-                    "-",
-                    format!("{} entries", layout.len()),
-                ))
-            }
-            None => self.initial_state(&system),
-        };
-        let t_end = sc.time(self.settings.duration_s);
-        let settings = Settings {
-            rtol: self.settings.relative_tolerance,
-            atol: self.tolerances(&system),
-            controlled: layout.dynamic(),
-            h_min: sc.time(self.settings.min_step_s),
-            h_max: t_end,
-            max_steps: self.settings.max_steps as u64,
-            h_initial: 0.0,
-        };
-        if self.settings.defer_switches {
-            system.defer_switches(settings.rtol, &settings.atol[..layout.dynamic()]);
-        }
+        let t_end = settings.h_max;
         let divergence_check = DivergenceCheck::new(layout.n, sc, &self.settings);
         let quarter = QuarterOutputs::new(layout);
-        let (u_quarter, theta_quarter) = (quarter.u(), quarter.theta());
+        let u_quarter = quarter.u();
         let mut windows = AmplitudeWindows::new(t_end);
         let mut strokes = StrokeTracker::new(self.array.clusters.len());
         let amplitude_start = 0.75 * t_end;
@@ -317,20 +291,7 @@ impl<'a> Simulator<'a> {
             if let Some(why) = divergence_check.check(y, sc) {
                 return end(RunEnd::Diverged(why));
             }
-            // Amplitudes at the accepted step ends and, in the amplitude window, at the turning
-            // points of u(l/4) and θ(l/4) inside the step.
-            windows.record(
-                v.t_new,
-                sc.metres(u_quarter.of(y)),
-                theta_quarter.of(y) * DEG,
-            );
-            if v.t_new >= amplitude_start {
-                let theta_turns = TurningPoints::find(v, &theta_quarter, DECK_SUBINTERVALS);
-                for (t, _) in u_turns.iter().chain(theta_turns.iter()) {
-                    let [u, th, _, _] = quarter.at(v, t);
-                    windows.record(t, sc.metres(u), th * DEG);
-                }
-            }
+            record_amplitudes(&mut windows, v, &quarter, &u_turns, amplitude_start, sc);
             strokes.observe(v, self.array, layout);
             if let Some(w) = watch.as_mut() {
                 let progress = RunProgress {
@@ -408,6 +369,47 @@ impl<'a> Simulator<'a> {
             summary,
             history: record.then_some(sampler.history),
         })
+    }
+
+    /// The system at `speed_m_s` (regimes and hysteresis as configured, switches deferred if
+    /// asked), its initial state (`initial`, or MODEL.md §8's perturbation) and the
+    /// integrator's settings (h_max = the run's end time).
+    fn prepare(
+        &self,
+        speed_m_s: f64,
+        initial: Option<&[f64]>,
+    ) -> Result<(AeroelasticSystem, Vec<f64>, Settings)> {
+        let sc = &self.bridge.scales;
+        let mut system = AeroelasticSystem::new(self.bridge, self.array, sc.speed(speed_m_s));
+        system.set_frozen_regimes(self.settings.switching_events);
+        system.set_hysteresis(self.settings.hysteresis);
+        let layout = system.layout;
+        let x = match initial {
+            Some(x0) if x0.len() == layout.len() => x0.to_vec(),
+            Some(x0) => {
+                return Err(crate::error::invalid(
+                    "initial state",
+                    format!("{} entries", x0.len()),
+                    "-",
+                    format!("{} entries", layout.len()),
+                ))
+            }
+            None => self.initial_state(&system),
+        };
+        let t_end = sc.time(self.settings.duration_s);
+        let settings = Settings {
+            rtol: self.settings.relative_tolerance,
+            atol: self.tolerances(&system),
+            controlled: layout.dynamic(),
+            h_min: sc.time(self.settings.min_step_s),
+            h_max: t_end,
+            max_steps: self.settings.max_steps as u64,
+            h_initial: 0.0,
+        };
+        if self.settings.defer_switches {
+            system.defer_switches(settings.rtol, &settings.atol[..layout.dynamic()]);
+        }
+        Ok((system, x, settings))
     }
 
     /// The divergence reason of how the integration stopped (`None`: it reached the end, or
@@ -497,6 +499,32 @@ impl<'a> Simulator<'a> {
                 * energy,
             device_work_j: (dev(x) - dev(start)) * energy,
             mechanical_energy_change_j: (e1 - e0) * energy,
+        }
+    }
+}
+
+/// Amplitudes at an accepted step's end and, in the amplitude window (t ≥ `window_start`), at
+/// the turning points of u(l/4) (`u_turns`, already found) and θ(l/4) inside the step.
+#[inline]
+fn record_amplitudes(
+    windows: &mut AmplitudeWindows,
+    v: &StepView,
+    quarter: &QuarterOutputs,
+    u_turns: &TurningPoints,
+    window_start: f64,
+    sc: &crate::units::Scales,
+) {
+    let (u_quarter, theta_quarter) = (quarter.u(), quarter.theta());
+    windows.record(
+        v.t_new,
+        sc.metres(u_quarter.of(v.y_new)),
+        theta_quarter.of(v.y_new) * DEG,
+    );
+    if v.t_new >= window_start {
+        let theta_turns = TurningPoints::find(v, &theta_quarter, DECK_SUBINTERVALS);
+        for (t, _) in u_turns.iter().chain(theta_turns.iter()) {
+            let [u, th, _, _] = quarter.at(v, t);
+            windows.record(t, sc.metres(u), th * DEG);
         }
     }
 }
