@@ -355,6 +355,69 @@ where
     ))
 }
 
+/// Runs one phase: the particle swarm, or a Nelder–Mead simplex around the best point so far
+/// with the iterations the earlier simplex phases left.
+#[allow(clippy::too_many_arguments)]
+fn run_phase<O: StudyObjective>(
+    phase: Phase,
+    objective: &O,
+    settings: &SolverSettings,
+    start: &[f64],
+    ctx: &RunContext,
+    evaluator: &Evaluator<'_, O>,
+    ledger: &Arc<Ledger>,
+    done: &[PhaseSummary],
+    observer: RunObserver,
+    file: &JsonCheckpoint,
+) -> Result<PhaseSummary, Error> {
+    let name = phase.name();
+    let dim = start.len();
+    match phase {
+        Phase::Swarm => {
+            let swarm = ParticleSwarm::new(
+                (vec![0.0; dim], vec![1.0; dim]),
+                settings.particles,
+                Xoshiro256PlusPlus::seed_from_u64(settings.seed),
+            )
+            .with_seeds(ctx.seeds.clone());
+            execute(
+                evaluator,
+                guard(swarm, ctx, ledger, settings.max_evaluations),
+                |s: SwarmState| s.max_iters(settings.iterations),
+                observer,
+                file,
+                &name,
+            )
+        }
+        Phase::Simplex(_) => {
+            let from = best_of(done)
+                .map(|p| p.best_param.clone())
+                .unwrap_or_else(|| start.to_vec());
+            let simplex = simplex_around(&from, settings.nm_initial_step);
+            let tol = settings.nm_collapse_tolerance * objective.cost_scale();
+            let used: u64 = done
+                .iter()
+                .filter(|p| p.name.starts_with("nm-"))
+                .map(|p| p.iterations)
+                .sum();
+            let remaining = settings.nm_iterations - used;
+            execute(
+                evaluator,
+                guard(
+                    NelderMead::new(simplex, tol)?,
+                    ctx,
+                    ledger,
+                    settings.max_evaluations,
+                ),
+                |s: SimplexState| s.max_iters(remaining),
+                observer,
+                file,
+                &name,
+            )
+        }
+    }
+}
+
 /// Runs the study's solver(s) from `start` (coordinates of the base design, or the best
 /// seed), resuming from the checkpoint if it matches (the caller has checked the hash).
 pub fn run<O: StudyObjective>(
@@ -364,7 +427,6 @@ pub fn run<O: StudyObjective>(
     ctx: &RunContext,
 ) -> Result<RunOutcome, Error> {
     let dim = start.len();
-    let bounds = (vec![0.0; dim], vec![1.0; dim]);
     let ledger = objective.ledger().clone();
     let record = Arc::new(Mutex::new(RunRecord::default()));
     let journal: Journal = Arc::new(Mutex::new(Vec::new()));
@@ -437,50 +499,9 @@ pub fn run<O: StudyObjective>(
             linear: false,
             last_report: None,
         };
-        let result = match phase {
-            Phase::Swarm => {
-                let swarm = ParticleSwarm::new(
-                    bounds.clone(),
-                    settings.particles,
-                    Xoshiro256PlusPlus::seed_from_u64(settings.seed),
-                )
-                .with_seeds(ctx.seeds.clone());
-                execute(
-                    &evaluator,
-                    guard(swarm, ctx, &ledger, settings.max_evaluations),
-                    |s: SwarmState| s.max_iters(settings.iterations),
-                    observer,
-                    &file,
-                    &name,
-                )
-            }
-            Phase::Simplex(_) => {
-                let from = best_of(&done)
-                    .map(|p| p.best_param.clone())
-                    .unwrap_or_else(|| start.to_vec());
-                let simplex = simplex_around(&from, settings.nm_initial_step);
-                let tol = settings.nm_collapse_tolerance * objective.cost_scale();
-                let used: u64 = done
-                    .iter()
-                    .filter(|p| p.name.starts_with("nm-"))
-                    .map(|p| p.iterations)
-                    .sum();
-                let remaining = settings.nm_iterations - used;
-                execute(
-                    &evaluator,
-                    guard(
-                        NelderMead::new(simplex, tol)?,
-                        ctx,
-                        &ledger,
-                        settings.max_evaluations,
-                    ),
-                    |s: SimplexState| s.max_iters(remaining),
-                    observer,
-                    &file,
-                    &name,
-                )
-            }
-        };
+        let result = run_phase(
+            phase, objective, settings, start, ctx, &evaluator, &ledger, &done, observer, &file,
+        );
         let summary = match result {
             Ok(s) => s,
             Err(e) if e.downcast_ref::<Interrupted>().is_some() => {
