@@ -470,6 +470,44 @@ impl<'o> Report<'o> {
     }
 }
 
+/// Per design: each cluster's position, pairs, mass and law parameters.
+fn device_parameters(s: &mut String, reports: &[ConfigurationReport]) {
+    let _ = writeln!(s, "\n## Device parameters\n");
+    for r in reports.iter().filter(|r| r.design.is_some()) {
+        let d = r.design.as_ref().expect("filtered");
+        let _ = writeln!(s, "**{}**\n", r.name);
+        let _ = writeln!(s, "| cluster | centre [m] | pairs | mass [kg] | law | f_t [Hz] | ζ_t | k_b/k_a | y_y [m] | β/(β+γ) | h | n |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
+        for (i, c) in d.clusters.iter().enumerate() {
+            let row = match &c.law {
+                LawConfig::Viscoelastic { tuning_frequency_hz, damping_ratio } => {
+                    format!("viscoelastic | {tuning_frequency_hz:.4} | {damping_ratio:.4} | – | – | – | – | –")
+                }
+                LawConfig::Hysteretic {
+                    tuning_frequency_hz,
+                    damping_ratio,
+                    post_yield_stiffness_ratio,
+                    yield_displacement_m,
+                    loop_shape,
+                    hardening_ratio,
+                    exponent,
+                } => format!(
+                    "hysteretic | {tuning_frequency_hz:.4} | {damping_ratio:.4} | {post_yield_stiffness_ratio:.4} | {yield_displacement_m:.4} | {loop_shape:.3} | {hardening_ratio:.4} | {exponent:.3}"
+                ),
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {:.1} | {} | {:.0} | {row} |",
+                i + 1,
+                c.centre_m,
+                c.pairs,
+                c.mass_kg
+            );
+        }
+        let _ = writeln!(s);
+    }
+}
+
 fn slug(s: &str) -> String {
     s.chars()
         .map(|c| {
@@ -547,40 +585,7 @@ fn markdown(
             ratio
         );
     }
-    let _ = writeln!(s, "\n## Device parameters\n");
-    for r in reports.iter().filter(|r| r.design.is_some()) {
-        let d = r.design.as_ref().expect("filtered");
-        let _ = writeln!(s, "**{}**\n", r.name);
-        let _ = writeln!(s, "| cluster | centre [m] | pairs | mass [kg] | law | f_t [Hz] | ζ_t | k_b/k_a | y_y [m] | β/(β+γ) | h | n |");
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
-        for (i, c) in d.clusters.iter().enumerate() {
-            let row = match &c.law {
-                LawConfig::Viscoelastic { tuning_frequency_hz, damping_ratio } => {
-                    format!("viscoelastic | {tuning_frequency_hz:.4} | {damping_ratio:.4} | – | – | – | – | –")
-                }
-                LawConfig::Hysteretic {
-                    tuning_frequency_hz,
-                    damping_ratio,
-                    post_yield_stiffness_ratio,
-                    yield_displacement_m,
-                    loop_shape,
-                    hardening_ratio,
-                    exponent,
-                } => format!(
-                    "hysteretic | {tuning_frequency_hz:.4} | {damping_ratio:.4} | {post_yield_stiffness_ratio:.4} | {yield_displacement_m:.4} | {loop_shape:.3} | {hardening_ratio:.4} | {exponent:.3}"
-                ),
-            };
-            let _ = writeln!(
-                s,
-                "| {} | {:.1} | {} | {:.0} | {row} |",
-                i + 1,
-                c.centre_m,
-                c.pairs,
-                c.mass_kg
-            );
-        }
-        let _ = writeln!(s);
-    }
+    device_parameters(&mut s, reports);
     let _ = writeln!(s, "## Optimizations\n");
     let _ = writeln!(s, "| study | target | objective | uncontrolled | best | iterations | evaluations | diverged | infeasible | failed |");
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
