@@ -501,3 +501,35 @@ pub fn describe_cost(target: Target, cost: f64, penalty: Option<f64>) -> String 
         (Target::Flutter, _) => format!("flutter speed {:.2} m/s", -cost),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A cost at or above the penalty P is decoded as the stroke excess it encodes
+    /// (P (1 + v/(1 + v)), `objective::feasibility_cost`), never printed as metres. The numbers
+    /// are the committed chart's ve-0.3pct-1m: P = 10 × 1847.29 m, cost 19005.40 (v = 2.968 %).
+    #[test]
+    fn penalty_costs_are_decoded_not_printed_as_metres() {
+        let p = 10.0 * 1847.289_908_105_02;
+        let v = 0.029_681_713;
+        let cost = crate::objective::feasibility_cost(5.0, v, p, true);
+        let text = describe_cost(Target::PostFlutter, cost, Some(p));
+        assert_eq!(
+            text,
+            "penalty 1.029 P (strokes 2.9682 % over their limit; not a distance)"
+        );
+        assert_eq!(
+            describe_cost(Target::PostFlutter, 7.01, Some(p)),
+            "7.0100 m"
+        );
+        assert_eq!(
+            describe_cost(Target::PostFlutter, 2.0 * p, Some(p)),
+            "penalty 2.000 P (diverged, failed or over the limit; not a distance)"
+        );
+        assert_eq!(
+            describe_cost(Target::Flutter, -65.37, None),
+            "flutter speed 65.37 m/s"
+        );
+    }
+}
