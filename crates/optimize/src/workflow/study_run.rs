@@ -511,7 +511,7 @@ mod tests {
     /// are the committed chart's ve-0.3pct-1m: P = 10 × 1847.29 m, cost 19005.40 (v = 2.968 %).
     #[test]
     fn penalty_costs_are_decoded_not_printed_as_metres() {
-        let p = 10.0 * 1847.289_908_105_02;
+        let p = 10.0 * 1_847.289_908_105_02;
         let v = 0.029_681_713;
         let cost = crate::objective::feasibility_cost(5.0, v, p, true);
         let text = describe_cost(Target::PostFlutter, cost, Some(p));
