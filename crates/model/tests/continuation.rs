@@ -791,3 +791,30 @@ fn monodromy_matches_finite_differences_across_switching_events() {
         "∂φ/∂U vs finite differences: {worst_p} (max {big_p})"
     );
 }
+
+/// The work budget per branch (`max_variational_evaluations`) ends a branch where it is spent,
+/// keeping its points, and is deterministic: the uncontrolled N = 6 branches with a budget of
+/// 5000 variational right-hand sides stop after the same points as the first points of the
+/// unbudgeted run (same speeds to the bit), each with the "work budget" reason.
+#[test]
+fn the_work_budget_ends_a_branch_with_its_points_so_far() {
+    use model::orbits::continuation::EndReason;
+    let (b, full) = uncontrolled_n6();
+    let mut o = options(50.0, 75.0);
+    o.max_variational_evaluations = 5000;
+    let d = continue_branches(b, &AbsorberArray::empty(), &o, None, |_| {}).unwrap();
+    assert_eq!(d.branches.len(), full.branches.len());
+    for (cut, whole) in d.branches.iter().zip(&full.branches) {
+        match &cut.end {
+            EndReason::Stopped(why) => assert!(why.starts_with("work budget"), "{why}"),
+            other => panic!("ended by {other:?}, not by the work budget"),
+        }
+        assert!(cut.work.variational_rhs_evaluations > 5000);
+        assert!(cut.points.len() >= 3 && cut.points.len() < whole.points.len());
+        for (p, q) in cut.points.iter().zip(&whole.points) {
+            assert_eq!(p.speed_m_s, q.speed_m_s);
+        }
+    }
+    o.max_variational_evaluations = 999;
+    assert!(o.validate().is_err());
+}

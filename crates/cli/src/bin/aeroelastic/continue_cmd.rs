@@ -49,6 +49,10 @@ pub struct Args {
     /// Points budget per branch.
     #[arg(long, allow_negative_numbers = true, default_value_t = 400)]
     max_points: i64,
+    /// Work budget per branch: evaluations of the variational right-hand side (the cost of
+    /// the monodromy matrices). A branch that spends it ends there with its points so far.
+    #[arg(long, allow_negative_numbers = true, default_value_t = model::orbits::lco::DEFAULT_BRANCH_WORK as i64)]
+    max_work: i64,
     /// Largest wind-speed change per continuation step [m/s].
     #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
     max_speed_step: f64,
@@ -106,6 +110,10 @@ fn options(a: &Args, simulation: &SimulationSettings) -> Result<LcoOptions> {
         );
     }
     o.max_points = a.max_points as usize;
+    if !(1_000..=10_000_000_000).contains(&a.max_work) {
+        return Err(model::error::invalid("--max-work", a.max_work, "-", "1000 ≤ x ≤ 1e10").into());
+    }
+    o.max_variational_evaluations = a.max_work as u64;
     if !(a.max_speed_step.is_finite() && (0.01..=50.0).contains(&a.max_speed_step)) {
         return Err(model::error::invalid(
             "--max-speed-step",

@@ -71,7 +71,15 @@ pub struct LcoOptions {
     /// Smallest integration step (s) and step budget per period.
     pub min_step_s: f64,
     pub max_steps: u64,
+    /// Work budget per branch: evaluations of the variational right-hand side (the monodromy
+    /// matrices' cost; deterministic, unlike a time limit). A branch that spends it ends with
+    /// the points so far ("stopped: work budget ..."). The uncontrolled Runyang branches use
+    /// about 1.5·10⁴ each, a millimetre-yield H optimum 10⁵ for its first 26 points.
+    pub max_variational_evaluations: u64,
 }
+
+/// Default of [`LcoOptions::max_variational_evaluations`] (≈ 4 min of a stiff H branch here).
+pub const DEFAULT_BRANCH_WORK: u64 = 2_000_000;
 
 impl Default for LcoOptions {
     fn default() -> Self {
@@ -90,6 +98,7 @@ impl Default for LcoOptions {
             amplitude_bound_deg: 45.0,
             min_step_s: 1e-7,
             max_steps: 2_000_000,
+            max_variational_evaluations: DEFAULT_BRANCH_WORK,
         }
     }
 }
@@ -149,6 +158,13 @@ impl LcoOptions {
             "-",
             (2..=100_000).contains(&self.max_points),
             "2 ≤ x ≤ 100000",
+        )?;
+        check(
+            "continuation.max_variational_evaluations",
+            self.max_variational_evaluations as f64,
+            "-",
+            (1_000..=10_000_000_000).contains(&self.max_variational_evaluations),
+            "1000 ≤ x ≤ 1e10",
         )?;
         check(
             "continuation.max_speed_step_m_s",
@@ -421,11 +437,17 @@ fn run_branch(
     let mut cont = Continuation::new(solver, settings);
     let branch = cont.run(start, interrupt, |solver, point| {
         let m = measure(solver, point);
+        let work = solver.counters().variational_rhs_evaluations;
         let control = match &m {
             Err(e) => BranchControl::Stop(format!("cannot integrate the orbit: {e}")),
             Ok(p) => {
                 progress(p.speed_m_s);
-                if p.u_amplitude_m > options.amplitude_bound_m {
+                if work > options.max_variational_evaluations {
+                    BranchControl::Stop(format!(
+                        "work budget: {work} variational right-hand sides > {} (--max-work)",
+                        options.max_variational_evaluations
+                    ))
+                } else if p.u_amplitude_m > options.amplitude_bound_m {
                     BranchControl::Stop(format!(
                         "max |u(l/4)| = {:.1} m exceeds the bound {} m",
                         p.u_amplitude_m, options.amplitude_bound_m
