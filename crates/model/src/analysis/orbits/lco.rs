@@ -492,7 +492,12 @@ fn run_branch(
         }
         points.push(p);
     }
-    Ok((points, specials, branch.end))
+    // A corrector refused by the work budget ends the branch by the budget, not by its step.
+    let end = match branch.end {
+        EndReason::StepTooSmall(why) if why.starts_with("work budget") => EndReason::Stopped(why),
+        end => end,
+    };
+    Ok((points, specials, end))
 }
 
 /// The Hopf points of the nonlinear model inside [from, to], from the linear analysis.
@@ -648,7 +653,8 @@ pub fn continue_branches(
             let first = hopf_row(&field, &hopf);
             let start = hopf_start(&field, &hopf, options.initial_step);
             let flow = flow_settings(&field, options);
-            let mut solver = Shooting::new(field, flow, bridge.scales.time(1.0));
+            let mut solver = Shooting::new(field, flow, bridge.scales.time(1.0))
+                .with_work_budget(options.max_variational_evaluations);
             let started_branch =
                 run_branch(&mut solver, &start, options, interrupt, true, |speed_m_s| {
                     progress(BranchProgress {
@@ -771,7 +777,8 @@ pub fn continue_from_transient(
     let guess = transient_guess(&mut field, &initial, duration_s, options)
         .map_err(|e| orbit_error(e, speed_m_s, bridge))?;
     let flow = flow_settings(&field, options);
-    let mut solver = Shooting::new(field, flow, s.time(1.0));
+    let mut solver = Shooting::new(field, flow, s.time(1.0))
+        .with_work_budget(options.max_variational_evaluations);
     let mut all = Vec::new();
     let mut specials = Vec::new();
     let mut end = EndReason::ParameterRange;

@@ -55,6 +55,9 @@ pub struct Shooting<F: VectorField> {
     phase: Vec<f64>,
     scratch: Vec<f64>,
     counters: Counters,
+    /// Variational right-hand sides after which every linearization is refused (None: no
+    /// limit), so that a branch's work is bounded inside a point's corrector too.
+    work_budget: Option<u64>,
 }
 
 /// Work done by the shooting problem: integrations of the orbit alone and of the variational
@@ -113,7 +116,15 @@ impl<F: VectorField> Shooting<F> {
             phase: vec![0.0; n],
             scratch: vec![0.0; n],
             counters: Counters::default(),
+            work_budget: None,
         }
+    }
+
+    /// Refuses every linearization (monodromy) once `budget` variational right-hand sides
+    /// have been evaluated: the corrector then fails and the branch ends where it is.
+    pub fn with_work_budget(mut self, budget: u64) -> Self {
+        self.work_budget = Some(budget);
+        self
     }
 
     /// Work done so far.
@@ -205,6 +216,14 @@ impl<F: VectorField> ZeroProblem for Shooting<F> {
     fn linearize(&mut self, u: &[f64], p: f64) -> Result<Linearization, OrbitError> {
         let n = self.field.dim();
         self.check_period(u[n])?;
+        if let Some(budget) = self.work_budget {
+            let spent = self.counters.variational_rhs_evaluations;
+            if spent > budget {
+                return Err(OrbitError::Solver(format!(
+                    "work budget: {spent} variational right-hand sides > {budget} (--max-work)"
+                )));
+            }
+        }
         self.at_parameter(p);
         let r = flow(
             &mut self.field,
