@@ -78,7 +78,7 @@ pub struct LcoOptions {
     pub max_variational_evaluations: u64,
 }
 
-/// Default of [`LcoOptions::max_variational_evaluations`] (≈ 4 min of a stiff H branch here).
+/// Default of [`LcoOptions::max_variational_evaluations`] (≈ 130 uncontrolled N = 6 branches).
 pub const DEFAULT_BRANCH_WORK: u64 = 2_000_000;
 
 impl Default for LcoOptions {
