@@ -13,8 +13,8 @@
 //! drives argmin's particle swarm and Nelder–Mead, [`staged`] the CMA-ES stages ([`cmaes`]),
 //! with [`checkpoint`]ing; [`tuning`] solves the linear-TMD allocation LP with
 //! clarabel and tunes by Den Hartog; [`study_run`] runs one study into a folder (locked by
-//! `folder_lock`), [`batch`] a list, [`chart`] a grid of them (VE vs H), and [`report`]
-//! compares the results; [`summary`] words a result in physical units; [`slurm`] writes a
+//! `folder_lock`), [`batch`] a list, [`chart`] a grid of them (VE vs H), [`sizing`] the least
+//! mass that meets a requirement, and [`report`] compares the results; [`summary`] words a result in physical units; [`slurm`] writes a
 //! batch's job-array scripts and [`status`] reads the state of its study folders.
 //!
 //! Layout, one folder per layer: [`problem`] (what is optimized), [`search`] (how),
@@ -42,7 +42,8 @@ pub use search::{
 };
 pub use workflow::{
     batch, best_design_check, cell_evaluation, chart, chart_cells, chart_invariants,
-    document_check, report, study_run, summary,
+    document_check, mass_bracket, report, size_report, size_spec, size_verification, sizing,
+    study_run, summary,
 };
 // How the chart and the reports are drawn and written, and their progress lines: internal.
 pub(crate) use workflow::{chart_figure, chart_report, job_progress};

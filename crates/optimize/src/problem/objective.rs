@@ -17,6 +17,12 @@
 //! 2P (an unbounded violation). A penalty was chosen over a second objective because argmin's
 //! swarm and simplex compare single costs; the encoding is exact for the rules' three cases.
 //!
+//! **Required flutter speed** (`required_flutter_speed_m_s`, post-flutter target): a design
+//! whose lowest linear flutter speed U_f is below U_min is infeasible before any simulation and
+//! costs P (2 + w/(1 + w)) ∈ (2P, 3P), w = U_min/U_f − 1: behind every design that meets it
+//! (also the stroke-infeasible and diverged ones, which a search can still repair), ranked by
+//! how far it falls short. Feasible designs then cost min(J, P) as under stroke limits.
+//!
 //! **Early abandonment**: the traveled distance and the strokes only grow during a run, so the
 //! cost so far is a lower bound of the final cost; an evaluation told a threshold (the value it
 //! must beat to matter to the solver, [`crate::evaluator`]) stops its simulation as soon as the
@@ -104,7 +110,7 @@ impl Ledger {
         let c = match status {
             Status::Ok => return,
             Status::Diverged => &self.diverged,
-            Status::Infeasible => &self.infeasible,
+            Status::Infeasible | Status::FlutterSpeed => &self.infeasible,
             Status::Failed => &self.failed,
             Status::StrokeLimit => &self.stroke,
             Status::Abandoned => &self.abandoned,
@@ -125,6 +131,8 @@ pub enum Status {
     StrokeLimit,
     /// Stopped early above its threshold (cost = the lower bound reached).
     Abandoned,
+    /// Below the required flutter speed (counted with the infeasible designs).
+    FlutterSpeed,
 }
 
 /// What every study objective offers the solver driver.
@@ -210,6 +218,8 @@ pub struct ObjectiveParts {
     pub flutter: FlutterSettings,
     pub simulation: SimulationSettings,
     pub stroke_limits_m: Option<Vec<f64>>,
+    /// The lowest linear flutter speed a post-flutter design must have (m/s), if any.
+    pub required_flutter_m_s: Option<f64>,
     pub variants: Vec<(Perturbation, Bridge)>,
 }
 
@@ -242,10 +252,34 @@ impl BridgeObjective {
     /// Cost of a design that diverged, failed or has an invalid layout: P, or 2P (an
     /// unbounded violation) under stroke limits.
     fn worst(&self) -> f64 {
-        match (&self.stroke_limits_m, self.target) {
-            (Some(_), Target::PostFlutter) => 2.0 * self.penalty(),
+        match self.target {
+            Target::PostFlutter if self.constrained() => 2.0 * self.penalty(),
             _ => self.penalty(),
         }
+    }
+
+    /// Whether feasibility rules apply (a stroke limit or a required flutter speed).
+    fn constrained(&self) -> bool {
+        self.stroke_limits_m.is_some() || self.required_flutter_m_s.is_some()
+    }
+
+    /// The cost of a design that falls short of the required flutter speed (module
+    /// documentation), if it does.
+    fn flutter_shortfall(&self, bridge: &Bridge, array: &AbsorberArray) -> Option<Evaluation> {
+        let required = self.required_flutter_m_s?;
+        let speed = match self.flutter_speed(bridge, array) {
+            Ok(s) => s,
+            Err(_) => return Some(Evaluation::penalty(self.worst(), Status::Failed)),
+        };
+        (speed < required).then(|| {
+            let w = required / speed.max(1e-9) - 1.0;
+            Evaluation {
+                cost: self.penalty() * (2.0 + w / (1.0 + w)),
+                status: Status::FlutterSpeed,
+                values: vec![],
+                strokes_m: vec![],
+            }
+        })
     }
 
     /// Largest relative excess max_c (stroke_c/limit_c − 1) of per-cluster strokes (m); ≤ 0
@@ -304,10 +338,13 @@ impl BridgeObjective {
         limits: Option<&[f64]>,
         threshold: f64,
     ) -> Evaluation {
+        if let Some(short) = self.flutter_shortfall(bridge, array) {
+            return short;
+        }
         let Ok(sim) = Simulator::new(bridge, array, &self.simulation) else {
             return Evaluation::penalty(self.worst(), Status::Failed);
         };
-        let limited = limits.is_some();
+        let limited = limits.is_some() || self.required_flutter_m_s.is_some();
         let traveled = self.post_flutter.metric == Metric::TraveledDistance;
         // Continued amplitudes: solved once for all speeds; a speed without a stable orbit
         // falls back to the transient below.

@@ -57,6 +57,11 @@ pub struct StudyConfig {
     /// runs (issue 18).
     #[serde(default = "default_stroke_margin")]
     pub stroke_limit_margin: f64,
+    /// Post-flutter target: a design whose lowest linear flutter speed (MODEL.md §6, in the
+    /// `flutter` range) is below this (m/s) is infeasible, ranked behind every design that
+    /// meets it (`optimize size` with a flutter requirement). Written only when set.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub required_flutter_speed_m_s: Option<f64>,
 }
 
 fn default_stroke_margin() -> f64 {
@@ -443,6 +448,11 @@ pub struct StagedSettings {
     pub explore_evaluations: u64,
     /// Initial CMA-ES step of the nonlinear stage (fraction of each variable's range).
     pub refine_step: f64,
+    /// Start the linear stage from the study's seeds too (evaluated first; the first run
+    /// starts at the best of them): the warm start of `optimize size` from the neighbouring
+    /// mass levels. Written only when set, so that existing studies keep their hashes.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub seed_linear_stage: bool,
 }
 
 impl Default for StagedSettings {
@@ -464,6 +474,7 @@ impl Default for StagedSettings {
             refine_evaluations: 300,
             explore_evaluations: 600,
             refine_step: 0.01,
+            seed_linear_stage: false,
         }
     }
 }
@@ -533,6 +544,11 @@ pub mod spec {
     );
     pub const STROKE_LIMIT: FieldSpec =
         FieldSpec::new("stroke_limit_m", "m", Bound::LeftOpen(0.0, 1e4));
+    pub const REQUIRED_FLUTTER: FieldSpec = FieldSpec::new(
+        "required_flutter_speed_m_s",
+        "m/s",
+        Bound::LeftOpen(0.0, 300.0),
+    );
     pub const STROKE_MARGIN: FieldSpec = FieldSpec::new(
         "stroke_limit_margin",
         "fraction of the limit",
@@ -774,6 +790,9 @@ impl StudyConfig {
             }
         }
         STROKE_MARGIN.check(self.stroke_limit_margin)?;
+        if let Some(u) = self.required_flutter_speed_m_s {
+            REQUIRED_FLUTTER.check(u)?;
+        }
         match &self.stroke_limit_m {
             Some(StrokeLimit::All(x)) => {
                 STROKE_LIMIT.check(*x)?;

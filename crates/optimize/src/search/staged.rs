@@ -331,12 +331,13 @@ fn describe_linear_cost(criterion: LinearCriterion) -> Arc<dyn Fn(f64) -> String
     }
 }
 
-/// The global search of the linear and flutter stages: IPOP-CMA-ES from `start` with random
-/// restarts, `budget` evaluations.
+/// The global search of the linear and flutter stages: IPOP-CMA-ES from `start` (or from the
+/// best of `seeds`, each a later run's start) with random restarts, `budget` evaluations.
 fn global_search(
     budget: u64,
     scale: f64,
     start: Vec<f64>,
+    seeds: Vec<Vec<f64>>,
     rng: Xoshiro256PlusPlus,
 ) -> Result<CmaEs, Error> {
     CmaEs::new(
@@ -350,7 +351,7 @@ fn global_search(
             restart_from: RestartFrom::Random,
         },
         start,
-        Vec::new(),
+        seeds,
         rng,
         scale,
         false,
@@ -444,8 +445,13 @@ pub fn run_staged(
             continue;
         }
         let rng = phase_rng(settings.seed, index);
-        let global = |budget: u64, scale: f64, start: Vec<f64>| {
-            global_search(budget, scale, start, rng.clone())
+        let global = |budget: u64, scale: f64, start: Vec<f64>, seeds: Vec<Vec<f64>>| {
+            global_search(budget, scale, start, seeds, rng.clone())
+        };
+        let linear_seeds = if g.seed_linear_stage {
+            ctx.seeds.clone()
+        } else {
+            Vec::new()
         };
         let start = objective.space.start_point();
         let end = match phase {
@@ -454,7 +460,12 @@ pub fn run_staged(
                 PhaseSpec {
                     index,
                     phase,
-                    solver: global(g.linear_evaluations, linear_objective.cost_scale(), start)?,
+                    solver: global(
+                        g.linear_evaluations,
+                        linear_objective.cost_scale(),
+                        start,
+                        linear_seeds,
+                    )?,
                     planned: g.linear_evaluations,
                     max_evaluations: 0,
                     early_abandonment: false,
@@ -467,7 +478,12 @@ pub fn run_staged(
                 PhaseSpec {
                     index,
                     phase,
-                    solver: global(g.flutter_evaluations, objective.cost_scale(), start)?,
+                    solver: global(
+                        g.flutter_evaluations,
+                        objective.cost_scale(),
+                        start,
+                        Vec::new(),
+                    )?,
                     planned: g.flutter_evaluations,
                     max_evaluations: settings.max_evaluations,
                     early_abandonment: false,

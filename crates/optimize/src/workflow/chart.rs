@@ -60,7 +60,7 @@ struct EvaluationFile {
     evaluation: DesignEvaluation,
 }
 
-fn key_of(value: &impl Serialize) -> Result<String> {
+pub(crate) fn key_of(value: &impl Serialize) -> Result<String> {
     let digest = Sha256::digest(serde_json::to_vec(value)?);
     Ok(digest.iter().take(12).map(|b| format!("{b:02x}")).collect())
 }

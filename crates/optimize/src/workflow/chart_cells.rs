@@ -61,7 +61,8 @@ pub enum Law {
 }
 
 impl Law {
-    fn short(self) -> &'static str {
+    /// "ve" or "h" (folder names).
+    pub fn short(self) -> &'static str {
         match self {
             Law::Viscoelastic => "ve",
             Law::Hysteretic => "h",
@@ -72,6 +73,19 @@ impl Law {
         match self {
             Law::Viscoelastic => "VE",
             Law::Hysteretic => "H",
+        }
+    }
+}
+
+impl std::str::FromStr for Law {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "viscoelastic" | "ve" => Ok(Law::Viscoelastic),
+            "hysteretic" | "h" => Ok(Law::Hysteretic),
+            _ => Err(format!(
+                "'{s}' is not a law: viscoelastic (ve) or hysteretic (h)"
+            )),
         }
     }
 }

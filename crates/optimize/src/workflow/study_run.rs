@@ -224,14 +224,19 @@ impl PreparedStudy {
         // The linear stage sees neither the stroke limit, the seeds, the nonlinear settings nor
         // the metric (only the speeds).
         let g = &study.solver.staged;
-        let linear_key = hash_of(&serde_json::json!({
+        let mut linear_inputs = serde_json::json!({
             "target": target, "bridge": bridge_config, "base_design": base,
             "variables": study.variables, "mirror": study.mirror,
             "mass_budget_fraction": study.mass_budget_fraction, "robust": study.robust,
             "speeds": study.post_flutter.speeds_m_s, "flutter": study.flutter,
             "criterion": g.linear_criterion, "linear_evaluations": g.linear_evaluations,
             "seed": study.solver.seed, "program": env!("CARGO_PKG_VERSION"),
-        }))?;
+        });
+        // A linear stage started from the seeds depends on them (keys of the others unchanged).
+        if g.seed_linear_stage {
+            linear_inputs["linear_seeds"] = serde_json::to_value(&seeds)?;
+        }
+        let linear_key = hash_of(&linear_inputs)?;
         let linear_stage = match &o.linear_stage_from {
             Some(p) => adopt_linear_stage(p, &linear_key),
             None => None,
@@ -287,6 +292,7 @@ impl PreparedStudy {
             flutter: self.study.flutter.clone(),
             simulation: self.bridge_config.simulation.clone(),
             stroke_limits_m: limits,
+            required_flutter_m_s: self.study.required_flutter_speed_m_s,
             variants,
         })?)
     }
@@ -490,6 +496,14 @@ pub fn describe_cost(target: Target, cost: f64, penalty: Option<f64>) -> String 
                     cost / p,
                     five_digits(100.0 * v)
                 )
+            } else if r > 1.0 && r < 2.0 {
+                // P (2 + w/(1 + w)) with w = U_min/U_f − 1 (a required flutter speed).
+                let w = (r - 1.0) / (2.0 - r);
+                format!(
+                    "penalty {:.3} P (flutter speed {} % below the required one; not a distance)",
+                    cost / p,
+                    five_digits(100.0 * w / (1.0 + w))
+                )
             } else {
                 format!(
                     "penalty {:.3} P (diverged, failed or over the limit; not a distance)",
@@ -526,6 +540,13 @@ mod tests {
         assert_eq!(
             describe_cost(Target::PostFlutter, 2.0 * p, Some(p)),
             "penalty 2.000 P (diverged, failed or over the limit; not a distance)"
+        );
+        // A design with U_f = 60 m/s under a required 65 m/s: w = 65/60 − 1, U_f is 7.6923 %
+        // below the requirement (1 − 60/65).
+        let w: f64 = 65.0 / 60.0 - 1.0;
+        assert_eq!(
+            describe_cost(Target::PostFlutter, p * (2.0 + w / (1.0 + w)), Some(p)),
+            "penalty 2.077 P (flutter speed 7.6923 % below the required one; not a distance)"
         );
         assert_eq!(
             describe_cost(Target::Flutter, -65.37, None),

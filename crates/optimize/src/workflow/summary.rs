@@ -275,6 +275,7 @@ pub fn status_words(s: Status) -> &'static str {
         Status::Failed => "a design whose simulation failed",
         Status::StrokeLimit => "over the stroke limit",
         Status::Abandoned => "a design whose evaluation was abandoned",
+        Status::FlutterSpeed => "below the required flutter speed",
     }
 }
 

@@ -9,6 +9,7 @@
 //! optimize --batch BATCH --task I | --report-only    (one study of a batch; its report alone)
 //! optimize slurm BATCH [--partition P] [--time HH:MM:SS] [--cpus-per-task C] [--array-limit K] [--submit]
 //! optimize status BATCH|OUT
+//! optimize size SPEC [--out DIR] [--law viscoelastic|hysteretic]   (least mass for a requirement)
 //! optimize check FILE... [--bridge BRIDGE]          (any document, checked without running)
 //! ```
 //!
@@ -59,6 +60,10 @@ enum Command {
     /// VE-vs-H design chart: optimize both laws on a grid of mass budgets × stroke limits,
     /// evaluate every optimum (branch, long run, robustness), write chart.md and chart.svg.
     Chart(ChartArgs),
+    /// Least absorber mass that meets a requirement (flutter speed, LCO amplitude, strokes):
+    /// a bracketing search over the mass, a staged search per level, every answer re-verified;
+    /// writes size.json, size.md, front.svg and best_design_<law>.json.
+    Size(SizeArgs),
     /// Check documents without running anything: bridge, design, study, batch, chart or
     /// checkpoint — every check the command using it makes first (files named, design space,
     /// grid and budget sizes). One line per document; exit 2 at the first refusal.
@@ -79,6 +84,25 @@ struct CheckArgs {
 struct ChartArgs {
     /// Chart document (JSON), e.g. configs/chart-paper.json.
     chart: PathBuf,
+    /// No progress output.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+struct SizeArgs {
+    /// Sizing document (JSON), e.g. configs/size/runyang-65-1m.json.
+    spec: PathBuf,
+    /// Output folder (default: the document's `out`, else out/size/<name>). Rerunning resumes.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Size only this law (e.g. one Slurm task per law); a hysteretic law still reads (or runs)
+    /// the visco-elastic levels it is seeded from.
+    #[arg(long, value_parser = choices::<optimize::chart_cells::Law>(&[
+        ("viscoelastic", "linear visco-elastic TMDs"),
+        ("hysteretic", "Bouc–Wen hysteretic TMDs"),
+    ]))]
+    law: Option<optimize::chart_cells::Law>,
     /// No progress output.
     #[arg(long)]
     quiet: bool,
@@ -239,6 +263,14 @@ fn main() -> ExitCode {
                 optimize::chart::ChartOutcome::Finished => 0,
                 optimize::chart::ChartOutcome::Interrupted => stop_signals::stopped_code(),
             })
+        }),
+        Some(Command::Size(a)) => stop_signals::stoppable(|| {
+            optimize::sizing::size_command(&a.spec, a.out.as_deref(), a.law, a.quiet, &STOP).map(
+                |outcome| match outcome {
+                    optimize::sizing::SizeOutcome::Finished => 0,
+                    optimize::sizing::SizeOutcome::Interrupted => stop_signals::stopped_code(),
+                },
+            )
         }),
         Some(Command::Check(a)) => a.files.iter().try_fold(0, |code, f| {
             println!(

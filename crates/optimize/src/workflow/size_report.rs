@@ -1,0 +1,335 @@
+//! What `optimize size` writes besides `size.json`: `size.md` (the answer per law, every level
+//! tried), `front.svg` (the achievable flutter speed, the deck amplitude and the largest stroke
+//! at the requirement's speed against the mass, one curve per law, the requirement drawn as a
+//! line and the answer marked) and the terminal summary.
+
+use crate::chart_cells::trim;
+use crate::sizing::{LevelStage, SizeResult, VariantAnswer};
+use anyhow::Result;
+use model::figures::{series_color, Dash, Figure, LegendEntry, Marker, Panel, Series, Style};
+use model::io::write_atomic;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// `0.41 % (112 t)`.
+fn mass_words(fraction: f64, deck_mass_kg: f64) -> String {
+    format!(
+        "{} % ({} t)",
+        trim(100.0 * fraction),
+        trim((fraction * deck_mass_kg / 1000.0).round())
+    )
+}
+
+/// One line per variant: its least mass and what bracket it closes.
+fn answer_line(a: &VariantAnswer, r: &SizeResult) -> String {
+    let tolerance = 100.0 * r.spec.mass_tolerance;
+    match a.least_mass_fraction {
+        Some(m) => {
+            let below = match a.infeasible_below_fraction {
+                Some(i) => format!(
+                    "; {} is not feasible (bracket within {} %)",
+                    mass_words(i, r.deck_mass_kg),
+                    trim(tolerance)
+                ),
+                None => "; it is the lowest mass of the range".into(),
+            };
+            format!(
+                "{}: least mass {}{below}; design {}",
+                a.variant.label(),
+                mass_words(m, r.deck_mass_kg),
+                a.design
+                    .as_ref()
+                    .map_or("-".into(), |d| d.display().to_string())
+            )
+        }
+        None => format!(
+            "{}: not feasible up to {} (the top of the mass range)",
+            a.variant.label(),
+            mass_words(r.spec.mass_range[1], r.deck_mass_kg)
+        ),
+    }
+}
+
+/// The terminal summary.
+pub fn summary(r: &SizeResult) -> String {
+    let mut s = String::new();
+    let limit = r.spec.stroke_limit_m.map_or("no stroke limit".into(), |l| {
+        format!("strokes ≤ {} m", trim(l))
+    });
+    let _ = writeln!(
+        s,
+        "{}: the least absorber mass for {}, {limit}",
+        r.name,
+        r.spec.requirement.describe()
+    );
+    for a in &r.answers {
+        let _ = writeln!(s, "  {} ({} levels)", answer_line(a, r), a.levels.len());
+    }
+    s
+}
+
+/// `size.md`.
+pub fn markdown(r: &SizeResult) -> String {
+    let mut s = String::new();
+    let spec = &r.spec;
+    let _ = writeln!(s, "# {}: how much absorber mass?\n", r.name);
+    let _ =
+        writeln!(
+        s,
+        "Requirement: {}; {}. Mass range {} – {} of the deck mass m_d·l = {} t, answer bracketed \
+         to {} %. Every level is a staged search of the law's study at that mass; its design is \
+         verified by the flutter analysis and by simulations of {} s at every requirement speed.\n",
+        spec.requirement.describe(),
+        spec.stroke_limit_m
+            .map_or("no stroke limit".into(), |l| format!("device strokes ≤ {} m", trim(l))),
+        mass_words(spec.mass_range[0], r.deck_mass_kg),
+        mass_words(spec.mass_range[1], r.deck_mass_kg),
+        trim((r.deck_mass_kg / 1000.0).round()),
+        trim(100.0 * spec.mass_tolerance),
+        spec.verification_durations_s
+            .iter()
+            .map(|d| trim(*d))
+            .collect::<Vec<_>>()
+            .join(" and ")
+    );
+    let _ = writeln!(s, "## Answer\n");
+    for a in &r.answers {
+        let _ = writeln!(s, "- {}", answer_line(a, r));
+        if !a.non_monotone.is_empty() {
+            let m: Vec<String> = a.non_monotone.iter().map(|m| trim(100.0 * m)).collect();
+            let _ = writeln!(
+                s,
+                "  - not feasible at {} % although feasible below: the search at those levels \
+                 found less than a lower mass (the answer is the least feasible level found)",
+                m.join(", ")
+            );
+        }
+    }
+    let speed = spec.requirement.speeds_m_s().first().copied();
+    for a in &r.answers {
+        let _ = writeln!(s, "\n## {}: the levels tried\n", a.variant.label());
+        let _ = writeln!(
+            s,
+            "In the order tried. A rerun repeats a mass whose best linear flutter speed fell \
+             more than {} m/s below a lower mass's, seeded with the lower masses' linear optima; \
+             each mass counts with its best attempt.\n",
+            crate::sizing::FRONT_TOLERANCE_M_S
+        );
+        let u_col = speed.map_or(String::new(), |u| {
+            format!(" max abs u(l/4) at {u} m/s (m) |")
+        });
+        let _ = writeln!(
+            s,
+            "| order | mass (%) | mass (t) | linear-stage flutter speed (m/s) | design flutter speed (m/s) |{u_col} largest stroke (m) | design from | feasible |"
+        );
+        let _ = writeln!(
+            s,
+            "|---|---|---|---|---|{}---|---|---|",
+            if speed.is_some() { "---|" } else { "" }
+        );
+        for (k, l) in a.levels.iter().enumerate() {
+            let v = &l.verification;
+            let flutter = v
+                .flutter_speed_m_s
+                .map_or(format!("> {}", trim(v.flutter_range_top_m_s)), |f| {
+                    format!("{f:.2}")
+                });
+            let u = speed.map_or(String::new(), |u| {
+                format!(
+                    " {} |",
+                    v.u_amplitude_at(u)
+                        .map_or("diverged".into(), |x| format!("{x:.4}"))
+                )
+            });
+            let order = match l.attempt {
+                0 => format!("{}", k + 1),
+                n => format!("{} (rerun {n})", k + 1),
+            };
+            let _ = writeln!(
+                s,
+                "| {order} | {} | {:.0} | {} | {flutter} |{u} {:.3} | {} | {} |",
+                trim(100.0 * l.mass_fraction),
+                l.mass_kg / 1000.0,
+                l.linear_flutter_speed_m_s
+                    .map_or("-".into(), |x| format!("{x:.2}")),
+                v.largest_stroke_m(),
+                match l.stage {
+                    LevelStage::Linear => "linear stage",
+                    LevelStage::Nonlinear => "nonlinear search",
+                },
+                if l.feasible {
+                    "yes".to_string()
+                } else {
+                    format!("no: {}", l.reasons.join("; "))
+                }
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nReproduce: `optimize size <this sizing document> --out <this folder>` (finished levels \
+         are read back; an interrupted run resumes). Check an answer: `aeroelastic flutter \
+         <bridge> --design best_design_<law>.json` and `aeroelastic simulate <bridge> --design \
+         best_design_<law>.json --modes <the study's N> --speed <U> --duration 2400`."
+    );
+    s
+}
+
+/// `front.svg`.
+pub fn front_figure(path: &Path, r: &SizeResult) -> Result<(), String> {
+    let spec = &r.spec;
+    let speed = spec.requirement.speeds_m_s().first().copied();
+    let pct = |m: f64| 100.0 * m;
+    let x_range = (0.0, pct(spec.mass_range[1]) * 1.02);
+    let style = |k: usize, marker: Marker| Style {
+        color: series_color(k),
+        dash: Dash::Solid,
+        width: 2,
+        marker,
+    };
+    let answer_style = |k: usize| Style {
+        color: series_color(k),
+        dash: Dash::Solid,
+        width: 0,
+        marker: Marker::Diamond,
+    };
+    let limit_style = Style::line((90, 90, 90), Dash::Dashed, 2);
+    let mut panels = vec![
+        Panel {
+            title: "Achievable flutter speed".into(),
+            x_label: "absorber mass (% of m_d·l)".into(),
+            y_label: "lowest flutter speed (m/s)".into(),
+            x_range: Some(x_range),
+            ..Panel::default()
+        },
+        Panel {
+            title: speed.map_or("Deck amplitude".into(), |u| {
+                format!("Deck amplitude at {u} m/s")
+            }),
+            x_label: "absorber mass (% of m_d·l)".into(),
+            y_label: "max |u(l/4)| (m)".into(),
+            x_range: Some(x_range),
+            ..Panel::default()
+        },
+        Panel {
+            title: "Largest device stroke".into(),
+            x_label: "absorber mass (% of m_d·l)".into(),
+            y_label: "stroke (m)".into(),
+            x_range: Some(x_range),
+            ..Panel::default()
+        },
+    ];
+    let mut legend = Vec::new();
+    for (k, a) in r.answers.iter().enumerate() {
+        let mut levels = crate::sizing::best_attempts(&a.levels);
+        levels.sort_by(|x, y| x.mass_fraction.total_cmp(&y.mass_fraction));
+        let curve = |f: &dyn Fn(&crate::sizing::Level) -> Option<f64>| -> Vec<(f64, f64)> {
+            levels
+                .iter()
+                .filter_map(|l| f(l).map(|y| (pct(l.mass_fraction), y)))
+                .collect()
+        };
+        // What the mass can achieve: the linear stage's best where it ran on the flutter
+        // speed, else the design's own.
+        let flutter = curve(&|l| {
+            Some(
+                l.linear_flutter_speed_m_s
+                    .unwrap_or(l.verification.flutter_or_top_m_s()),
+            )
+        });
+        let u = curve(&|l| speed.and_then(|s| l.verification.u_amplitude_at(s)));
+        let stroke = curve(&|l| Some(l.verification.largest_stroke_m()));
+        let name = a.variant.label();
+        for (panel, points) in panels.iter_mut().zip([flutter, u, stroke]) {
+            panel.series.push(Series {
+                name: name.clone(),
+                points,
+                style: style(k, Marker::Circle),
+            });
+        }
+        legend.push(LegendEntry {
+            label: format!("{name}: levels tried"),
+            style: style(k, Marker::Circle),
+        });
+        if let Some(m) = a.least_mass_fraction {
+            let l = levels
+                .iter()
+                .find(|l| l.mass_fraction == m)
+                .expect("the answer is a level");
+            let v = &l.verification;
+            let ys = [
+                Some(v.flutter_or_top_m_s()),
+                speed.and_then(|s| v.u_amplitude_at(s)),
+                Some(v.largest_stroke_m()),
+            ];
+            for (panel, y) in panels.iter_mut().zip(ys) {
+                if let Some(y) = y {
+                    panel.series.push(Series {
+                        name: String::new(),
+                        points: vec![(pct(m), y)],
+                        style: answer_style(k),
+                    });
+                }
+            }
+            legend.push(LegendEntry {
+                label: format!("{name}: least mass {} %", trim(pct(m))),
+                style: answer_style(k),
+            });
+        }
+    }
+    let line = |y: f64| vec![(x_range.0, y), (x_range.1, y)];
+    if let Some(u) = spec.requirement.flutter_speed_m_s {
+        panels[0].series.push(Series {
+            name: String::new(),
+            points: line(u),
+            style: limit_style,
+        });
+        legend.push(LegendEntry {
+            label: format!("required: U_f ≥ {} m/s", trim(u)),
+            style: limit_style,
+        });
+    }
+    if let Some(a) = spec.requirement.lco_amplitude_m {
+        panels[1].series.push(Series {
+            name: String::new(),
+            points: line(a),
+            style: limit_style,
+        });
+    }
+    if let Some(l) = spec.stroke_limit_m {
+        panels[2].series.push(Series {
+            name: String::new(),
+            points: line(l),
+            style: limit_style,
+        });
+        legend.push(LegendEntry {
+            label: format!("stroke limit {} m", trim(l)),
+            style: limit_style,
+        });
+    }
+    let figure = Figure {
+        title: Some(format!(
+            "{}: least mass for {}",
+            r.name,
+            spec.requirement.describe()
+        )),
+        banner: None,
+        panels,
+        columns: 3,
+        panel_size: (520, 420),
+        legend,
+        notes: vec![
+            "flutter speed: the best of the linear stage at each mass".into(),
+            "(the top of the search range where none was found)".into(),
+            "diamond: the answer (least feasible mass)".into(),
+        ],
+    };
+    model::figures::write_svg(path, &figure)
+}
+
+/// Writes `size.md` and `front.svg` into `root`.
+pub fn write(root: &Path, r: &SizeResult) -> Result<()> {
+    write_atomic(&root.join("size.md"), markdown(r).as_bytes())?;
+    front_figure(&root.join("front.svg"), r).map_err(anyhow::Error::msg)?;
+    Ok(())
+}

@@ -1,0 +1,129 @@
+//! `optimize size` (issue 21) on a small case, run as a user would: the least mass of a VE array
+//! (N = 3, three variables) that holds the Runyang deck free of flutter up to 58 m/s.
+
+use e2e::{read_json, run, temp_dir};
+
+/// The answer is bracketed: the least feasible mass verifies with `aeroelastic flutter`
+/// (MODEL.md §6: its lowest flutter speed ≥ 58 m/s), the level below it has a best linear
+/// flutter speed under 58 m/s and lies within the 10 % tolerance; the achievable flutter speed
+/// never falls with growing mass by more than the search tolerance (0.05 m/s,
+/// `sizing::FRONT_TOLERANCE_M_S`: more mass is never worse); a rerun reads every level back and
+/// rewrites the same size.json.
+#[test]
+fn size_finds_the_least_mass_and_its_front_rises_with_the_mass() {
+    let out = temp_dir("size");
+    let args = [
+        "size",
+        "tests/fixtures/size-small.json",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    let first = run("optimize", &args);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    let size = read_json(&out.join("size.json"));
+    let answer = &size["answers"][0];
+    let least = answer["least_mass_fraction"].as_f64().expect("an answer");
+    let below = answer["infeasible_below_fraction"]
+        .as_f64()
+        .expect("a bracket below");
+    assert!(least <= below * 1.1 + 1e-12, "{least} vs {below}");
+    // The front: per mass its best attempt, sorted by mass.
+    let mut front: Vec<(f64, f64, bool)> = Vec::new();
+    for l in answer["levels"].as_array().unwrap() {
+        let m = l["mass_fraction"].as_f64().unwrap();
+        let u = l["linear_flutter_speed_m_s"].as_f64().unwrap();
+        let feasible = l["feasible"].as_bool().unwrap();
+        match front.iter_mut().find(|f| f.0 == m) {
+            Some(f) => {
+                f.1 = f.1.max(u);
+                f.2 |= feasible;
+            }
+            None => front.push((m, u, feasible)),
+        }
+    }
+    front.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for w in front.windows(2) {
+        assert!(
+            w[1].1 >= w[0].1 - 0.05,
+            "achievable flutter speed falls from {} m/s at {} to {} m/s at {}",
+            w[0].1,
+            w[0].0,
+            w[1].1,
+            w[1].0
+        );
+    }
+    for &(m, u, feasible) in &front {
+        assert_eq!(feasible, m >= least, "level {m}: feasible {feasible}");
+        if m < least {
+            assert!(
+                u < 58.0,
+                "an infeasible level {m} with linear flutter {u} m/s"
+            );
+        }
+    }
+    // The answer's design, checked by the analysis binary.
+    let design = out.join("best_design_ve.json");
+    let v = e2e::stdout_json(&run(
+        "aeroelastic",
+        &[
+            "flutter",
+            "configs/runyang.json",
+            "--design",
+            design.to_str().unwrap(),
+            "--modes",
+            "3",
+            "--out",
+            out.join("flutter").to_str().unwrap(),
+            "--json",
+        ],
+    ));
+    let uf = v["flutter_speed_m_s"].as_f64().expect("a flutter speed");
+    assert!(uf >= 58.0 - 0.02, "the answer flutters at {uf} m/s");
+    let mass = v["design_total_mass_kg"].as_f64().unwrap();
+    let deck = size["deck_mass_kg"].as_f64().unwrap();
+    assert!((mass / deck / least - 1.0).abs() < 1e-6, "{mass} kg");
+    for f in ["size.md", "front.svg"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    let before = std::fs::read(out.join("size.json")).unwrap();
+    let again = run("optimize", &args);
+    assert!(again.status.success());
+    assert_eq!(
+        before,
+        std::fs::read(out.join("size.json")).unwrap(),
+        "a rerun retraces the same levels"
+    );
+}
+
+/// A sizing document without a requirement, or with a law but no study for it, is refused with
+/// the field named and exit code 2 (bad input), before anything runs.
+#[test]
+fn a_bad_sizing_document_is_refused_with_the_field_named() {
+    let dir = temp_dir("size-bad");
+    let doc = dir.join("bad.json");
+    std::fs::write(
+        &doc,
+        r#"{"name": "bad", "requirement": {}, "laws": ["viscoelastic"],
+            "viscoelastic_study": "x.json", "mass_range": [0.001, 0.01]}"#,
+    )
+    .unwrap();
+    let out = run("optimize", &["size", doc.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("requirement"), "{err}");
+    std::fs::write(
+        &doc,
+        r#"{"name": "bad", "requirement": {"flutter_speed_m_s": 65}, "laws": ["hysteretic"],
+            "mass_range": [0.001, 0.01]}"#,
+    )
+    .unwrap();
+    let out = run("optimize", &["size", doc.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("hysteretic_study"), "{err}");
+}
