@@ -127,3 +127,92 @@ fn a_bad_sizing_document_is_refused_with_the_field_named() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("hysteretic_study"), "{err}");
 }
+
+/// The robust variant (issue 21, item 3: bridge stiffness and device tuning ± 5 %, worst case)
+/// needs at least the nominal mass — a design that holds 58 m/s on every perturbed bridge holds
+/// it on the nominal one, which the robust search includes — and its answer holds the
+/// requirement on the worst perturbed bridge too.
+#[test]
+fn the_robust_answer_needs_at_least_the_nominal_mass() {
+    let out = temp_dir("size-robust");
+    let run_out = run(
+        "optimize",
+        &[
+            "size",
+            "tests/fixtures/size-small-robust.json",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert!(
+        run_out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run_out.stderr)
+    );
+    let size = read_json(&out.join("size.json"));
+    let answers = size["answers"].as_array().unwrap();
+    assert_eq!(answers.len(), 2, "nominal and robust");
+    let least = |a: &serde_json::Value| a["least_mass_fraction"].as_f64().expect("an answer");
+    let (nominal, robust) = (&answers[0], &answers[1]);
+    assert_eq!(robust["variant"]["robust"], true);
+    assert!(
+        least(robust) >= least(nominal),
+        "robust {} < nominal {}",
+        least(robust),
+        least(nominal)
+    );
+    let level = robust["levels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["mass_fraction"].as_f64() == Some(least(robust)) && l["feasible"] == true)
+        .expect("the answer's level");
+    let worst = level["verification"]["worst_perturbed_flutter_speed_m_s"]
+        .as_f64()
+        .unwrap();
+    assert!(worst >= 58.0, "worst perturbed flutter speed {worst} m/s");
+    assert!(out.join("best_design_ve-robust.json").exists());
+}
+
+/// `optimize slurm SPEC` on a sizing document writes a job array with one task per law, run one
+/// at a time (`%1`: the H levels start from the VE ones), each task `optimize size SPEC --law L`,
+/// and a report job `optimize size SPEC` that reads every law back.
+#[test]
+fn slurm_scripts_for_a_sizing_document_run_one_law_per_task() {
+    let dir = temp_dir("size-slurm");
+    let root = e2e::repo_root();
+    let mut spec = read_json(&root.join("tests/fixtures/size-small.json"));
+    spec["laws"] = serde_json::json!(["viscoelastic", "hysteretic"]);
+    spec["viscoelastic_study"] = root
+        .join("tests/fixtures/size-ve-small.json")
+        .display()
+        .to_string()
+        .into();
+    spec["hysteretic_study"] = root
+        .join("tests/fixtures/h-quick.json")
+        .display()
+        .to_string()
+        .into();
+    spec["out"] = dir.join("out").display().to_string().into();
+    let doc = dir.join("size.json");
+    std::fs::write(&doc, serde_json::to_string_pretty(&spec).unwrap()).unwrap();
+    let out = run("optimize", &["slurm", doc.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let array = std::fs::read_to_string(dir.join("out/slurm/size.sbatch")).unwrap();
+    assert!(array.contains("#SBATCH --array=0-1%1"), "{array}");
+    assert!(array.contains("laws=(viscoelastic hysteretic)"), "{array}");
+    assert!(
+        array.contains("size ") && array.contains("--law \"${laws[$task]}\""),
+        "{array}"
+    );
+    let report = std::fs::read_to_string(dir.join("out/slurm/report.sbatch")).unwrap();
+    assert!(
+        report.contains(" size ") && !report.contains("--law"),
+        "{report}"
+    );
+}

@@ -1,7 +1,7 @@
 //! The feasibility encoding of stroke limits (crates/optimize/src/objective.rs, K. Deb's rules):
 //! properties over random costs and violations.
 
-use optimize::objective::feasibility_cost;
+use optimize::objective::{feasibility_cost, flutter_shortfall_cost};
 use proptest::prelude::*;
 
 const P: f64 = 1000.0;
@@ -47,5 +47,24 @@ proptest! {
     #[test]
     fn diverged_is_worst(v in 1e-9f64..1e12) {
         prop_assert!(feasibility_cost(0.0, v, P, true) < 2.0 * P);
+    }
+
+    /// A design below the required flutter speed (`optimize size`) ranks behind every design
+    /// that meets it — within the stroke limits or over them (< 2P) — at or above a diverged
+    /// one (2P), below 3P, and
+    /// a larger shortfall costs more; one that meets it has no shortfall cost.
+    #[test]
+    fn flutter_shortfall_ranks_behind_everything_that_meets_it(
+        req in 10.0f64..200.0, a in 0.0f64..1.0, b in 0.0f64..1.0, j in 0.0f64..1e6, v in 1e-9f64..1e12
+    ) {
+        let (lo, hi) = if a < b { (a, b) } else { (b, a) };
+        let (worse, better) = (req * lo, req * hi);
+        prop_assume!(hi - lo > 1e-6 && hi < 1.0 - 1e-9 && lo > 1e-9);
+        let cw = flutter_shortfall_cost(req, worse, P).expect("short");
+        let cb = flutter_shortfall_cost(req, better, P).expect("short");
+        prop_assert!(cb < cw, "{} ≥ {}", cb, cw);
+        prop_assert!(cb >= 2.0 * P && cw < 3.0 * P);
+        prop_assert!(cb > feasibility_cost(j, v, P, true));
+        prop_assert!(flutter_shortfall_cost(req, req + a, P).is_none());
     }
 }

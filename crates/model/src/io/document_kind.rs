@@ -13,6 +13,8 @@ pub enum DocumentKind {
     Study,
     Batch,
     Chart,
+    /// A least-mass sizing document (`optimize size`).
+    Size,
     StudyResult,
     Checkpoint,
 }
@@ -26,6 +28,7 @@ impl DocumentKind {
             DocumentKind::Study => "an optimization study",
             DocumentKind::Batch => "a batch of studies",
             DocumentKind::Chart => "a design chart",
+            DocumentKind::Size => "a sizing document",
             DocumentKind::StudyResult => "a study result (result.json)",
             DocumentKind::Checkpoint => "an optimization checkpoint",
         }
@@ -41,6 +44,8 @@ impl DocumentKind {
             Some(DocumentKind::Checkpoint)
         } else if has("studies") {
             Some(DocumentKind::Batch)
+        } else if has("requirement") || has("mass_range") {
+            Some(DocumentKind::Size)
         } else if has("mass_budgets") || has("viscoelastic_study") {
             Some(DocumentKind::Chart)
         } else if has("variables") || has("base_design") {
@@ -62,6 +67,8 @@ impl DocumentKind {
             Some(DocumentKind::Study)
         } else if has("studies") {
             Some(DocumentKind::Batch)
+        } else if has("requirement") || has("mass_range") {
+            Some(DocumentKind::Size)
         } else if has("mass_budgets") || has("viscoelastic_study") {
             Some(DocumentKind::Chart)
         } else if has("deck") || has("cables") {
@@ -95,6 +102,7 @@ pub fn mismatch(found: DocumentKind, expected: DocumentKind) -> String {
         (Bridge, Design) => "; give it as the first argument (CONFIG), not with --design",
         (StudyResult, Design) => "; its best design is best_design.json in the same folder",
         (Study, Bridge) | (Study, Design) => "; run studies with `optimize STUDY`",
+        (Size, _) => "; run it with `optimize size SPEC`, its state with `optimize status SPEC`",
         (Checkpoint, _) => "; rerun the study (`optimize STUDY --out DIR`) to resume from it",
         _ => "",
     };
@@ -129,6 +137,10 @@ mod tests {
         assert_eq!(
             k(json!({"name": "c", "mass_budgets": [0.01], "stroke_limits_m": [null]})),
             Some(DocumentKind::Chart)
+        );
+        assert_eq!(
+            k(json!({"name": "s", "requirement": {}, "viscoelastic_study": "v.json"})),
+            Some(DocumentKind::Size)
         );
         assert_eq!(
             k(json!({"config_hash": "x", "best_design": {}})),

@@ -1,5 +1,6 @@
 //! Slurm job scripts for a batch (`optimize slurm BATCH`): a job array with one task per study
-//! (`OUT/slurm/batch.sbatch`) and a report job (`OUT/slurm/report.sbatch`) submitted with
+//! (`OUT/slurm/batch.sbatch`; for a sizing document, one task per law, `OUT/slurm/size.sbatch`)
+//! and a report job (`OUT/slurm/report.sbatch`) submitted with
 //! `--dependency=afterok:` on every task of the array (see [`report_dependency`]). The scheduler is kept at arm's length: the scripts
 //! are plain `sbatch` files, and `sbatch` is called only on `--submit`.
 //!
@@ -147,26 +148,33 @@ fn absolute(p: &Path) -> Result<PathBuf> {
     std::fs::canonicalize(p).with_context(|| format!("{}: cannot resolve the path", p.display()))
 }
 
-/// Writes `OUT/slurm/batch.sbatch` (and `report.sbatch`), creating `OUT/slurm/logs/` and the
-/// study folders. `optimize` is the binary the tasks run (this one, by absolute path: it must
-/// be visible from the compute nodes). Every study is loaded and checked first.
-pub fn write_scripts(batch: &Batch, optimize: &Path, o: &SlurmOptions) -> Result<Scripts> {
-    o.validate()?;
-    for i in 0..batch.len() {
-        batch.prepare(i, o.target, &Overrides::default())?;
-    }
-    batch.create_study_folders()?;
-    let dir = batch.root.join("slurm");
-    let logs = dir.join("logs");
-    model::io::prepare_output_dir(&logs)?;
-    let logs_abs = sbatch_path(&absolute(&logs)?)?;
-    let exe = shell_quote(&absolute(optimize)?.display().to_string());
-    let batch_file = shell_quote(&absolute(&batch.path)?.display().to_string());
-    let name: String = batch
-        .path
-        .file_stem()
+/// A job array and its final job, as `write_array` writes them.
+struct ArrayJob<'a> {
+    /// Output root (`OUT`); the scripts go to `OUT/slurm/`.
+    root: &'a Path,
+    /// Job name (letters, digits, `_-.`).
+    name: String,
+    /// The document the tasks run, for the scripts' comments.
+    document: String,
+    /// One label per task, for the comments.
+    tasks: Vec<String>,
+    /// Shell lines before the command (e.g. an array of arguments indexed by `$task`).
+    prelude: String,
+    /// The command a task runs (with `"$task"` where its index goes).
+    command: String,
+    /// The final job's command, with a line saying what it writes; `None`: no final job.
+    report: Option<(String, String)>,
+    /// File name of the array script.
+    array_file: &'a str,
+    /// Tasks run one at a time (each needs the earlier ones' results).
+    one_at_a_time: bool,
+}
+
+/// A job name from a file stem: letters, digits and `_-.`, anything else as `_`.
+fn job_name(path: &Path, default: &str) -> String {
+    path.file_stem()
         .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "batch".into())
+        .unwrap_or_else(|| default.into())
         .chars()
         .map(|c| {
             if c.is_ascii_alphanumeric() || "_-.".contains(c) {
@@ -175,12 +183,17 @@ pub fn write_scripts(batch: &Batch, optimize: &Path, o: &SlurmOptions) -> Result
                 '_'
             }
         })
-        .collect();
-    let n = batch.len();
-    let target = match o.target {
-        Target::PostFlutter => "post-flutter",
-        Target::Flutter => "flutter",
-    };
+        .collect()
+}
+
+/// Writes the array script and the final job's script of `job` into `OUT/slurm/`, with
+/// `OUT/slurm/logs/`.
+fn write_array(job: &ArrayJob, o: &SlurmOptions) -> Result<Scripts> {
+    let dir = job.root.join("slurm");
+    let logs = dir.join("logs");
+    model::io::prepare_output_dir(&logs)?;
+    let logs_abs = sbatch_path(&absolute(&logs)?)?;
+    let (name, document, n) = (&job.name, &job.document, job.tasks.len());
     let mut common = format!("#SBATCH --cpus-per-task={}\n", o.cpus_per_task);
     if let Some(t) = &o.time {
         let _ = writeln!(common, "#SBATCH --time={t}");
@@ -193,33 +206,38 @@ pub fn write_scripts(batch: &Batch, optimize: &Path, o: &SlurmOptions) -> Result
     let _ = write!(
         a,
         "#!/bin/bash\n\
-         # Job array of the batch {batch_file}: task i runs study i (written by `optimize slurm`).\n\
+         # Job array of {document} (written by `optimize slurm`).\n\
          # Submit with `optimize slurm ... --submit`, or `sbatch` this file and then the report job\n\
          # with `sbatch --dependency=afterok:<id>_0:...:<id>_{} report.sbatch` (<id>: this array's).\n",
         n - 1
     );
-    for (i, e) in batch.config.studies.iter().enumerate() {
-        let _ = writeln!(a, "#   task {i}: {}", e.name);
+    for (i, t) in job.tasks.iter().enumerate() {
+        let _ = writeln!(a, "#   task {i}: {t}");
     }
     let _ = writeln!(a, "#SBATCH --job-name={name}");
-    let limit = o.array_limit.map_or(n as u32, |k| k.min(n as u32));
+    let limit = if job.one_at_a_time {
+        1
+    } else {
+        o.array_limit.map_or(n as u32, |k| k.min(n as u32))
+    };
     let _ = writeln!(a, "#SBATCH --array=0-{}%{limit}", n - 1);
     a.push_str(&common);
     let _ = writeln!(a, "#SBATCH --requeue");
     let _ = writeln!(a, "#SBATCH --signal=B:USR1@{WARNING_S}");
     let _ = writeln!(a, "#SBATCH --open-mode=append");
     let _ = writeln!(a, "#SBATCH --output={logs_abs}/%A_%a.log");
+    let (prelude, command) = (&job.prelude, &job.command);
     a.push_str(&format!(
         r#"
 # Results do not depend on the thread count; use the CPUs Slurm gave the task.
 export RAYON_NUM_THREADS="${{SLURM_CPUS_PER_TASK:-1}}"
 task="${{SLURM_ARRAY_TASK_ID:?not a Slurm array task}}"
 echo "[$(date -Is)] task $task of job ${{SLURM_ARRAY_JOB_ID:-?}} on $(hostname), restart ${{SLURM_RESTART_COUNT:-0}}"
-
+{prelude}
 # Runs in the background so that this shell can forward Slurm's signals: USR1 (120 s before the
 # time limit, sent to this shell only) and TERM (preemption, scancel). The study stops at its
 # next checkpoint and exits {EXIT_STOPPED}; rerunning resumes it (its folder is locked meanwhile).
-{exe} --target {target} --batch {batch_file} --task "$task" &
+{command} &
 child=$!
 terminated=0
 trap 'signalled=1; kill -USR1 "$child" 2>/dev/null' USR1
@@ -239,34 +257,32 @@ fi
 exit "$status"
 "#
     ));
-    let array = dir.join("batch.sbatch");
+    let array = dir.join(job.array_file);
     write_script(&array, &a)?;
 
-    let report = if batch.config.report {
-        let mut r = String::new();
-        let _ = write!(
-            r,
-            "#!/bin/bash\n\
-             # Report of the batch {batch_file}: OUT/report/ from every study's result.json.\n\
-             # Submitted with --dependency=afterok on every array task: runs when all succeeded.\n"
-        );
-        let _ = writeln!(r, "#SBATCH --job-name={name}-report");
-        r.push_str(&common);
-        let _ = writeln!(r, "#SBATCH --output={logs_abs}/report_%j.log");
-        let _ = writeln!(r);
-        let _ = writeln!(
-            r,
-            "export RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-1}}\""
-        );
-        let _ = writeln!(
-            r,
-            "exec {exe} --target {target} --batch {batch_file} --report-only"
-        );
-        let path = dir.join("report.sbatch");
-        write_script(&path, &r)?;
-        Some(path)
-    } else {
-        None
+    let report = match &job.report {
+        Some((what, command)) => {
+            let mut r = String::new();
+            let _ = write!(
+                r,
+                "#!/bin/bash\n\
+                 # {what}\n\
+                 # Submitted with --dependency=afterok on every array task: runs when all succeeded.\n"
+            );
+            let _ = writeln!(r, "#SBATCH --job-name={name}-report");
+            r.push_str(&common);
+            let _ = writeln!(r, "#SBATCH --output={logs_abs}/report_%j.log");
+            let _ = writeln!(r);
+            let _ = writeln!(
+                r,
+                "export RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-1}}\""
+            );
+            let _ = writeln!(r, "exec {command}");
+            let path = dir.join("report.sbatch");
+            write_script(&path, &r)?;
+            Some(path)
+        }
+        None => None,
     };
     Ok(Scripts {
         array,
@@ -274,6 +290,92 @@ exit "$status"
         logs,
         tasks: n,
     })
+}
+
+/// Writes `OUT/slurm/batch.sbatch` (and `report.sbatch`), creating `OUT/slurm/logs/` and the
+/// study folders. `optimize` is the binary the tasks run (this one, by absolute path: it must
+/// be visible from the compute nodes). Every study is loaded and checked first.
+pub fn write_scripts(batch: &Batch, optimize: &Path, o: &SlurmOptions) -> Result<Scripts> {
+    o.validate()?;
+    for i in 0..batch.len() {
+        batch.prepare(i, o.target, &Overrides::default())?;
+    }
+    batch.create_study_folders()?;
+    let exe = shell_quote(&absolute(optimize)?.display().to_string());
+    let batch_file = shell_quote(&absolute(&batch.path)?.display().to_string());
+    let target = match o.target {
+        Target::PostFlutter => "post-flutter",
+        Target::Flutter => "flutter",
+    };
+    write_array(
+        &ArrayJob {
+            root: &batch.root,
+            name: job_name(&batch.path, "batch"),
+            document: format!("the batch {batch_file}: task i runs study i"),
+            tasks: batch.config.studies.iter().map(|e| e.name.clone()).collect(),
+            prelude: String::new(),
+            command: format!("{exe} --target {target} --batch {batch_file} --task \"$task\""),
+            report: batch.config.report.then(|| {
+                (
+                    format!(
+                        "Report of the batch {batch_file}: OUT/report/ from every study's result.json."
+                    ),
+                    format!("{exe} --target {target} --batch {batch_file} --report-only"),
+                )
+            }),
+            array_file: "batch.sbatch",
+            one_at_a_time: false,
+        },
+        o,
+    )
+}
+
+/// Writes `OUT/slurm/size.sbatch` (one task per law of the sizing document: `optimize size
+/// SPEC --law L`) and `report.sbatch` (`optimize size SPEC`: every law read back, size.json,
+/// size.md and front.svg written). The H levels start from the VE levels' designs, so the
+/// tasks run one at a time (`%1`) in the document's order; a task that finds an earlier law
+/// unfinished (its task requeued) resumes it first, so the answers are a single run's.
+pub fn write_size_scripts(
+    sizing: &crate::sizing::Sizing,
+    optimize: &Path,
+    o: &SlurmOptions,
+) -> Result<Scripts> {
+    o.validate()?;
+    for &law in &sizing.spec.laws {
+        sizing.level_prepared(law, sizing.spec.mass_range[1])?;
+    }
+    model::io::prepare_output_dir(&sizing.root)?;
+    let exe = shell_quote(&absolute(optimize)?.display().to_string());
+    let spec = shell_quote(&absolute(&sizing.path)?.display().to_string());
+    let out = shell_quote(&sizing.root.display().to_string());
+    let laws: Vec<String> = sizing
+        .spec
+        .laws
+        .iter()
+        .map(|l| {
+            serde_json::to_value(l)
+                .ok()
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_default()
+        })
+        .collect();
+    write_array(
+        &ArrayJob {
+            root: &sizing.root,
+            name: job_name(&sizing.path, "size"),
+            document: format!("the sizing document {spec}: task i sizes law i"),
+            tasks: laws.clone(),
+            prelude: format!("laws=({})\n", laws.join(" ")),
+            command: format!("{exe} size {spec} --out {out} --law \"${{laws[$task]}}\""),
+            report: Some((
+                format!("Answer of the sizing document {spec}: size.json, size.md, front.svg."),
+                format!("{exe} size {spec} --out {out}"),
+            )),
+            array_file: "size.sbatch",
+            one_at_a_time: true,
+        },
+        o,
+    )
 }
 
 fn write_script(path: &Path, text: &str) -> Result<()> {

@@ -177,6 +177,10 @@ pub fn collect(path: &Path) -> Result<(PathBuf, Vec<StudyStatus>)> {
             .ok()
             .and_then(|t| serde_json::from_str::<Value>(&t).ok())
             .and_then(|v| DocumentKind::of_value(&v));
+        if kind == Some(DocumentKind::Size) {
+            let sizing = crate::sizing::Sizing::load(path, None)?;
+            return Ok((sizing.root.clone(), size_runs(&sizing.root)));
+        }
         if kind == Some(DocumentKind::Chart) {
             let chart = Chart::load(path)?;
             let mut rows = Vec::new();
@@ -213,6 +217,9 @@ pub fn collect(path: &Path) -> Result<(PathBuf, Vec<StudyStatus>)> {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| path.display().to_string());
         return Ok((path.to_path_buf(), vec![row(name, path.to_path_buf())]));
+    }
+    if path.join("size.json").exists() || is_size_folder(path) {
+        return Ok((path.to_path_buf(), size_runs(path)));
     }
     if path.join("chart.md").exists() || has_chart_cells(path) {
         let mut cells: Vec<PathBuf> = std::fs::read_dir(path)
@@ -259,6 +266,46 @@ pub fn collect(path: &Path) -> Result<(PathBuf, Vec<StudyStatus>)> {
 }
 
 /// Whether `dir` holds chart cells (folders with a `seed-<s>` run or an `evaluation.json`).
+/// Whether `dir` holds the levels of a sizing run (`<law>/<mass>/linear`).
+fn is_size_folder(dir: &Path) -> bool {
+    ["ve", "h", "ve-robust", "h-robust"].iter().any(|v| {
+        std::fs::read_dir(dir.join(v))
+            .into_iter()
+            .flatten()
+            .flatten()
+            .any(|e| e.path().join("linear").is_dir())
+    })
+}
+
+/// The study folders of a sizing run: `<law>/<mass>/{linear, search}` and the reruns'
+/// `<law>/<mass>/repair-<k>/{linear, search}`, sorted by name.
+fn size_runs(root: &Path) -> Vec<StudyStatus> {
+    let mut found = Vec::new();
+    let mut stack = vec![(root.to_path_buf(), 0)];
+    while let Some((dir, depth)) = stack.pop() {
+        if depth > 0 && is_study_folder(&dir) {
+            found.push(dir);
+            continue;
+        }
+        if depth < 4 {
+            for e in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+                if e.path().is_dir() {
+                    stack.push((e.path(), depth + 1));
+                }
+            }
+        }
+    }
+    found.sort();
+    found
+        .into_iter()
+        .map(|dir| StudyStatus {
+            name: dir.strip_prefix(root).unwrap_or(&dir).display().to_string(),
+            state: study_state(&dir),
+            dir,
+        })
+        .collect()
+}
+
 fn has_chart_cells(dir: &Path) -> bool {
     std::fs::read_dir(dir)
         .into_iter()
@@ -333,7 +380,26 @@ pub fn render(root: &Path, rows: &[StudyStatus]) -> String {
     cells.dedup();
     let plural =
         |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
-    let noun = if chart {
+    // A sizing run's rows are `<law>/<mass>/<step>` (or `<law>/<mass>/repair-<k>/<step>`).
+    let mut levels: Vec<String> = rows
+        .iter()
+        .filter(|r| r.name.split('/').count() >= 3)
+        .map(|r| r.name.split('/').take(2).collect::<Vec<_>>().join("/"))
+        .collect();
+    levels.dedup();
+    let noun = if !levels.is_empty() && chart {
+        let mut laws: Vec<&str> = levels
+            .iter()
+            .map(|l| l.split('/').next().unwrap_or(""))
+            .collect();
+        laws.dedup();
+        format!(
+            "{} ({}), {}",
+            plural(levels.len(), "mass level", "mass levels"),
+            laws.join(", "),
+            plural(rows.len(), "run", "runs")
+        )
+    } else if chart {
         format!(
             "{}, {}",
             plural(cells.len(), "chart cell", "chart cells"),

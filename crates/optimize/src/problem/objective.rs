@@ -56,6 +56,16 @@ pub fn feasibility_cost(metric: f64, violation: f64, penalty: f64, limited: bool
     }
 }
 
+/// The cost of a design whose lowest flutter speed `speed` falls short of `required` (m/s):
+/// P (2 + w/(1 + w)), w = required/speed − 1, behind every design that meets it (module
+/// documentation); `None` when it meets it.
+pub fn flutter_shortfall_cost(required: f64, speed: f64, penalty: f64) -> Option<f64> {
+    (speed < required).then(|| {
+        let w = required / speed.max(1e-9) - 1.0;
+        penalty * (2.0 + w / (1.0 + w))
+    })
+}
+
 /// Evaluation counters (order-independent sums, so they are the same for any thread count).
 #[derive(Debug, Default)]
 pub struct Ledger {
@@ -271,14 +281,11 @@ impl BridgeObjective {
             Ok(s) => s,
             Err(_) => return Some(Evaluation::penalty(self.worst(), Status::Failed)),
         };
-        (speed < required).then(|| {
-            let w = required / speed.max(1e-9) - 1.0;
-            Evaluation {
-                cost: self.penalty() * (2.0 + w / (1.0 + w)),
-                status: Status::FlutterSpeed,
-                values: vec![],
-                strokes_m: vec![],
-            }
+        flutter_shortfall_cost(required, speed, self.penalty()).map(|cost| Evaluation {
+            cost,
+            status: Status::FlutterSpeed,
+            values: vec![],
+            strokes_m: vec![],
         })
     }
 

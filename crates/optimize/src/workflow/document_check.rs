@@ -90,6 +90,28 @@ pub fn check_document(path: &Path, bridge: &Path) -> Result<String> {
                 chart.root.display()
             )
         }
+        Some(DocumentKind::Size) => {
+            let sizing = crate::sizing::Sizing::load(path, None)?;
+            let mut studies = Vec::new();
+            for &law in &sizing.spec.laws {
+                let p = sizing.level_prepared(law, sizing.spec.mass_range[1])?;
+                warnings.extend(p.warnings());
+                studies.push(format!(
+                    "{} ({} variables, N = {})",
+                    law.label(),
+                    p.study.variables.len(),
+                    p.bridge_config.analysis.modes_per_field
+                ));
+            }
+            format!(
+                "a sizing document: {}, {}, mass {} – {} % of m_d·l, output in {}",
+                sizing.spec.requirement.describe(),
+                studies.join(" and "),
+                100.0 * sizing.spec.mass_range[0],
+                100.0 * sizing.spec.mass_range[1],
+                sizing.root.display()
+            )
+        }
         Some(DocumentKind::Checkpoint) => {
             let doc = crate::checkpoint::read(path)?.ok_or_else(|| model::ModelError::Io {
                 path: path.display().to_string(),

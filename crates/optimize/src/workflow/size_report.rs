@@ -118,13 +118,32 @@ pub fn markdown(r: &SizeResult) -> String {
         let u_col = speed.map_or(String::new(), |u| {
             format!(" max abs u(l/4) at {u} m/s (m) |")
         });
+        let robust = a.variant.robust;
+        if robust {
+            let _ = writeln!(
+                s,
+                "Robust: the linear stage and the search take the worst case over the bridge \
+                 stiffness and the device tuning ± the document's fractions (and the nominal \
+                 case); the flutter speed must hold on every perturbed bridge.\n"
+            );
+        }
+        let (worst_col, worst_sep) = if robust {
+            (" worst perturbed flutter speed (m/s) |", "---|")
+        } else {
+            ("", "")
+        };
+        let linear_col = if robust {
+            "linear-stage flutter speed, worst case (m/s)"
+        } else {
+            "linear-stage flutter speed (m/s)"
+        };
         let _ = writeln!(
             s,
-            "| order | mass (%) | mass (t) | linear-stage flutter speed (m/s) | design flutter speed (m/s) |{u_col} largest stroke (m) | design from | feasible |"
+            "| order | mass (%) | mass (t) | {linear_col} | design flutter speed (m/s) |{worst_col}{u_col} largest stroke (m) | design from | feasible |"
         );
         let _ = writeln!(
             s,
-            "|---|---|---|---|---|{}---|---|---|",
+            "|---|---|---|---|---|{worst_sep}{}---|---|---|",
             if speed.is_some() { "---|" } else { "" }
         );
         for (k, l) in a.levels.iter().enumerate() {
@@ -141,13 +160,22 @@ pub fn markdown(r: &SizeResult) -> String {
                         .map_or("diverged".into(), |x| format!("{x:.4}"))
                 )
             });
+            let worst = if robust {
+                format!(
+                    " {} |",
+                    v.worst_perturbed_flutter_speed_m_s
+                        .map_or("-".into(), |x| format!("{x:.2}"))
+                )
+            } else {
+                String::new()
+            };
             let order = match l.attempt {
                 0 => format!("{}", k + 1),
                 n => format!("{} (rerun {n})", k + 1),
             };
             let _ = writeln!(
                 s,
-                "| {order} | {} | {:.0} | {} | {flutter} |{u} {:.3} | {} | {} |",
+                "| {order} | {} | {:.0} | {} | {flutter} |{worst}{u} {:.3} | {} | {} |",
                 trim(100.0 * l.mass_fraction),
                 l.mass_kg / 1000.0,
                 l.linear_flutter_speed_m_s
@@ -180,13 +208,56 @@ pub fn front_figure(path: &Path, r: &SizeResult) -> Result<(), String> {
     let spec = &r.spec;
     let speed = spec.requirement.speeds_m_s().first().copied();
     let pct = |m: f64| 100.0 * m;
-    let x_range = (0.0, pct(spec.mass_range[1]) * 1.02);
-    let style = |k: usize, marker: Marker| Style {
-        color: series_color(k),
-        dash: Dash::Solid,
-        width: 2,
-        marker,
+    // The interesting part of the front is around the answers: the axis ends at 2.5× the
+    // largest answer (levels beyond are in size.md), the whole range where there is none.
+    let answers: Vec<f64> = r
+        .answers
+        .iter()
+        .filter_map(|a| a.least_mass_fraction)
+        .collect();
+    let top = if answers.len() == r.answers.len() && !answers.is_empty() {
+        (2.5 * answers.iter().copied().fold(0.0, f64::max)).min(spec.mass_range[1])
+    } else {
+        spec.mass_range[1]
     };
+    let x_range = (0.0, pct(top) * 1.02);
+    let clipped = top < spec.mass_range[1];
+    let (dashes, markers) = (
+        [Dash::Solid, Dash::Dashed, Dash::DashDot, Dash::Dotted],
+        [
+            Marker::Circle,
+            Marker::Square,
+            Marker::Triangle,
+            Marker::Cross,
+        ],
+    );
+    let style = |k: usize, _: Marker| Style {
+        color: series_color(k),
+        dash: dashes[k % dashes.len()],
+        width: 2,
+        marker: markers[k % markers.len()],
+    };
+    // Strokes and amplitudes of the levels far below the answer are tens of metres: the axes
+    // show a few times the limit and the answers' amplitudes.
+    let answer_u: f64 = r
+        .answers
+        .iter()
+        .flat_map(|a| {
+            let best = crate::sizing::best_attempts(&a.levels);
+            let at = a.least_mass_fraction;
+            best.into_iter()
+                .filter(move |l| Some(l.mass_fraction) == at)
+                .filter_map(|l| speed.and_then(|s| l.verification.u_amplitude_at(s)))
+                .collect::<Vec<_>>()
+        })
+        .fold(0.0, f64::max);
+    let u_top = spec
+        .requirement
+        .lco_amplitude_m
+        .map_or(0.0, |a| 3.0 * a)
+        .max(10.0 * answer_u)
+        .max(0.1);
+    let stroke_top = spec.stroke_limit_m.map(|l| 4.0 * l);
     let answer_style = |k: usize| Style {
         color: series_color(k),
         dash: Dash::Solid,
@@ -209,6 +280,7 @@ pub fn front_figure(path: &Path, r: &SizeResult) -> Result<(), String> {
             x_label: "absorber mass (% of m_d·l)".into(),
             y_label: "max |u(l/4)| (m)".into(),
             x_range: Some(x_range),
+            y_range: Some((0.0, u_top)),
             ..Panel::default()
         },
         Panel {
@@ -216,6 +288,7 @@ pub fn front_figure(path: &Path, r: &SizeResult) -> Result<(), String> {
             x_label: "absorber mass (% of m_d·l)".into(),
             y_label: "stroke (m)".into(),
             x_range: Some(x_range),
+            y_range: stroke_top.map(|t| (0.0, t)),
             ..Panel::default()
         },
     ];
@@ -322,7 +395,16 @@ pub fn front_figure(path: &Path, r: &SizeResult) -> Result<(), String> {
             "flutter speed: the best of the linear stage at each mass".into(),
             "(the top of the search range where none was found)".into(),
             "diamond: the answer (least feasible mass)".into(),
-        ],
+            "curves leaving the top: far larger (size.md)".into(),
+        ]
+        .into_iter()
+        .chain(clipped.then(|| {
+            format!(
+                "levels above {} % are in size.md",
+                trim((100.0 * top * 100.0).round() / 100.0)
+            )
+        }))
+        .collect(),
     };
     model::figures::write_svg(path, &figure)
 }

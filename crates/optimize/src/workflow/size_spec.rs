@@ -87,7 +87,7 @@ pub struct SizeSpec {
     #[serde(default)]
     pub stroke_limit_m: Option<f64>,
     /// The laws sized, in this order (a hysteretic level is also seeded with the
-    /// visco-elastic optimum of the nearest mass, as non-yielding H-TMDs).
+    /// visco-elastic design of the nearest mass, as non-yielding H-TMDs).
     pub laws: Vec<Law>,
     /// Studies (relative to this document) whose bridge, base design, variables and settings
     /// each law's levels reuse.

@@ -7,9 +7,11 @@
 //! level's mass, with the requirement's speeds and stroke limit; for a flutter requirement the
 //! flutter-speed criterion in the linear stage and U_req as a constraint of the nonlinear one
 //! (`required_flutter_speed_m_s`: a design that meets the strokes at U_req through a flutter
-//! window below it is infeasible); seeded with the designs of the nearest levels below and above —
-//! in the linear stage too — and, for H, the visco-elastic design of the nearest mass as
-//! non-yielding H-TMDs) and runs it in two steps:
+//! window below it is infeasible); seeded with the designs of the nearest levels below and above
+//! of the same variant — in the linear stage too — and, for H, the visco-elastic design of the
+//! nearest mass as non-yielding H-TMDs, so the H levels run after the VE ones: without that
+//! start a 13-variable H linear stage of 1500 evaluations falls short of what the same mass
+//! achieves as a VE — the H space contains the VE one) and runs it in two steps:
 //!
 //! 1. `linear/`: the linear stage, and its diverse optima simulated (no nonlinear search). For a
 //!    flutter requirement, a best linear flutter speed below U_req decides the level infeasible:
@@ -265,9 +267,27 @@ impl Sizing {
         Ok(s)
     }
 
-    /// The starting designs of a level: the designs of the nearest levels below and above
-    /// (any variant of the same law), and for H the nearest visco-elastic level's design as
-    /// non-yielding H-TMDs.
+    /// A level's study at mass `mass` without seeds, prepared as a run would prepare it
+    /// (`optimize check`: every field and the design space checked).
+    pub fn level_prepared(&self, law: Law, mass: f64) -> Result<PreparedStudy> {
+        let variant = Variant { law, robust: false };
+        let study = self.level_study(variant, mass, Vec::new())?;
+        let dir = std::env::temp_dir().join(format!(
+            "optimize-size-check-{}-{}",
+            std::process::id(),
+            variant.name()
+        ));
+        prepare_output_dir(&dir)?;
+        let path = dir.join("study.json");
+        write_json(&path, &study)?;
+        let p = PreparedStudy::load(&path, Target::PostFlutter, &Overrides::default());
+        let _ = std::fs::remove_dir_all(&dir);
+        p
+    }
+
+    /// The starting designs of a level: the designs of the nearest levels below and above of
+    /// the same variant, and for H the nearest visco-elastic level's design and linear-stage
+    /// optimum (same robustness) as non-yielding H-TMDs.
     fn level_seeds(&self, variant: Variant, mass: f64, done: &[VariantAnswer]) -> Vec<Seed> {
         let mut seeds = Vec::new();
         let seed = |design: PathBuf, as_non_yielding: bool| Seed {
@@ -304,8 +324,11 @@ impl Sizing {
                         .abs()
                         .total_cmp(&(b.mass_fraction / mass).ln().abs())
                 });
+            // Its design and its linear stage's optimum (the higher flutter speed where the
+            // design traded some for strokes).
             if let Some(l) = ve {
                 seeds.push(seed(l.design.clone(), true));
+                seeds.push(seed(linear_optimum_of(l), true));
             }
         }
         seeds
@@ -610,8 +633,9 @@ impl Sizing {
     ) -> Result<Option<SizeResult>> {
         prepare_output_dir(&self.root)?;
         let mut answers: Vec<VariantAnswer> = Vec::new();
-        // A hysteretic law is seeded from the visco-elastic levels: those run first even
-        // when only H is asked for (they are read back if already finished).
+        // A hysteretic law is seeded from the visco-elastic levels: those run first even when
+        // only H is asked for (read back where already finished; under Slurm the H task runs
+        // after the VE one).
         let mut variants = self.variants(only);
         if only == Some(Law::Hysteretic) && self.spec.laws.contains(&Law::Viscoelastic) {
             variants.splice(0..0, self.variants(Some(Law::Viscoelastic)));
@@ -620,6 +644,7 @@ impl Sizing {
             let Some(a) = self.size_variant(variant, &answers, quiet, stop)? else {
                 return Ok(None);
             };
+            write_json(&self.root.join(variant.name()).join("answer.json"), &a)?;
             answers.push(a);
         }
         let first = self.study_path(self.spec.laws[0]);
@@ -631,8 +656,12 @@ impl Sizing {
             deck_mass_kg: bridge.deck.mass_per_length_kg_m * bridge.deck.span_m,
             answers,
         };
-        write_json(&self.root.join("size.json"), &result)?;
-        crate::size_report::write(&self.root, &result)?;
+        // One law of several (a Slurm task): its `answer.json` only; the run without `--law`
+        // reads every law back and writes the whole answer.
+        if only.is_none() || self.spec.laws.len() == 1 {
+            write_json(&self.root.join("size.json"), &result)?;
+            crate::size_report::write(&self.root, &result)?;
+        }
         Ok(Some(result))
     }
 }
@@ -692,10 +721,18 @@ pub fn size_command(
         None => Ok(SizeOutcome::Interrupted),
         Some(result) => {
             print!("{}", crate::size_report::summary(&result));
-            println!(
-                "wrote {}/{{size.json, size.md, front.svg, best_design_*.json}}",
-                sizing.root.display()
-            );
+            if only.is_some() && sizing.spec.laws.len() > 1 {
+                println!(
+                    "wrote {}/{{<law>/answer.json, best_design_<law>.json}}; run without --law \
+                     for size.json, size.md and front.svg (finished laws are read back)",
+                    sizing.root.display()
+                );
+            } else {
+                println!(
+                    "wrote {}/{{size.json, size.md, front.svg, best_design_*.json}}",
+                    sizing.root.display()
+                );
+            }
             Ok(SizeOutcome::Finished)
         }
     }

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct SlurmArgs {
-    /// Batch document.
+    /// Batch document (a task per study), or a sizing document (a task per law).
     batch: PathBuf,
     /// Objective of the studies that do not set their own.
     #[arg(long, default_value = "post-flutter")]
@@ -37,7 +37,6 @@ pub struct StatusArgs {
 }
 
 pub fn slurm_command(a: SlurmArgs) -> Result<u8> {
-    let batch = optimize::batch::Batch::load(&a.batch, None)?;
     let o = optimize::slurm::SlurmOptions {
         partition: a.partition,
         time: a.time,
@@ -45,7 +44,20 @@ pub fn slurm_command(a: SlurmArgs) -> Result<u8> {
         array_limit: a.array_limit,
         target: a.target,
     };
-    let s = optimize::slurm::write_scripts(&batch, &std::env::current_exe()?, &o)?;
+    let is_size = std::fs::read_to_string(&a.batch)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| model::document_kind::DocumentKind::of_value(&v))
+        == Some(model::document_kind::DocumentKind::Size);
+    let (s, root) = if is_size {
+        let sizing = optimize::sizing::Sizing::load(&a.batch, None)?;
+        let s = optimize::slurm::write_size_scripts(&sizing, &std::env::current_exe()?, &o)?;
+        (s, sizing.root)
+    } else {
+        let batch = optimize::batch::Batch::load(&a.batch, None)?;
+        let s = optimize::slurm::write_scripts(&batch, &std::env::current_exe()?, &o)?;
+        (s, batch.root)
+    };
     println!(
         "wrote {} ({} tasks; logs in {})",
         s.array.display(),
@@ -70,7 +82,7 @@ pub fn slurm_command(a: SlurmArgs) -> Result<u8> {
             s.array.display()
         );
     }
-    println!("follow with: optimize status {}", batch.root.display());
+    println!("follow with: optimize status {}", root.display());
     Ok(0)
 }
 
