@@ -216,3 +216,79 @@ fn slurm_scripts_for_a_sizing_document_run_one_law_per_task() {
         "{report}"
     );
 }
+
+/// An LCO requirement (max |u(l/4)| ≤ 0.3 m at 60 m/s, past the bare deck's flutter speed, so
+/// the answer may flutter and keep a small limit cycle) is sized by the simulations: the answer's
+/// amplitude is within the requirement over both verification times, the level of the bracket
+/// below it is not, and `aeroelastic simulate` on the answer's design agrees with the
+/// verification (the same settings: N = 3, rtol 1e-6, 600 s).
+#[test]
+fn an_lco_requirement_is_sized_by_the_limit_cycle_amplitude() {
+    let out = temp_dir("size-lco");
+    let r = run(
+        "optimize",
+        &[
+            "size",
+            "tests/fixtures/size-small-lco.json",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let size = read_json(&out.join("size.json"));
+    let answer = &size["answers"][0];
+    let least = answer["least_mass_fraction"].as_f64().expect("an answer");
+    let below = answer["infeasible_below_fraction"]
+        .as_f64()
+        .expect("a bracket");
+    let levels = answer["levels"].as_array().unwrap();
+    let amplitudes = |m: f64| -> Vec<Option<f64>> {
+        let l = levels
+            .iter()
+            .find(|l| l["mass_fraction"].as_f64() == Some(m))
+            .unwrap();
+        l["verification"]["runs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["u_amplitude_m"].as_f64())
+            .collect()
+    };
+    let at_answer = amplitudes(least);
+    assert!(
+        at_answer.iter().all(|u| u.is_some_and(|u| u <= 0.3)),
+        "{at_answer:?}"
+    );
+    assert!(
+        amplitudes(below).iter().any(|u| u.is_none_or(|u| u > 0.3)),
+        "the level below meets the requirement too"
+    );
+    let v = e2e::stdout_json(&run(
+        "aeroelastic",
+        &[
+            "simulate",
+            "configs/runyang.json",
+            "--design",
+            out.join("best_design_ve.json").to_str().unwrap(),
+            "--no-uncontrolled",
+            "--speed",
+            "60",
+            "--modes",
+            "3",
+            "--duration",
+            "600",
+            "--rtol",
+            "1e-6",
+            "--out",
+            out.join("sim").to_str().unwrap(),
+            "--json",
+        ],
+    ));
+    let u = v["cases"][0]["u_amplitude_m"].as_f64().unwrap();
+    let verified = at_answer.last().copied().flatten().unwrap();
+    assert!(
+        (u - verified).abs() <= 1e-9 * verified.max(1.0),
+        "{u} vs {verified}"
+    );
+}
