@@ -305,4 +305,44 @@ grep -q "4 studies: 4 finished" "$WORK/status.txt" || fail "optimize status does
 for i in 1 2 3; do
     has "$(scontrol show job "${ARRAY}_$i")" "Restarts=[1-9]" || fail "task $i was not restarted"
 done
+
+# ---------------------------------------------------------------- a sizing document (issue 21)
+# One task per law, run one at a time (the H levels start from the VE ones), then the report
+# job reads both laws back: size.json must equal a local `optimize size` run byte for byte.
+write_size() { # $1 file, $2 output folder
+    cat >"$1" <<EOF
+{
+  "name": "slurm-size",
+  "out": "$2",
+  "requirement": {"flutter_speed_m_s": 58.0},
+  "laws": ["viscoelastic", "hysteretic"],
+  "viscoelastic_study": "$ROOT/tests/fixtures/size-ve-small.json",
+  "hysteretic_study": "$ROOT/tests/fixtures/h-quick.json",
+  "mass_range": [0.0005, 0.004],
+  "mass_tolerance": 0.5,
+  "linear_evaluations": 100,
+  "nonlinear_evaluations": 10,
+  "verification_durations_s": [300.0]
+}
+EOF
+}
+write_size "$WORK/size-cluster.json" "$WORK/size-out"
+write_size "$WORK/size-local.json" "$WORK/size-local"
+say "sizing: local reference, then optimize slurm size-cluster.json --submit"
+"$OPTIMIZE" size "$WORK/size-local.json" --quiet >"$WORK/size-local.txt" 2>&1 ||
+    fail "local optimize size failed: $(cat "$WORK/size-local.txt")"
+(cd "$WORK" && "$OPTIMIZE" slurm size-cluster.json --time 00:30:00 --submit) | tee "$WORK/size-submit.txt"
+ARRAY="$(sed -n 's/^submitted array job \([0-9]*\).*/\1/p' "$WORK/size-submit.txt")"
+REPORT="$(sed -n 's/^submitted report job \([0-9]*\).*/\1/p' "$WORK/size-submit.txt")"
+{ [ -n "$ARRAY" ] && [ -n "$REPORT" ]; } || fail "no job ids in the output of optimize slurm SIZE --submit"
+JOBS+=("$ARRAY" "$REPORT")
+grep -q '^#SBATCH --array=0-1%1$' "$WORK/size-out/slurm/size.sbatch" || fail "size array line"
+wait_until 600 "the sizing report job $REPORT" report_done
+for i in 0 1; do
+    s="$(task_state "$i")"
+    [ "$s" = COMPLETED ] || fail "sizing task $i is $s"
+done
+cmp "$WORK/size-out/size.json" "$WORK/size-local/size.json" ||
+    fail "size.json under Slurm differs from the local run"
+say "sizing: size.json under Slurm equals the local run byte for byte"
 SUCCESS=1

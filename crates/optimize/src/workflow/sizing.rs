@@ -650,9 +650,14 @@ impl Sizing {
         let first = self.study_path(self.spec.laws[0]);
         let study = StudyConfig::load(&first)?;
         let bridge = model::BridgeConfig::load(&StudyConfig::resolve(&first, &study.bridge))?;
+        // `size.json` does not depend on where it is written (the output folder is not kept).
+        let spec = SizeSpec {
+            out: None,
+            ..self.spec.clone()
+        };
         let result = SizeResult {
             name: self.spec.name.clone(),
-            spec: self.spec.clone(),
+            spec,
             deck_mass_kg: bridge.deck.mass_per_length_kg_m * bridge.deck.span_m,
             answers,
         };
