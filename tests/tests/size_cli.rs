@@ -98,6 +98,34 @@ fn size_finds_the_least_mass_and_its_front_rises_with_the_mass() {
         std::fs::read(out.join("size.json")).unwrap(),
         "a rerun retraces the same levels"
     );
+    // A copied sizing folder resumes too: the levels' studies name their seeds relative to
+    // themselves, so their hashes do not contain the folder's place.
+    let copy = temp_dir("size-copy");
+    let status = std::process::Command::new("cp")
+        .args([
+            "-r",
+            &format!("{}/.", out.display()),
+            copy.to_str().unwrap(),
+        ])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let moved = run(
+        "optimize",
+        &[
+            "size",
+            "tests/fixtures/size-small.json",
+            "--out",
+            copy.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert!(
+        moved.status.success(),
+        "{}",
+        String::from_utf8_lossy(&moved.stderr)
+    );
+    assert_eq!(before, std::fs::read(copy.join("size.json")).unwrap());
 }
 
 /// A sizing document without a requirement, or with a law but no study for it, is refused with

@@ -285,13 +285,13 @@ impl Sizing {
         p
     }
 
-    /// The starting designs of a level: the designs of the nearest levels below and above of
+    /// The starting designs of a level (paths relative to the sizing folder): the designs of the nearest levels below and above of
     /// the same variant, and for H the nearest visco-elastic level's design and linear-stage
     /// optimum (same robustness) as non-yielding H-TMDs.
     fn level_seeds(&self, variant: Variant, mass: f64, done: &[VariantAnswer]) -> Vec<Seed> {
         let mut seeds = Vec::new();
         let seed = |design: PathBuf, as_non_yielding: bool| Seed {
-            design: self.root.join(design),
+            design,
             as_yielding_ve: None,
             as_non_yielding,
         };
@@ -373,6 +373,13 @@ impl Sizing {
         prepare_output_dir(&dir)?;
         let mut seeds = self.level_seeds(variant, mass, done);
         seeds.extend(extra_seeds);
+        // Seeds name designs relative to the sizing folder; the level's study names them
+        // relative to itself, so that a moved or copied sizing folder resumes (its studies'
+        // hashes do not contain the folder's place).
+        let up = PathBuf::from(if attempt == 0 { "../.." } else { "../../.." });
+        for seed in &mut seeds {
+            seed.design = up.join(&seed.design);
+        }
         let study = self.level_study(variant, mass, seeds)?;
         let study_path = dir.join("study.json");
         write_json(&study_path, &study)?;
@@ -488,7 +495,7 @@ impl Sizing {
             let seeds = better
                 .iter()
                 .map(|l| Seed {
-                    design: self.root.join(linear_optimum_of(l)),
+                    design: linear_optimum_of(l),
                     as_yielding_ve: None,
                     as_non_yielding: false,
                 })
