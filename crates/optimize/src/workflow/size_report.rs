@@ -350,35 +350,36 @@ pub fn front_figure(path: &Path, r: &SizeResult) -> Result<(), String> {
             });
         }
     }
-    let line = |y: f64| vec![(x_range.0, y), (x_range.1, y)];
-    if let Some(u) = spec.requirement.flutter_speed_m_s {
-        panels[0].series.push(Series {
+    // The requirement's lines: per panel the value, and the legend entry if any.
+    let lines = [
+        (
+            0,
+            spec.requirement.flutter_speed_m_s,
+            spec.requirement
+                .flutter_speed_m_s
+                .map(|u| format!("required: U_f ≥ {} m/s", trim(u))),
+        ),
+        (1, spec.requirement.lco_amplitude_m, None),
+        (
+            2,
+            spec.stroke_limit_m,
+            spec.stroke_limit_m
+                .map(|l| format!("stroke limit {} m", trim(l))),
+        ),
+    ];
+    for (panel, value, label) in lines {
+        let Some(y) = value else { continue };
+        panels[panel].series.push(Series {
             name: String::new(),
-            points: line(u),
+            points: vec![(x_range.0, y), (x_range.1, y)],
             style: limit_style,
         });
-        legend.push(LegendEntry {
-            label: format!("required: U_f ≥ {} m/s", trim(u)),
-            style: limit_style,
-        });
-    }
-    if let Some(a) = spec.requirement.lco_amplitude_m {
-        panels[1].series.push(Series {
-            name: String::new(),
-            points: line(a),
-            style: limit_style,
-        });
-    }
-    if let Some(l) = spec.stroke_limit_m {
-        panels[2].series.push(Series {
-            name: String::new(),
-            points: line(l),
-            style: limit_style,
-        });
-        legend.push(LegendEntry {
-            label: format!("stroke limit {} m", trim(l)),
-            style: limit_style,
-        });
+        if let Some(label) = label {
+            legend.push(LegendEntry {
+                label,
+                style: limit_style,
+            });
+        }
     }
     let figure = Figure {
         title: Some(format!(
