@@ -28,16 +28,17 @@ pub mod physics;
 // Every module at the crate root too, so that a path names a concept (`model::flutter`) and
 // not its layer.
 pub(crate) use analysis::step_observers;
-pub use analysis::{flutter, orbits, response, simulate};
+pub use analysis::{buffeting, flutter, orbits, response, simulate};
 pub use figures::{branch_figure, paper_figures};
-pub use io::{config, design, document_kind, fields, json, plausibility};
+pub use io::{config, design, document_kind, fields, json, plausibility, turbulence_config};
 pub use numerics::{complex, eigen, fit, hqr, integrate, quadrature};
 // Kernels of the right-hand side and of the step observers: internal.
 pub(crate) use numerics::{atan, dense_root, simd, turning_points};
-pub(crate) use physics::aero_loads;
 pub use physics::{
-    absorber, aero, assembly, bridge, cable, galerkin, hysteretic_tuning, linear, modes, units,
+    absorber, aero, assembly, bridge, cable, galerkin, hysteretic_tuning, linear, modes,
+    turbulence, units,
 };
+pub(crate) use physics::{aero_gusts, aero_loads};
 
 pub use bridge::Bridge;
 pub use config::BridgeConfig;

@@ -2,6 +2,7 @@
 //! simulation and its response measures (§8), and periodic orbits with continuation and
 //! Floquet stability.
 
+pub mod buffeting;
 pub mod flutter;
 pub mod orbits;
 pub mod response;

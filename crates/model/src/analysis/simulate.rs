@@ -26,7 +26,8 @@ impl OdeSystem for AeroelasticSystem {
         self.layout.len()
     }
     #[inline]
-    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        self.set_time(t);
         AeroelasticSystem::rhs(self, y, dy)
     }
     fn locate_switch(&mut self, step: &StepView) -> Option<(f64, usize)> {
@@ -124,6 +125,38 @@ impl RunProgress<'_> {
 pub struct SimulationResult {
     pub summary: SimulationSummary,
     pub history: Option<History>,
+    /// The sampled states, with [`Simulator::recording_states`].
+    pub states: Option<SampledStates>,
+}
+
+/// The whole nondimensional state (layout of [`AeroelasticSystem`]) at t_n = n·interval,
+/// n = 1, 2, … (physical interval in s).
+#[derive(Debug, Clone)]
+pub struct SampledStates {
+    pub interval_s: f64,
+    /// State dimension.
+    pub dimension: usize,
+    /// One row of `dimension` values per sample.
+    pub values: Vec<f64>,
+}
+
+impl SampledStates {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.values.len() / self.dimension.max(1)
+    }
+    /// Whether there is no sample.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// The state of sample `n` (time (n + 1)·interval).
+    pub fn row(&self, n: usize) -> &[f64] {
+        &self.values[n * self.dimension..(n + 1) * self.dimension]
+    }
+    /// Time of sample `n` (s).
+    pub fn time_s(&self, n: usize) -> f64 {
+        (n + 1) as f64 * self.interval_s
+    }
 }
 
 /// Runs simulations of one bridge and absorber array.
@@ -131,6 +164,9 @@ pub struct Simulator<'a> {
     bridge: &'a Bridge,
     array: &'a AbsorberArray,
     settings: SimulationSettings,
+    /// Realization k of the turbulent wind (seed + k; MODEL.md §9).
+    realization: u64,
+    record_states: bool,
 }
 
 impl<'a> Simulator<'a> {
@@ -141,11 +177,41 @@ impl<'a> Simulator<'a> {
         settings: &SimulationSettings,
     ) -> Result<Simulator<'a>> {
         settings.validate()?;
+        if let Some(t) = &bridge.turbulence {
+            t.validate(settings.duration_s)?;
+        }
         Ok(Simulator {
             bridge,
             array,
             settings: settings.clone(),
+            realization: 0,
+            record_states: false,
         })
+    }
+
+    /// Runs in realization `k` of the bridge's turbulent wind (its seed + k); no effect in
+    /// smooth wind.
+    pub fn with_realization(mut self, k: u64) -> Self {
+        self.realization = k;
+        self
+    }
+
+    /// Keeps the whole state at every sample ([`SimulationResult::states`]).
+    pub fn recording_states(mut self) -> Self {
+        self.record_states = true;
+        self
+    }
+
+    /// The turbulent wind field of a run at `speed_m_s` at the Gauss points of the span
+    /// (MODEL.md §9), if the bridge's wind is turbulent.
+    pub fn wind_field(&self, speed_m_s: f64) -> Option<crate::physics::turbulence::WindField> {
+        let t = self.bridge.turbulence.as_ref()?;
+        let spec = t.field_spec(speed_m_s, self.settings.duration_s, self.realization);
+        let (x, _) = crate::quadrature::gauss_legendre(self.bridge.quadrature_points);
+        let positions: Vec<f64> = x.iter().map(|x| x * self.bridge.scales.length_m).collect();
+        Some(crate::physics::turbulence::WindField::generate(
+            &spec, &positions,
+        ))
     }
 
     /// The settings in use.
@@ -154,11 +220,13 @@ impl<'a> Simulator<'a> {
     }
 
     /// The Runge–Kutta pair used (`simulation.integrator`, `auto` resolved on whether a device
-    /// has a switching law).
+    /// has a switching law or the wind is turbulent: both make the right-hand side only
+    /// piecewise smooth in time — the gusts are C¹ cubics between samples — where DOPRI5 needs
+    /// about a third of DOP853's evaluations at the same tolerance, MODEL.md §9.3).
     pub fn method(&self) -> RungeKuttaPair {
         self.settings
             .integrator
-            .method(self.array.hysteretic_devices() > 0)
+            .method(self.array.hysteretic_devices() > 0 || self.bridge.turbulence.is_some())
     }
 
     /// The initial state of MODEL.md §8: q_k = (a_u/l)/k, p_k = a_θ/k, everything else zero.
@@ -260,6 +328,9 @@ impl<'a> Simulator<'a> {
             record,
             layout.len(),
         );
+        if self.record_states {
+            sampler.record_states();
+        }
         sampler.start(quarter.of_state(&x), sc);
         // D = ∫|u̇(l/4)| dt̂ (nondimensional), the total variation of u(l/4) over the accepted
         // steps, from their ends and the turning points inside them.
@@ -368,6 +439,11 @@ impl<'a> Simulator<'a> {
         Ok(SimulationResult {
             summary,
             history: record.then_some(sampler.history),
+            states: sampler.states.map(|values| SampledStates {
+                interval_s: self.settings.sample_interval_s,
+                dimension: layout.len(),
+                values,
+            }),
         })
     }
 
@@ -383,6 +459,15 @@ impl<'a> Simulator<'a> {
         let mut system = AeroelasticSystem::new(self.bridge, self.array, sc.speed(speed_m_s));
         system.set_frozen_regimes(self.settings.switching_events);
         system.set_hysteresis(self.settings.hysteresis);
+        if let (Some(field), Some(t)) = (self.wind_field(speed_m_s), &self.bridge.turbulence) {
+            system.set_gusts(crate::aero_gusts::GustTable::new(
+                &field,
+                self.bridge.quadrature_points,
+                sc.speed(speed_m_s),
+                sc,
+                t.pressure_speed(),
+            ));
+        }
         let layout = system.layout;
         let x = match initial {
             Some(x0) if x0.len() == layout.len() => x0.to_vec(),

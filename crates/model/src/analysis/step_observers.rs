@@ -197,6 +197,9 @@ pub struct Sampler {
     pub history: History,
     /// The state and time of the first sample in the amplitude window.
     pub window_start: Option<(Vec<f64>, f64)>,
+    /// With [`Sampler::record_states`]: the whole state at every sample after t = 0, one row
+    /// after the other.
+    pub states: Option<Vec<f64>>,
 }
 
 impl Sampler {
@@ -210,7 +213,13 @@ impl Sampler {
             deck: vec![0.0; len],
             history: History::default(),
             window_start: None,
+            states: None,
         }
+    }
+
+    /// Keeps the whole state at every sample after t = 0 (the buffeting statistics).
+    pub fn record_states(&mut self) {
+        self.states = Some(Vec::new());
     }
 
     /// The sample at t = 0 (recorded if asked; the amplitude window does not see it).
@@ -239,6 +248,10 @@ impl Sampler {
             if self.window_start.is_none() && ts >= self.amplitude_start {
                 v.interpolate_all(ts, &mut self.deck);
                 self.window_start = Some((self.deck.clone(), ts));
+            }
+            if let Some(states) = self.states.as_mut() {
+                v.interpolate_all(ts, &mut self.deck);
+                states.extend_from_slice(&self.deck);
             }
             if self.record {
                 let d = traveled_at(ts, at_quarter[0]);

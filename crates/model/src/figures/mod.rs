@@ -6,6 +6,7 @@
 //! Tick labels of an axis all have the same number of decimals, and never read "-0".
 
 pub mod branch_figure;
+pub mod buffet_figure;
 pub mod paper_figures;
 
 use plotters::coord::ranged1d::Ranged;

@@ -5,6 +5,7 @@
 use crate::error::{invalid, Result};
 use crate::fields::{Bound, FieldSpec};
 use crate::json;
+use crate::turbulence_config::TurbulenceConfig;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -28,6 +29,9 @@ pub struct BridgeConfig {
     /// Time-integration settings for `aeroelastic simulate` / `aeroelastic sweep`.
     #[serde(default)]
     pub simulation: SimulationSettings,
+    /// Turbulence of the wind (MODEL.md §9); absent: smooth wind.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub turbulence: Option<TurbulenceConfig>,
 }
 
 /// Deck girder.
@@ -423,6 +427,7 @@ pub mod spec {
             INIT_U,
             INIT_THETA,
         ];
+        v.extend(crate::turbulence_config::spec::all());
         for path in [
             "aerodynamics.coefficients.polynomial.drag[]",
             "aerodynamics.coefficients.polynomial.lift[]",
@@ -505,6 +510,9 @@ impl BridgeConfig {
         MODES.check_count_at(MODES.path, a.modes_per_field)?;
         QUADRATURE.check_count_at(QUADRATURE.path, a.quadrature_points)?;
         self.simulation.validate()?;
+        if let Some(t) = &self.turbulence {
+            t.validate(self.simulation.duration_s)?;
+        }
         // The sag must stay physically sensible: ŷ_c'' = m_0 g l/H_c gives sag/l = ŷ_c''/8.
         let m0 = c.mass_per_length_kg_m + d.mass_per_length_kg_m / 2.0;
         let curvature = m0 * self.environment.gravity_m_s2 * d.span_m / c.horizontal_tension_n;

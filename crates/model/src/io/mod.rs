@@ -12,6 +12,7 @@ pub mod document_kind;
 pub mod fields;
 pub mod json;
 pub mod plausibility;
+pub mod turbulence_config;
 
 use crate::error::{ModelError, Result};
 use std::fs;

@@ -125,6 +125,24 @@ impl QuasiSteady {
         (pressure * (lift * cos_i + drag * sin_i), pressure * moment)
     }
 
+    /// Linear buffeting derivatives at wind speed U > 0 (MODEL.md §9.5): the loads of a gust
+    /// u (along-wind) and w (vertical) about the undeformed state, [∂F₂/∂u, ∂F₂/∂w, ∂M/∂u,
+    /// ∂M/∂w] = [2P b C_L(0)/U, P b (C_L'(0) + C_D(0))/U, 2P b² C_M(0)/U, P b² C_M'(0)/U].
+    pub fn buffeting_derivatives(&self, speed: f64) -> [f64; 4] {
+        if speed <= 0.0 {
+            return [0.0; 4];
+        }
+        let p = self.pressure(speed);
+        let c = &self.coefficients;
+        let b = self.b;
+        [
+            2.0 * p * b * c.lift.value(0.0) / speed,
+            p * b * (c.lift.derivative(0.0) + c.drag.value(0.0)) / speed,
+            2.0 * p * b * b * c.moment.value(0.0) / speed,
+            p * b * b * c.moment.derivative(0.0) / speed,
+        ]
+    }
+
     /// Linear derivatives at wind speed U > 0 (MODEL.md §6):
     /// ∂F₂/∂θ = P b C_L', ∂F₂/∂u̇ = −P b (C_L' + C_D)/U, ∂F₂/∂θ̇ = −P b (C_L' + C_D) a b/U,
     /// ∂M/∂θ = P b² C_M', ∂M/∂u̇ = −P b² C_M'/U, ∂M/∂θ̇ = −P b² C_M' a b/U.

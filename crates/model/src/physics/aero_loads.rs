@@ -22,6 +22,7 @@
 //!   compiler). No allocation per evaluation.
 
 use crate::aero::QuasiSteady;
+use crate::aero_gusts::{GustTable, PressureSpeed};
 use crate::atan::atan;
 use crate::galerkin::basis;
 use crate::quadrature::gauss_legendre;
@@ -54,6 +55,8 @@ pub struct AeroLoads {
     theta: Vec<f64>,
     sum_v: Vec<F64x4>,
     sum_t: Vec<F64x4>,
+    /// The turbulent wind at the points (MODEL.md §9), if any.
+    gusts: Option<GustTable>,
 }
 
 /// Mode indices (0-based, j = k − 1) in the block order: odd k, then even k.
@@ -113,6 +116,25 @@ impl AeroLoads {
             theta: vec![0.0; modes],
             sum_v: vec![F64x4::ZERO; modes],
             sum_t: vec![F64x4::ZERO; modes],
+            gusts: None,
+        }
+    }
+
+    /// Loads the deck in the turbulent wind of `gusts` from now on (MODEL.md §9.3).
+    pub fn set_gusts(&mut self, gusts: GustTable) {
+        self.gusts = Some(gusts);
+    }
+
+    /// Whether the loads see a turbulent wind (and so depend on time).
+    pub fn turbulent(&self) -> bool {
+        self.gusts.is_some()
+    }
+
+    /// The gusts at nondimensional time `t` for the next evaluations (turbulent wind only).
+    #[inline]
+    pub fn set_time(&mut self, t: f64) {
+        if let Some(g) = self.gusts.as_mut() {
+            g.set_time(t);
         }
     }
 
@@ -138,15 +160,75 @@ impl AeroLoads {
         }
         self.sum_v.fill(F64x4::ZERO);
         self.sum_t.fill(F64x4::ZERO);
+        let blocks = Blocks {
+            odd,
+            phi: &self.phi,
+            phi_weighted: &self.phi_weighted,
+            rate: &self.rate,
+            theta: &self.theta,
+        };
+        let c = &self.coefficients;
+        match &self.gusts {
+            None => blocks.project(
+                &mut self.sum_v,
+                &mut self.sum_t,
+                |_, r_l, th_l, r_r, th_r| {
+                    (section_loads(c, r_l, th_l), section_loads(c, r_r, th_r))
+                },
+            ),
+            Some(g) => {
+                let relative = g.pressure == PressureSpeed::Relative;
+                blocks.project(
+                    &mut self.sum_v,
+                    &mut self.sum_t,
+                    |b, r_l, th_l, r_r, th_r| {
+                        let [u_l, w_l, u_r, w_r] = g.current[b];
+                        (
+                            gust_loads(c, r_l, th_l, u_l, w_l, relative),
+                            gust_loads(c, r_r, th_r, u_r, w_r, relative),
+                        )
+                    },
+                )
+            }
+        }
+        for (i, j) in block_order(n).enumerate() {
+            vertical[j] = self.sum_v[i].sum();
+            torsional[j] = self.sum_t[i].sum();
+        }
+    }
+}
+
+/// The mode tables and the current mode sums of one evaluation, split into odd and even k.
+struct Blocks<'a> {
+    odd: usize,
+    phi: &'a [F64x4],
+    phi_weighted: &'a [F64x4],
+    rate: &'a [f64],
+    theta: &'a [f64],
+}
+
+impl Blocks<'_> {
+    /// Accumulates the weighted projections of the loads into `sum_v`, `sum_t`, block by
+    /// block; `loads(b, r_left, θ_left, r_right, θ_right)` gives (F₂, M) at the block's left
+    /// points and at their mirrors.
+    #[inline(always)]
+    fn project(
+        &self,
+        sum_v: &mut [F64x4],
+        sum_t: &mut [F64x4],
+        loads: impl Fn(usize, F64x4, F64x4, F64x4, F64x4) -> ((F64x4, F64x4), (F64x4, F64x4)),
+    ) {
+        let odd = self.odd;
+        let n = self.rate.len();
         let (rate_odd, rate_even) = self.rate.split_at(odd);
         let (theta_odd, theta_even) = self.theta.split_at(odd);
-        let (sum_v_odd, sum_v_even) = self.sum_v.split_at_mut(odd);
-        let (sum_t_odd, sum_t_even) = self.sum_t.split_at_mut(odd);
-        let loads = |ratio, theta| section_loads(&self.coefficients, ratio, theta);
-        for (phi, phi_w) in self
+        let (sum_v_odd, sum_v_even) = sum_v.split_at_mut(odd);
+        let (sum_t_odd, sum_t_even) = sum_t.split_at_mut(odd);
+        for (b, (phi, phi_w)) in self
             .phi
             .chunks_exact(n)
             .zip(self.phi_weighted.chunks_exact(n))
+            .enumerate()
         {
             let (phi_odd, phi_even) = phi.split_at(odd);
             let (w_odd, w_even) = phi_w.split_at(odd);
@@ -161,8 +243,8 @@ impl AeroLoads {
                 r_a += s * F64x4::splat(c);
                 th_a += s * F64x4::splat(t);
             }
-            let (f_left, m_left) = loads(r_s + r_a, th_s + th_a);
-            let (f_right, m_right) = loads(r_s - r_a, th_s - th_a);
+            let ((f_left, m_left), (f_right, m_right)) =
+                loads(b, r_s + r_a, th_s + th_a, r_s - r_a, th_s - th_a);
             let (f_s, m_s) = (f_left + f_right, m_left + m_right);
             let (f_a, m_a) = (f_left - f_right, m_left - m_right);
             for ((&w, sv), st) in w_odd
@@ -182,11 +264,31 @@ impl AeroLoads {
                 *st += w * m_a;
             }
         }
-        for (i, j) in block_order(n).enumerate() {
-            vertical[j] = self.sum_v[i].sum();
-            torsional[j] = self.sum_t[i].sum();
-        }
     }
+}
+
+/// F₂ and M in turbulent wind (MODEL.md §9.3) from the smooth-flow ratio r₀ = −(u̇ + a b θ̇)/U,
+/// θ and the gust ratios u/U, w/U: r = (w/U + r₀)/(1 + u/U) = (w − u̇ − a b θ̇)/(U + u) and the
+/// loads of [`section_loads`] at r scaled by the dynamic pressure's ratio (1 + u/U)² (times
+/// 1 + r² for the relative speed).
+#[inline(always)]
+fn gust_loads(
+    coefficients: &[[F64x4; 3]],
+    ratio: F64x4,
+    theta: F64x4,
+    along: F64x4,
+    vertical: F64x4,
+    relative: bool,
+) -> (F64x4, F64x4) {
+    let one = F64x4::splat(1.0);
+    let horizontal = one + along;
+    let r = (vertical + ratio) / horizontal;
+    let mut pressure = horizontal * horizontal;
+    if relative {
+        pressure = pressure * (one + r * r);
+    }
+    let (f, m) = section_loads(coefficients, r, theta);
+    (f * pressure, m * pressure)
 }
 
 /// F₂ and M at the lanes of a block from r and θ (MODEL.md §5): α_E = θ + arctan r,
@@ -223,6 +325,120 @@ mod tests {
             147.9,
             0.25,
         )
+    }
+
+    /// In turbulent wind the kernel equals the plain quadrature of the relative-wind loads of
+    /// MODEL.md §9.3 — [`QuasiSteady::section_loads`] at each Gauss point with the horizontal
+    /// speed U + u (pressure ½ρ̄(U + u)²) and the vertical relative velocity u̇ − w, i.e.
+    /// r = (w − u̇ − a b θ̇)/(U + u) — to rounding, for both pressure options; and an upward
+    /// gust (w > 0) on the deck at rest lifts it (Q_v,1 > 0, as C_L'(0) + C_D(0) > 0).
+    #[test]
+    fn turbulent_kernel_matches_plain_quadrature_of_relative_wind() {
+        let aero = runyang();
+        let speed = 16.6;
+        for (n, points) in [(6usize, 32usize), (3, 7), (5, 45)] {
+            let gust = |g: usize| {
+                let s = ((g * 5 + 1) % 7) as f64 / 7.0 - 0.5;
+                (0.2 * s, 0.1 * (0.3 - s))
+            };
+            let ratios: Vec<(f64, f64)> = (0..points).map(gust).collect();
+            let state =
+                |k: usize, s: f64| s * (0.3 + 0.7 * ((k * 7 + 3) % 5) as f64) / (k + 1) as f64;
+            let p: Vec<f64> = (0..n).map(|k| state(k, 0.05)).collect();
+            let qd: Vec<f64> = (0..n).map(|k| state(k + 1, -1.5)).collect();
+            let pd: Vec<f64> = (0..n).map(|k| state(k + 2, 0.8)).collect();
+            for relative in [false, true] {
+                let pressure = if relative {
+                    PressureSpeed::Relative
+                } else {
+                    PressureSpeed::AlongWind
+                };
+                let mut kernel = AeroLoads::new(&aero, points, n, speed);
+                kernel.set_gusts(GustTable::steady(&ratios, pressure));
+                let (mut v, mut t) = (vec![0.0; n], vec![0.0; n]);
+                kernel.generalized_forces(&p, &qd, &pd, &mut v, &mut t);
+                let (x, w) = gauss_legendre(points);
+                let (mut v_ref, mut t_ref) = (vec![0.0; n], vec![0.0; n]);
+                for (g, (&xg, &wg)) in x.iter().zip(&w).enumerate() {
+                    let at = |c: &[f64]| (0..n).map(|k| basis(k + 1, xg) * c[k]).sum::<f64>();
+                    let (u_g, w_g) = (ratios[g].0 * speed, ratios[g].1 * speed);
+                    let horizontal = speed + u_g;
+                    let (u_dot, theta, theta_dot) = (at(&qd) - w_g, at(&p), at(&pd));
+                    let (mut f2, mut m) = aero.section_loads(
+                        aero.pressure(horizontal),
+                        horizontal,
+                        u_dot,
+                        theta,
+                        theta_dot,
+                    );
+                    if relative {
+                        let r = -(u_dot + aero.pitch_arm * theta_dot) / horizontal;
+                        f2 *= 1.0 + r * r;
+                        m *= 1.0 + r * r;
+                    }
+                    for k in 0..n {
+                        v_ref[k] += wg * f2 * basis(k + 1, xg);
+                        t_ref[k] += wg * m * basis(k + 1, xg);
+                    }
+                }
+                let scale = |r: &[f64]| r.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+                let (sv, st) = (scale(&v_ref), scale(&t_ref));
+                for k in 0..n {
+                    assert!(
+                        (v[k] - v_ref[k]).abs() <= 1e-12 * sv,
+                        "n={n} G={points} k={k}"
+                    );
+                    assert!(
+                        (t[k] - t_ref[k]).abs() <= 1e-12 * st,
+                        "n={n} G={points} k={k}"
+                    );
+                }
+            }
+            // An upward gust lifts the deck at rest; a downward one pushes it down.
+            let rest = vec![0.0; n];
+            for (w_sign, lifts) in [(1.0, true), (-1.0, false)] {
+                let up: Vec<(f64, f64)> = (0..points).map(|_| (0.0, 0.02 * w_sign)).collect();
+                let mut kernel = AeroLoads::new(&aero, points, n, speed);
+                let mut still = kernel.clone();
+                kernel.set_gusts(GustTable::steady(&up, PressureSpeed::AlongWind));
+                let (mut v, mut t) = (vec![0.0; n], vec![0.0; n]);
+                kernel.generalized_forces(&rest, &rest, &rest, &mut v, &mut t);
+                let (mut v0, mut t0) = (vec![0.0; n], vec![0.0; n]);
+                still.generalized_forces(&rest, &rest, &rest, &mut v0, &mut t0);
+                assert_eq!(
+                    v[0] > v0[0],
+                    lifts,
+                    "w = {w_sign}·0.02 U: Q_v,1 {} vs {}",
+                    v[0],
+                    v0[0]
+                );
+            }
+        }
+    }
+
+    /// Zero gusts through the turbulent path give the smooth-flow forces bit for bit
+    /// (r/1 = r, the pressure factor 1·1 = 1: MODEL.md §9.3's special case I = 0).
+    #[test]
+    fn zero_gusts_give_the_smooth_forces_bit_for_bit() {
+        let aero = runyang();
+        let (n, points) = (6, 32);
+        let p: Vec<f64> = (0..n).map(|k| 0.01 * (k as f64 + 1.0).sin()).collect();
+        let qd: Vec<f64> = (0..n).map(|k| -0.3 * (k as f64 + 2.0).cos()).collect();
+        let pd: Vec<f64> = (0..n).map(|k| 0.2 * (k as f64 + 0.5).sin()).collect();
+        let mut smooth = AeroLoads::new(&aero, points, n, 16.6);
+        let mut calm = smooth.clone();
+        calm.set_gusts(GustTable::steady(
+            &vec![(0.0, 0.0); points],
+            PressureSpeed::AlongWind,
+        ));
+        let (mut v, mut t, mut v2, mut t2) =
+            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        smooth.generalized_forces(&p, &qd, &pd, &mut v, &mut t);
+        calm.generalized_forces(&p, &qd, &pd, &mut v2, &mut t2);
+        for k in 0..n {
+            assert_eq!(v[k].to_bits(), v2[k].to_bits());
+            assert_eq!(t[k].to_bits(), t2[k].to_bits());
+        }
     }
 
     /// The kernel equals the plain quadrature of MODEL.md §4–§5 (loads from

@@ -236,6 +236,23 @@ impl AeroelasticSystem {
         }
     }
 
+    /// Loads the deck in the turbulent wind of `gusts` (MODEL.md §9): the right-hand side then
+    /// depends on time, set by [`AeroelasticSystem::set_time`] before each evaluation.
+    pub fn set_gusts(&mut self, gusts: crate::aero_gusts::GustTable) {
+        self.aero_loads.set_gusts(gusts);
+    }
+
+    /// Whether the wind is turbulent (the system is then not autonomous).
+    pub fn turbulent(&self) -> bool {
+        self.aero_loads.turbulent()
+    }
+
+    /// The time t̂ of the next evaluations (turbulent wind; a no-op in smooth flow).
+    #[inline]
+    pub fn set_time(&mut self, t: f64) {
+        self.aero_loads.set_time(t);
+    }
+
     /// Number of right-hand-side evaluations so far.
     pub fn evaluations(&self) -> u64 {
         self.evaluations

@@ -38,6 +38,8 @@ pub struct Bridge {
     pub quadrature_points: usize,
     /// Cable-spacing half width b_c/2 (the devices' lateral offset).
     pub half_cable_spacing: f64,
+    /// The wind's turbulence (MODEL.md §9), when the configuration has a fluctuating one.
+    pub turbulence: Option<crate::turbulence_config::TurbulenceConfig>,
 }
 
 impl Bridge {
@@ -87,6 +89,7 @@ impl Bridge {
             fits,
             quadrature_points: cfg.analysis.quadrature_points,
             half_cable_spacing: params.b_c / 2.0,
+            turbulence: cfg.turbulence.clone().filter(|t| t.is_turbulent()),
         })
     }
 

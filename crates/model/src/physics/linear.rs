@@ -96,6 +96,25 @@ impl LinearSystem {
         2 * self.n + self.devices
     }
 
+    /// The input matrix B of ż = A z + B Q for generalized deck forces Q = [Q_v, Q_θ] (2N,
+    /// nondimensional, e.g. the buffeting loads of MODEL.md §9.5): q̈_j gains Q_v,j/m_v, p̈_j
+    /// gains Q_θ,j/m_t and each device ÿ_i minus the deck's acceleration at it.
+    pub fn force_input(&self) -> DMatrix<f64> {
+        let (n, nd) = (self.n, self.devices);
+        let nx = 2 * n + nd;
+        let mut b = DMatrix::zeros(2 * nx, 2 * n);
+        for j in 0..n {
+            b[(nx + j, j)] = 1.0 / self.mass_v;
+            b[(nx + n + j, n + j)] = 1.0 / self.mass_t;
+            for i in 0..nd {
+                let phi = self.device_basis[(i, j)];
+                b[(nx + 2 * n + i, j)] = -phi / self.mass_v;
+                b[(nx + 2 * n + i, n + j)] = -self.device_side[i] * phi / self.mass_t;
+            }
+        }
+        b
+    }
+
     /// The state matrix A(U) at nondimensional wind speed U ≥ 0.
     pub fn matrix(&self, speed: f64) -> DMatrix<f64> {
         let n = self.n;

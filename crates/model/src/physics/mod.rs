@@ -4,6 +4,7 @@
 
 pub mod absorber;
 pub mod aero;
+pub(crate) mod aero_gusts;
 pub(crate) mod aero_loads;
 pub mod assembly;
 pub mod bridge;
@@ -12,4 +13,5 @@ pub mod galerkin;
 pub mod hysteretic_tuning;
 pub mod linear;
 pub mod modes;
+pub mod turbulence;
 pub mod units;

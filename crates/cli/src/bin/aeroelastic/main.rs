@@ -5,6 +5,7 @@
 //! 1 a computation that failed, 130 interrupted by Ctrl-C (finished points are kept).
 
 mod branch_summary;
+mod buffet_cmd;
 mod common;
 mod continue_cmd;
 mod flutter_cmd;
@@ -38,6 +39,10 @@ enum Command {
     Simulate(simulate_cmd::Args),
     /// Bifurcation diagram: LCO amplitude against wind speed (MODEL.md §8, paper Fig. 5).
     Sweep(sweep_cmd::Args),
+    /// Buffeting in turbulent wind (MODEL.md §9): RMS and peak response, strokes and yielded
+    /// shares over seeded realizations, spectra against the linear frequency-domain solution,
+    /// and over a speed range the RMS curve running into flutter.
+    Buffet(buffet_cmd::Args),
     /// Limit-cycle branches with stability, continued in the wind speed from each flutter
     /// condition: folds, period doublings, torus points (paper Fig. 5 with unstable parts).
     Continue(continue_cmd::Args),
@@ -51,6 +56,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate_cmd::run(a),
         Command::Sweep(a) => sweep_cmd::run(a),
         Command::Continue(a) => continue_cmd::run(a),
+        Command::Buffet(a) => buffet_cmd::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,11 @@
+//! Turbulent wind along the deck (MODEL.md §9 "Turbulent wind"): the one-point velocity spectra
+//! and the span-wise Davenport coherence ([`spectra`]), and a periodic, seeded realization of the
+//! along-wind `u` and vertical `w` fluctuations at points of the deck by the spectral
+//! representation method ([`wind_field`]; Shinozuka & Deodatis 1991, Appl. Mech. Rev. 44;
+//! Deodatis 1996, J. Eng. Mech. 122).
+
+pub mod spectra;
+pub mod wind_field;
+
+pub use spectra::{davenport_coherence, Component, SpectrumModel};
+pub use wind_field::{coherence_cholesky, ComponentSpec, WindField, WindFieldSpec};

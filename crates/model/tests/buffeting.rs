@@ -1,0 +1,183 @@
+//! Buffeting in turbulent wind (MODEL.md §9): the time-domain runs against the frequency-domain
+//! solution of the linearized bridge, and smooth flow as the special case of zero intensity.
+
+mod common;
+
+use common::{design, runyang_config};
+use model::absorber::AbsorberArray;
+use model::buffeting::frequency_domain::LinearBuffeting;
+use model::buffeting::statistics::DeckProbe;
+use model::simulate::Simulator;
+use model::turbulence_config::TurbulenceConfig;
+use model::Bridge;
+
+/// The Runyang bridge with N = 6 in a weak turbulence (I_u = 0.02, I_w = 0.01: gust angles
+/// w/U ≈ 0.01 rad, where the cubic terms of C_L, C_M are ~10⁻³ of the linear ones), so that
+/// the nonlinear model responds linearly.
+fn weakly_turbulent(duration_s: f64) -> (model::BridgeConfig, Bridge) {
+    let mut cfg = runyang_config();
+    cfg.analysis.modes_per_field = 6;
+    cfg.simulation.duration_s = duration_s;
+    cfg.turbulence = Some(TurbulenceConfig {
+        along_intensity: 0.02,
+        vertical_intensity: 0.01,
+        statistics_start_s: 600.0,
+        ..TurbulenceConfig::default()
+    });
+    let bridge = Bridge::new(&cfg).unwrap();
+    (cfg, bridge)
+}
+
+fn mean_std(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let mean = x.iter().sum::<f64>() / n;
+    let var = x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
+    (mean, var.sqrt())
+}
+
+/// One realization, two solutions: the nonlinear time-domain run (DOPRI5, rtol 1e-7) and the
+/// exact steady state of the linearized bridge driven by the same field (its Fourier
+/// coefficients through H(f) = (iω̂ − A)⁻¹B, MODEL.md §9.5). After 600 s the start-up
+/// transient has decayed (the lowest modes' aerodynamic plus structural damping gives decay
+/// times of ≈ 100 s), so over 600–1200 s u(l/4) of the two must agree: σ within 2 % and the
+/// difference's RMS below 5 % of σ (what is left: the nonlinearity at 1 % gust angles, the
+/// linearization about the undeformed rather than the static state, and the cubic
+/// interpolation of the gusts in time). Bare deck at 30 m/s and the paper's VE array at 45 m/s.
+#[test]
+fn time_domain_matches_the_frequency_domain_solution_of_the_same_field() {
+    let cases = [
+        (AbsorberArray::empty(), 30.0),
+        (
+            design("configs/designs/ve-paper.json")
+                .build(&weakly_turbulent(1200.0).1)
+                .unwrap(),
+            45.0,
+        ),
+    ];
+    for (array, speed) in cases {
+        let (cfg, bridge) = weakly_turbulent(1200.0);
+        let simulator = Simulator::new(&bridge, &array, &cfg.simulation)
+            .unwrap()
+            .recording_states();
+        let run = simulator.run(speed, false, None).unwrap();
+        assert!(!run.summary.diverged);
+        let states = run.states.unwrap();
+        let layout = model::assembly::AeroelasticSystem::new(&bridge, &array, 0.0).layout;
+        let probe = DeckProbe::new(layout, 0.25);
+        let field = simulator.wind_field(speed).unwrap();
+        let steady = LinearBuffeting::new(&bridge, &array, speed)
+            .steady_response(&field)
+            .unwrap();
+        let dt = field.time_step_s();
+        // Both at the simulation's samples in the window (the steady series interpolated
+        // linearly between the field's samples, dt ≈ 0.037 s).
+        let (mut simulated, mut linear) = (Vec::new(), Vec::new());
+        for n in 0..states.len() {
+            let t = states.time_s(n);
+            if t < 600.0 {
+                continue;
+            }
+            simulated.push(bridge.scales.metres(probe.read(states.row(n)).0));
+            let s = t / dt;
+            let i = s.floor() as usize;
+            let frac = s - i as f64;
+            let m = steady[0].len();
+            linear.push(steady[0][i % m] * (1.0 - frac) + steady[0][(i + 1) % m] * frac);
+        }
+        let (mean_sim, std_sim) = mean_std(&simulated);
+        let (mean_lin, std_lin) = mean_std(&linear);
+        let difference: Vec<f64> = simulated
+            .iter()
+            .zip(&linear)
+            .map(|(a, b)| (a - mean_sim) - (b - mean_lin))
+            .collect();
+        let (_, std_diff) = mean_std(&difference);
+        eprintln!(
+            "U = {speed} m/s, {} devices: σ_u(l/4) time domain {std_sim:.5} m, frequency domain \
+             {std_lin:.5} m, RMS difference {std_diff:.2e} m",
+            array.len()
+        );
+        assert!(
+            (std_sim / std_lin - 1.0).abs() < 0.02,
+            "U = {speed}: σ_u(l/4) time domain {std_sim:.5} m vs frequency domain {std_lin:.5} m"
+        );
+        assert!(
+            std_diff < 0.05 * std_lin,
+            "U = {speed}: RMS difference {std_diff:.5} m vs σ {std_lin:.5} m"
+        );
+    }
+}
+
+/// The ensemble solution ∫ l² c H S_Q H* cᵀ df (target spectra and Davenport coherence) is the
+/// expectation of the realizations' steady-state variance: at the field's frequencies
+/// Σ_l S(f_l) Δf equals the mean over 24 realizations of the exact steady-state variance of
+/// u(l/4) within 3 standard errors of that mean (a statistical tolerance: the realizations'
+/// variances scatter by ≈ 12 % (measured), as a few resonant bins carry much of the response).
+#[test]
+fn ensemble_spectrum_is_the_mean_of_the_realizations() {
+    let (cfg, bridge) = weakly_turbulent(1200.0);
+    let turbulence = cfg.turbulence.clone().unwrap();
+    let array = AbsorberArray::empty();
+    let speed = 30.0;
+    let linear = LinearBuffeting::new(&bridge, &array, speed);
+    let df = 1.0 / cfg.simulation.duration_s;
+    let count = (turbulence.cutoff_frequency_hz / df).floor() as usize;
+    let ensemble: f64 = (1..=count)
+        .map(|l| linear.response_psd(&turbulence, l as f64 * df).unwrap()[0] * df)
+        .sum();
+    let variances: Vec<f64> = (0..24)
+        .map(|k| {
+            let field = Simulator::new(&bridge, &array, &cfg.simulation)
+                .unwrap()
+                .with_realization(k)
+                .wind_field(speed)
+                .unwrap();
+            let series = linear.steady_response(&field).unwrap();
+            mean_std(&series[0]).1.powi(2)
+        })
+        .collect();
+    let (mean, std) = mean_std(&variances);
+    let standard_error = std / (variances.len() as f64 - 1.0).sqrt();
+    eprintln!("ensemble {ensemble:.5e} m², realizations {mean:.5e} ± {standard_error:.1e} m² (scatter {std:.1e})");
+    assert!(
+        (mean - ensemble).abs() < 3.0 * standard_error,
+        "mean steady-state variance {mean:.5e} m² ± {standard_error:.1e} vs ensemble {ensemble:.5e} m²"
+    );
+}
+
+/// Smooth flow is the special case I_u = I_w = 0 (MODEL.md §9.3): a turbulence section with
+/// zero intensities reproduces the smooth run bit for bit (summary and history).
+#[test]
+fn zero_intensity_reproduces_smooth_flow_bit_for_bit() {
+    let mut cfg = runyang_config();
+    cfg.analysis.modes_per_field = 4;
+    cfg.simulation.duration_s = 300.0;
+    let smooth = Bridge::new(&cfg).unwrap();
+    cfg.turbulence = Some(TurbulenceConfig {
+        along_intensity: 0.0,
+        vertical_intensity: 0.0,
+        ..TurbulenceConfig::default()
+    });
+    let calm = Bridge::new(&cfg).unwrap();
+    let array = design("configs/designs/ve-paper.json")
+        .build(&smooth)
+        .unwrap();
+    let run = |b: &Bridge| {
+        Simulator::new(b, &array, &cfg.simulation)
+            .unwrap()
+            .run(60.0, true, None)
+            .unwrap()
+    };
+    let (a, b) = (run(&smooth), run(&calm));
+    assert_eq!(
+        a.summary.traveled_distance_m.to_bits(),
+        b.summary.traveled_distance_m.to_bits()
+    );
+    assert_eq!(a.summary.rhs_evaluations, b.summary.rhs_evaluations);
+    let (ha, hb) = (a.history.unwrap(), b.history.unwrap());
+    assert!(ha
+        .u_m
+        .iter()
+        .zip(&hb.u_m)
+        .all(|(x, y)| x.to_bits() == y.to_bits()));
+}
