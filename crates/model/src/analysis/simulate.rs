@@ -78,6 +78,10 @@ pub struct SimulationSummary {
     pub traveled_distance_m: f64,
     pub diverged: bool,
     pub divergence: Option<Divergence>,
+    /// In turbulent wind (MODEL.md §9.4): √(mean u(l/4)²) over the samples from
+    /// `turbulence.statistics_start_s` (m); absent in smooth wind, null if the run diverged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub buffeting_rms_m: Option<f64>,
     /// Set when a watcher ended the run early ([`Simulator::run_watched`]): the time reached;
     /// the amplitudes and distances then cover the run up to there.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -107,6 +111,7 @@ pub struct RunProgress<'a> {
     /// Largest |y| per cluster so far (nondimensional; see [`RunProgress::stroke_m`]).
     max_stroke: &'a [f64],
     length_m: f64,
+    squares: Option<crate::step_observers::SquareSum>,
 }
 
 impl RunProgress<'_> {
@@ -117,6 +122,12 @@ impl RunProgress<'_> {
     /// Number of clusters.
     pub fn clusters(&self) -> usize {
         self.max_stroke.len()
+    }
+    /// In turbulent wind: a lower bound of the run's final buffeting RMS (m), √(Σu²/n_total)
+    /// over the samples so far (the sum only grows).
+    pub fn buffeting_rms_bound_m(&self) -> Option<f64> {
+        self.squares
+            .map(|s| (s.sum / s.total.max(1) as f64).sqrt() * self.length_m)
     }
 }
 
@@ -160,6 +171,7 @@ impl SampledStates {
 }
 
 /// Runs simulations of one bridge and absorber array.
+#[derive(Clone)]
 pub struct Simulator<'a> {
     bridge: &'a Bridge,
     array: &'a AbsorberArray,
@@ -331,6 +343,9 @@ impl<'a> Simulator<'a> {
         if self.record_states {
             sampler.record_states();
         }
+        if let Some(t) = &self.bridge.turbulence {
+            sampler.accumulate_squares(sc.time(t.statistics_start_s));
+        }
         sampler.start(quarter.of_state(&x), sc);
         // D = ∫|u̇(l/4)| dt̂ (nondimensional), the total variation of u(l/4) over the accepted
         // steps, from their ends and the turning points inside them.
@@ -370,6 +385,7 @@ impl<'a> Simulator<'a> {
                     traveled_m: sc.metres(traveled),
                     max_stroke: &strokes.strokes,
                     length_m: sc.length_m,
+                    squares: sampler.squares,
                 };
                 if w(&progress) {
                     return end(RunEnd::Abandoned);
@@ -420,6 +436,9 @@ impl<'a> Simulator<'a> {
                 0.0
             },
             diverged,
+            buffeting_rms_m: sampler.squares.and_then(|sq| {
+                (!diverged).then(|| sc.metres((sq.sum / sq.count.max(1) as f64).sqrt()))
+            }),
             abandoned_at_s: abandoned.then(|| sc.seconds(t_reached)),
             divergence: divergence.map(|reason| Divergence {
                 time_s: sc.seconds(t_reached),

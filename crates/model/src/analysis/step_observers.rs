@@ -200,6 +200,19 @@ pub struct Sampler {
     /// With [`Sampler::record_states`]: the whole state at every sample after t = 0, one row
     /// after the other.
     pub states: Option<Vec<f64>>,
+    /// With [`Sampler::accumulate_squares`]: Σ u(l/4)² (nondimensional) over the samples at
+    /// t̂ ≥ the start, their count so far and the count of the whole window.
+    pub squares: Option<SquareSum>,
+}
+
+/// Σ u(l/4)² over the samples of a statistics window (the buffeting RMS, MODEL.md §9.4): it
+/// only grows, so √(sum/total) bounds the final RMS from below at any time.
+#[derive(Debug, Clone, Copy)]
+pub struct SquareSum {
+    pub start: f64,
+    pub sum: f64,
+    pub count: usize,
+    pub total: usize,
 }
 
 impl Sampler {
@@ -214,7 +227,20 @@ impl Sampler {
             history: History::default(),
             window_start: None,
             states: None,
+            squares: None,
         }
+    }
+
+    /// Accumulates u(l/4)² over the samples at t̂ ≥ `start` (t̂).
+    pub fn accumulate_squares(&mut self, start: f64) {
+        let first = (start / self.dt - 1e-9).ceil().max(1.0) as usize;
+        let last = (self.t_end / self.dt + 1e-9).floor() as usize;
+        self.squares = Some(SquareSum {
+            start,
+            sum: 0.0,
+            count: 0,
+            total: (last + 1).saturating_sub(first),
+        });
     }
 
     /// Keeps the whole state at every sample after t = 0 (the buffeting statistics).
@@ -248,6 +274,12 @@ impl Sampler {
             if self.window_start.is_none() && ts >= self.amplitude_start {
                 v.interpolate_all(ts, &mut self.deck);
                 self.window_start = Some((self.deck.clone(), ts));
+            }
+            if let Some(sq) = self.squares.as_mut() {
+                if ts >= sq.start - 1e-9 * self.dt {
+                    sq.sum += at_quarter[0] * at_quarter[0];
+                    sq.count += 1;
+                }
             }
             if let Some(states) = self.states.as_mut() {
                 v.interpolate_all(ts, &mut self.deck);

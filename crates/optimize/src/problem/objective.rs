@@ -238,6 +238,18 @@ impl BridgeObjective {
     /// the divergence penalty; flutter: for the report).
     pub fn new(parts: ObjectiveParts) -> model::Result<BridgeObjective> {
         let target = parts.target;
+        if target == Target::PostFlutter
+            && parts.post_flutter.metric == Metric::BuffetingRms
+            && parts.bridge.turbulence.is_none()
+        {
+            return Err(model::error::invalid(
+                "post_flutter.metric",
+                "buffeting_rms",
+                "-",
+                "a bridge configuration with a turbulence section whose along_intensity or \
+                 vertical_intensity is > 0 (e.g. configs/runyang-turbulent.json), or another metric",
+            ));
+        }
         let mut o = BridgeObjective {
             parts,
             uncontrolled: 0.0,
@@ -306,18 +318,31 @@ impl BridgeObjective {
     /// studies past the divergence speed still get a finite, meaningful penalty.
     fn uncontrolled_reference(&self, none: &AbsorberArray) -> model::Result<f64> {
         let sim = Simulator::new(&self.bridge, none, &self.simulation)?;
+        let realizations = self.realizations();
         let mut total = 0.0;
         for &u in &self.post_flutter.speeds_m_s {
-            let s = sim.run(u, false, None)?.summary;
-            total += match (self.metric(&s), &s.divergence) {
-                (Some(v), _) => v,
-                (None, Some(d)) if self.post_flutter.metric == Metric::TraveledDistance => {
-                    s.traveled_distance_m * self.simulation.duration_s / d.time_s.max(1e-9)
-                }
-                (None, _) => self.simulation.divergence_bound_m,
-            };
+            for k in 0..realizations {
+                let s = sim.clone().with_realization(k).run(u, false, None)?.summary;
+                total += match (self.metric(&s), &s.divergence) {
+                    (Some(v), _) => v,
+                    (None, Some(d)) if self.post_flutter.metric == Metric::TraveledDistance => {
+                        s.traveled_distance_m * self.simulation.duration_s / d.time_s.max(1e-9)
+                    }
+                    (None, _) => self.simulation.divergence_bound_m,
+                } / realizations as f64;
+            }
         }
         Ok(total.max(1e-9))
+    }
+
+    /// Realizations of the turbulent wind per speed: `post_flutter.realizations` for the
+    /// buffeting RMS, one run otherwise.
+    fn realizations(&self) -> u64 {
+        if self.post_flutter.metric == Metric::BuffetingRms {
+            self.post_flutter.realizations
+        } else {
+            1
+        }
     }
 
     /// The study's metric of one run; `None` if the run diverged.
@@ -325,6 +350,7 @@ impl BridgeObjective {
         (!s.diverged).then(|| match self.post_flutter.metric {
             Metric::TraveledDistance => s.traveled_distance_m,
             Metric::LcoAmplitude | Metric::LcoAmplitudeContinued => s.u_amplitude_m.unwrap_or(0.0),
+            Metric::BuffetingRms => s.buffeting_rms_m.unwrap_or(0.0),
         })
     }
 
@@ -353,6 +379,9 @@ impl BridgeObjective {
         };
         let limited = limits.is_some() || self.required_flutter_m_s.is_some();
         let traveled = self.post_flutter.metric == Metric::TraveledDistance;
+        let rms = self.post_flutter.metric == Metric::BuffetingRms;
+        let realizations = self.realizations();
+        let per_speed = realizations as f64;
         // Continued amplitudes: solved once for all speeds; a speed without a stable orbit
         // falls back to the transient below.
         let speeds = &self.post_flutter.speeds_m_s;
@@ -406,42 +435,61 @@ impl BridgeObjective {
                 total += *amplitude;
                 continue;
             }
-            let so_far = total;
-            let before = Self::violation(limits, strokes.iter().copied().enumerate());
-            let mut bound = 0.0;
-            // Lower bound of the final cost from the response so far.
-            let mut watch = |p: &RunProgress| -> bool {
-                let now = (0..p.clusters()).map(|c| (c, p.stroke_m(c)));
-                let v = before.max(Self::violation(limits, now));
-                let metric = so_far + if traveled { p.traveled_m } else { 0.0 };
-                bound = feasibility_cost(metric, v, penalty, limited);
-                bound > threshold
-            };
-            let watcher: Option<&mut dyn FnMut(&RunProgress) -> bool> =
-                threshold.is_finite().then_some(&mut watch as _);
-            let summary = match sim.run_watched(u, None, false, None, watcher) {
-                Ok(r) => r.summary,
-                Err(_) => return Evaluation::penalty(self.worst(), Status::Failed),
-            };
-            for (c, cl) in summary.clusters.iter().enumerate() {
-                strokes[c] = strokes[c].max(cl.max_stroke_m);
-            }
-            if summary.abandoned_at_s.is_some() {
-                return Evaluation {
-                    cost: bound,
-                    status: Status::Abandoned,
-                    values: done(&values),
-                    strokes_m: strokes,
+            // Buffeting RMS: the mean over the realizations, each run watched with the
+            // realizations done so far.
+            let mut speed_sum = 0.0;
+            for realization in 0..realizations {
+                let so_far = total;
+                let done_here = speed_sum;
+                let before = Self::violation(limits, strokes.iter().copied().enumerate());
+                let mut bound = 0.0;
+                // Lower bound of the final cost from the response so far.
+                let mut watch = |p: &RunProgress| -> bool {
+                    let now = (0..p.clusters()).map(|c| (c, p.stroke_m(c)));
+                    let v = before.max(Self::violation(limits, now));
+                    let metric = so_far
+                        + if traveled {
+                            p.traveled_m
+                        } else if rms {
+                            (done_here + p.buffeting_rms_bound_m().unwrap_or(0.0)) / per_speed
+                        } else {
+                            0.0
+                        };
+                    bound = feasibility_cost(metric, v, penalty, limited);
+                    bound > threshold
                 };
-            }
-            let Some(v) = self.metric(&summary) else {
-                return Evaluation {
-                    cost: self.worst(),
-                    status: Status::Diverged,
-                    values: done(&values),
-                    strokes_m: strokes,
+                let watcher: Option<&mut dyn FnMut(&RunProgress) -> bool> =
+                    threshold.is_finite().then_some(&mut watch as _);
+                let run = sim
+                    .clone()
+                    .with_realization(realization)
+                    .run_watched(u, None, false, None, watcher);
+                let summary = match run {
+                    Ok(r) => r.summary,
+                    Err(_) => return Evaluation::penalty(self.worst(), Status::Failed),
                 };
-            };
+                for (c, cl) in summary.clusters.iter().enumerate() {
+                    strokes[c] = strokes[c].max(cl.max_stroke_m);
+                }
+                if summary.abandoned_at_s.is_some() {
+                    return Evaluation {
+                        cost: bound,
+                        status: Status::Abandoned,
+                        values: done(&values),
+                        strokes_m: strokes,
+                    };
+                }
+                let Some(v) = self.metric(&summary) else {
+                    return Evaluation {
+                        cost: self.worst(),
+                        status: Status::Diverged,
+                        values: done(&values),
+                        strokes_m: strokes,
+                    };
+                };
+                speed_sum += v;
+            }
+            let v = speed_sum / per_speed;
             values[k] = v;
             total += v;
         }

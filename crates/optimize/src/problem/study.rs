@@ -161,6 +161,11 @@ pub enum Metric {
     /// deflection below flutter); where no periodic orbit is stable (past a torus point) the
     /// transient's amplitude is used instead.
     LcoAmplitudeContinued,
+    /// The buffeting RMS √(mean u(l/4)²) in metres over the run from
+    /// `turbulence.statistics_start_s`, mean over `post_flutter.realizations` seeded
+    /// realizations of the wind field (MODEL.md §9.4); needs a bridge configuration with a
+    /// turbulent `turbulence` section.
+    BuffetingRms,
 }
 
 /// Settings of the post-flutter target.
@@ -176,6 +181,14 @@ pub struct PostFlutterSettings {
     pub relative_tolerance: Option<f64>,
     /// A diverged or failed run costs this many times the uncontrolled bridge's objective.
     pub diverged_penalty_factor: f64,
+    /// `buffeting_rms`: realizations of the turbulent wind averaged per speed (seeds
+    /// turbulence.seed + 0 … K − 1), 1 ≤ K ≤ 64; written only when not 1.
+    #[serde(skip_serializing_if = "is_one")]
+    pub realizations: u64,
+}
+
+fn is_one(k: &u64) -> bool {
+    *k == 1
 }
 
 impl Default for PostFlutterSettings {
@@ -186,6 +199,7 @@ impl Default for PostFlutterSettings {
             duration_s: None,
             relative_tolerance: None,
             diverged_penalty_factor: 10.0,
+            realizations: 1,
         }
     }
 }
@@ -513,6 +527,8 @@ pub mod spec {
         "m/s",
         Bound::LeftOpen(0.0, 300.0),
     );
+    pub const REALIZATIONS: FieldSpec =
+        FieldSpec::new("post_flutter.realizations", "-", Bound::Count(1, 64));
     pub const PENALTY: FieldSpec = FieldSpec::new(
         "post_flutter.diverged_penalty_factor",
         "-",
@@ -592,6 +608,7 @@ pub mod spec {
             MASS_BUDGET,
             SPEED,
             PENALTY,
+            REALIZATIONS,
             PARTICLES,
             ITERATIONS,
             NM_ITERATIONS,
@@ -688,6 +705,7 @@ impl StudyConfig {
             model::config::spec::RTOL.check_at("post_flutter.relative_tolerance", r)?;
         }
         PENALTY.check(self.post_flutter.diverged_penalty_factor)?;
+        REALIZATIONS.check_count_at(REALIZATIONS.path, self.post_flutter.realizations as usize)?;
         FLUTTER_FROM.check(self.flutter.from_m_s)?;
         FLUTTER_TO.check(self.flutter.to_m_s)?;
         if self.flutter.to_m_s <= self.flutter.from_m_s {

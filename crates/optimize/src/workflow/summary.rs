@@ -51,6 +51,7 @@ pub fn objective_description(r: &StudyResult) -> String {
             let pf = &r.effective_study.post_flutter;
             let what = match pf.metric {
                 Metric::TraveledDistance => "the traveled distance D = ∫|u̇(l/4)| dt",
+                Metric::BuffetingRms => "the buffeting RMS √(mean u(l/4)²) in turbulent wind",
                 Metric::LcoAmplitude => "the LCO amplitude max|u(l/4)|",
                 Metric::LcoAmplitudeContinued => {
                     "the stable LCO amplitude max|u(l/4)| from continuation"
@@ -90,6 +91,7 @@ fn quantity(r: &StudyResult) -> (&'static str, &'static str) {
         (_, Metric::LcoAmplitude | Metric::LcoAmplitudeContinued) => {
             ("sum of LCO amplitudes", "Σ max|u|")
         }
+        (_, Metric::BuffetingRms) => ("sum of buffeting RMS", "Σ u_rms"),
     }
 }
 

@@ -114,6 +114,9 @@ impl Grid {
     }
 }
 
+/// Sorted points per block of the generation (16 series of M samples in flight).
+const BLOCK: usize = 8;
+
 /// A phase uniform in [0, 2π) (53 random bits) as the unit phasor `e^{iφ}`.
 fn random_phasor(rng: &mut Xoshiro256PlusPlus) -> Complex<f64> {
     let phi = (rng.next_u64() >> 11) as f64 * (std::f64::consts::TAU / (1u64 << 53) as f64);
@@ -186,60 +189,95 @@ impl WindField {
             "positions must be distinct"
         );
 
-        let mut data = vec![0.0; m * stride];
-        let mut planner = RealFftPlanner::<f64>::new();
-        let fft = planner.plan_fft_inverse(m);
-        let mut spectrum = fft.make_input_vec();
-        let mut series = fft.make_output_vec();
-        let mut scratch = fft.make_scratch_vec();
-        // B_k(f_l) of the current point, l = 1..=N_f, and √(2 S(f_l) Δf)/2.
-        let mut b = vec![Complex::new(0.0, 0.0); n_f];
-        let mut half_amplitude = vec![0.0; n_f];
-
         let rng_u = Xoshiro256PlusPlus::seed_from_u64(spec.seed);
         let mut rng_w = rng_u.clone();
         rng_w.jump();
-        let components = [
-            (Component::Along, &spec.along, rng_u),
-            (Component::Vertical, &spec.vertical, rng_w),
+        let mut rngs = [rng_u, rng_w];
+        // Per component: whether it is generated (σ = 0 leaves exact zeros), the half
+        // amplitudes √(2 S(f_l) Δf)/2, the coherence rate C Δf / U (ρ = exp(−rate · l · Δx))
+        // and the recursion state B_k(f_l) of the current point, l = 1..=N_f.
+        let mut active = [false; 2];
+        let mut half_amplitude = [vec![0.0; n_f], vec![0.0; n_f]];
+        let mut rate = [0.0; 2];
+        let mut b = [
+            vec![Complex::new(0.0, 0.0); n_f],
+            vec![Complex::new(0.0, 0.0); n_f],
         ];
-        for (offset, (component, c, mut rng)) in components.into_iter().enumerate() {
-            let sigma = c.intensity * u;
-            if sigma == 0.0 || n_f == 0 {
-                continue; // exactly zero samples
-            }
-            for (l, a) in half_amplitude.iter_mut().enumerate() {
+        for (c, (component, cs)) in [
+            (Component::Along, &spec.along),
+            (Component::Vertical, &spec.vertical),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let sigma = cs.intensity * u;
+            active[c] = sigma > 0.0 && n_f > 0;
+            rate[c] = cs.decay * df / u;
+            for (l, a) in half_amplitude[c].iter_mut().enumerate() {
                 let f = (l + 1) as f64 * df;
-                let s = spec.spectrum.psd(component, sigma, c.length_scale_m, u, f);
+                let s = spec.spectrum.psd(component, sigma, cs.length_scale_m, u, f);
                 *a = 0.5 * (2.0 * s * df).sqrt();
             }
-            // a_l = C Δx f_l / U = rate · l · Δx.
-            let rate = c.decay * df / u;
-            let mut previous: Option<f64> = None;
-            for &p in &order {
+        }
+
+        let mut planner = RealFftPlanner::<f64>::new();
+        let fft = planner.plan_fft_inverse(m);
+        let mut spectrum = fft.make_input_vec();
+        let mut scratch = fft.make_scratch_vec();
+        // Time series of a block of sorted points, [point][component][sample], copied into the
+        // rows a block at a time (contiguous writes, instead of one strided column per series).
+        let block_len = BLOCK.min(points.max(1));
+        let mut series = vec![0.0; 2 * block_len * m];
+        let mut data = vec![0.0; m * stride];
+        let mut previous: Option<f64> = None;
+        for block in order.chunks(BLOCK) {
+            for (q, &p) in block.iter().enumerate() {
                 let x = positions_m[p];
-                match previous {
-                    None => b.iter_mut().for_each(|b| *b = random_phasor(&mut rng)),
-                    Some(x_prev) => {
-                        let dx = x - x_prev;
-                        for (l, b) in b.iter_mut().enumerate() {
-                            let (rho, s) = markov_step(rate * (l + 1) as f64 * dx);
-                            *b = *b * rho + random_phasor(&mut rng) * s;
+                for c in 0..2 {
+                    if !active[c] {
+                        continue; // its part of `series` stays zero
+                    }
+                    let (b, rng) = (&mut b[c], &mut rngs[c]);
+                    match previous {
+                        None => b.iter_mut().for_each(|b| *b = random_phasor(rng)),
+                        Some(x_prev) => {
+                            // a_l = C Δx f_l / U = l a_1 and ρ_l = exp(−a_l) = r^l by
+                            // repeated products (relative rounding ≤ l ε); √(1 − ρ²) by
+                            // `markov_step` while a < 1/4, where 1 − ρ² would cancel.
+                            let a1 = rate[c] * (x - x_prev);
+                            let r = (-a1).exp();
+                            let mut rho = 1.0;
+                            for (l, b) in b.iter_mut().enumerate() {
+                                rho *= r;
+                                let a = a1 * (l + 1) as f64;
+                                let s = if a < 0.25 {
+                                    markov_step(a).1
+                                } else {
+                                    ((1.0 - rho) * (1.0 + rho)).sqrt()
+                                };
+                                *b = *b * rho + random_phasor(rng) * s;
+                            }
                         }
                     }
+                    // The inverse FFT uses its input as scratch: refill every bin.
+                    spectrum.fill(Complex::new(0.0, 0.0));
+                    for ((x, b), a) in spectrum[1..=n_f]
+                        .iter_mut()
+                        .zip(&*b)
+                        .zip(&half_amplitude[c])
+                    {
+                        *x = *b * *a;
+                    }
+                    let out = &mut series[(2 * q + c) * m..(2 * q + c + 1) * m];
+                    fft.process_with_scratch(&mut spectrum, out, &mut scratch)
+                        .expect("buffers from the plan; bins 0 and M/2 are zero");
                 }
                 previous = Some(x);
-
-                // The inverse FFT uses its input as scratch: refill every bin.
-                spectrum.fill(Complex::new(0.0, 0.0));
-                for ((x, b), a) in spectrum[1..=n_f].iter_mut().zip(&b).zip(&half_amplitude) {
-                    *x = *b * *a;
-                }
-                fft.process_with_scratch(&mut spectrum, &mut series, &mut scratch)
-                    .expect("buffers from the plan; bins 0 and M/2 are zero");
-                let column = data.iter_mut().skip(2 * p + offset).step_by(stride);
-                for (d, v) in column.zip(&series) {
-                    *d = *v;
+            }
+            for (n, row) in data.chunks_exact_mut(stride).enumerate() {
+                for (q, &p) in block.iter().enumerate() {
+                    row[2 * p] = series[2 * q * m + n];
+                    row[2 * p + 1] = series[(2 * q + 1) * m + n];
                 }
             }
         }
@@ -820,5 +858,37 @@ mod tests {
             "32 points × 2 components, 1200 s, 2 Hz (M = 32768): {:.2} ms per field",
             1e3 * per
         );
+    }
+}
+#[cfg(test)]
+mod dump_tmp {
+    #[test]
+    #[ignore]
+    fn dump_reference() {
+        use super::*;
+        let spec = WindFieldSpec {
+            mean_speed_m_s: 40.0,
+            along: ComponentSpec {
+                intensity: 0.1,
+                length_scale_m: 160.0,
+                decay: 10.0,
+            },
+            vertical: ComponentSpec {
+                intensity: 0.05,
+                length_scale_m: 13.0,
+                decay: 6.5,
+            },
+            spectrum: SpectrumModel::VonKarman,
+            cutoff_hz: 2.0,
+            duration_s: 300.0,
+            seed: 9,
+        };
+        let x: Vec<f64> = (0..21)
+            .map(|i| ((i * 7) % 21) as f64 * 70.0 + 0.5 * i as f64)
+            .collect();
+        let f = WindField::generate(&spec, &x);
+        let bytes: Vec<u8> = f.data.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let path = std::env::var("WF_DUMP").unwrap();
+        std::fs::write(path, bytes).unwrap();
     }
 }
