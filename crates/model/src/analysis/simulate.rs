@@ -232,13 +232,12 @@ impl<'a> Simulator<'a> {
     }
 
     /// The Runge–Kutta pair used (`simulation.integrator`, `auto` resolved on whether a device
-    /// has a switching law or the wind is turbulent: both make the right-hand side only
-    /// piecewise smooth in time — the gusts are C¹ cubics between samples — where DOPRI5 needs
-    /// about a third of DOP853's evaluations at the same tolerance, MODEL.md §9.3).
+    /// has a switching law; in turbulent wind, with the C² gust spline, DOP853 and DOPRI5 need
+    /// about the same evaluations, MODEL.md §9.1).
     pub fn method(&self) -> RungeKuttaPair {
         self.settings
             .integrator
-            .method(self.array.hysteretic_devices() > 0 || self.bridge.turbulence.is_some())
+            .method(self.array.hysteretic_devices() > 0)
     }
 
     /// The initial state of MODEL.md §8: q_k = (a_u/l)/k, p_k = a_θ/k, everything else zero.

@@ -1,8 +1,10 @@
 //! The turbulent wind at the quadrature points of the aerodynamic kernel (MODEL.md §9.3),
 //! laid out for [`crate::aero_loads::AeroLoads`]: per time sample and per block of
 //! [`LANES`] points, the gust ratios u/U and w/U at the block's left-half points and at their
-//! mirrors x ↦ 1 − x, and their value at the current time by a periodic cubic (Catmull–Rom)
-//! interpolation of the samples (C¹ in time, so the integrator's error control sees no kinks).
+//! mirrors x ↦ 1 − x, and their value at the current time by the periodic cubic B-spline that
+//! interpolates the samples (C² in time: a C¹ Catmull–Rom cubic made the error control cut a
+//! step at every sample — 200 k evaluations per 1200-s run against 145 k with this spline on
+//! the ve-paper design at 65 m/s).
 
 use crate::aero_loads::LANES;
 use crate::physics::turbulence::WindField;
@@ -71,6 +73,16 @@ impl GustTable {
                 rows.push(lanes.map(F64x4::from_array));
             }
         }
+        for b in 0..blocks {
+            for slot in 0..4 {
+                let mut sequence: Vec<F64x4> =
+                    (0..samples).map(|n| rows[n * blocks + b][slot]).collect();
+                interpolating_coefficients(&mut sequence);
+                for (n, c) in sequence.into_iter().enumerate() {
+                    rows[n * blocks + b][slot] = c;
+                }
+            }
+        }
         GustTable {
             blocks,
             rows,
@@ -116,11 +128,12 @@ impl GustTable {
         let s = position - i;
         let i = i as usize;
         let (s2, s3) = (s * s, s * s * s);
+        let r = 1.0 - s;
         let weights = [
-            0.5 * (-s + 2.0 * s2 - s3),
-            0.5 * (2.0 - 5.0 * s2 + 3.0 * s3),
-            0.5 * (s + 4.0 * s2 - 3.0 * s3),
-            0.5 * (s3 - s2),
+            r * r * r / 6.0,
+            (3.0 * s3 - 6.0 * s2 + 4.0) / 6.0,
+            (-3.0 * s3 + 3.0 * s2 + 3.0 * s + 1.0) / 6.0,
+            s3 / 6.0,
         ]
         .map(F64x4::splat);
         let m = self.samples;
@@ -137,32 +150,87 @@ impl GustTable {
     }
 }
 
+/// Replaces periodic samples x_n by the coefficients c_n of the cubic B-spline through them,
+/// (c_{n−1} + 4c_n + c_{n+1})/6 = x_n, with the causal and anti-causal recursive filters of
+/// pole z = √3 − 2 (Unser, Aldroubi & Eden, IEEE Trans. Signal Process. 41, 1993), their
+/// periodic starting values summed until z^k < 10⁻¹⁷.
+fn interpolating_coefficients(x: &mut [F64x4]) {
+    let m = x.len();
+    if m < 3 {
+        return;
+    }
+    let z = 3f64.sqrt() - 2.0;
+    let terms = ((1e-17f64).ln() / z.abs().ln()).ceil() as usize;
+    let zs = F64x4::splat(z);
+    // Causal: c⁺_n = x_n + z c⁺_{n−1}, c⁺_0 = Σ_k z^k x_{−k}.
+    let mut start = F64x4::ZERO;
+    let mut power = 1.0;
+    for k in 0..terms.min(m) {
+        start += F64x4::splat(power) * x[(m - k) % m];
+        power *= z;
+    }
+    x[0] = start;
+    for n in 1..m {
+        x[n] = x[n] + zs * x[n - 1];
+    }
+    // Anti-causal: c⁻_n = z (c⁻_{n+1} − c⁺_n), c⁻_{M−1} = −Σ_k z^{k+1} c⁺_{(M−1+k) mod M}; c = 6c⁻.
+    let mut end = F64x4::ZERO;
+    let mut power = z;
+    for k in 0..terms.min(m) {
+        end += F64x4::splat(-power) * x[(m - 1 + k) % m];
+        power *= z;
+    }
+    x[m - 1] = end;
+    for n in (0..m - 1).rev() {
+        x[n] = zs * (x[n + 1] - x[n]);
+    }
+    let six = F64x4::splat(6.0);
+    for c in x.iter_mut() {
+        *c = six * *c;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// Catmull–Rom reproduces the samples at the sample times and cubic polynomials between
-    /// them exactly (its defining property: it is exact for polynomials of degree ≤ 2 and C¹;
-    /// here checked on a quadratic in time).
+    /// The spline passes through the samples (to rounding) and, between them, reproduces a
+    /// periodic sinusoid of 10 samples per period within 0.3 % of its amplitude (the cubic
+    /// B-spline interpolant's error at 2π/10 rad per sample; 10 per period is the field's
+    /// coarsest resolution, at its cut-off frequency).
     #[test]
-    fn interpolation_is_exact_on_quadratics() {
-        let samples = 16;
+    fn spline_interpolates_the_samples() {
+        let samples = 200;
         let dt = 0.5;
-        let f = |t: f64| 0.3 + 0.2 * t - 0.05 * t * t;
+        let period = 10.0 * dt;
+        let f = |t: f64| 0.3 + (2.0 * std::f64::consts::PI * t / period).sin();
+        let mut rows: Vec<[F64x4; 4]> = (0..samples)
+            .map(|n| [F64x4::splat(f(n as f64 * dt)); 4])
+            .collect();
+        let mut sequence: Vec<F64x4> = rows.iter().map(|r| r[0]).collect();
+        interpolating_coefficients(&mut sequence);
+        for (r, c) in rows.iter_mut().zip(sequence) {
+            *r = [c; 4];
+        }
         let mut table = GustTable {
             blocks: 1,
-            rows: (0..samples)
-                .map(|n| [F64x4::splat(f(n as f64 * dt)); 4])
-                .collect(),
+            rows,
             dt,
             samples,
             pressure: PressureSpeed::AlongWind,
             current: vec![[F64x4::ZERO; 4]],
         };
-        for t in [1.0, 1.2, 2.75, 3.1, 5.0] {
-            table.set_time(t);
+        for n in [0usize, 1, 7, 55, 199] {
+            table.set_time(n as f64 * dt);
             let got = table.current[0][0].to_array()[0];
-            assert!((got - f(t)).abs() < 1e-12, "t = {t}: {got} vs {}", f(t));
+            assert!((got - f(n as f64 * dt)).abs() < 1e-12, "sample {n}: {got}");
         }
+        let mut worst = 0.0f64;
+        for i in 0..1000 {
+            let t = i as f64 * 0.0917;
+            table.set_time(t);
+            worst = worst.max((table.current[0][0].to_array()[0] - f(t)).abs());
+        }
+        assert!(worst < 3e-3, "largest error {worst}");
     }
 }

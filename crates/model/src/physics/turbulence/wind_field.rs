@@ -124,9 +124,9 @@ fn random_phasor(rng: &mut Xoshiro256PlusPlus) -> Complex<f64> {
     Complex::new(c, s)
 }
 
-/// `ρ = exp(−a)` and `√(1 − ρ²) = √(−expm1(−2a))` (accurate for small `a`).
-fn markov_step(a: f64) -> (f64, f64) {
-    ((-a).exp(), (-(-2.0 * a).exp_m1()).sqrt())
+/// `√(1 − ρ²)` for `ρ = exp(−a)`, as `√(−expm1(−2a))` (accurate for small `a`).
+fn innovation(a: f64) -> f64 {
+    (-(-2.0 * a).exp_m1()).sqrt()
 }
 
 /// Dense lower-triangular Cholesky factor `L` (`L Lᵀ` = Davenport coherence matrix) for sorted
@@ -145,7 +145,8 @@ pub fn coherence_cholesky(
         let (rho, s) = if k == 0 {
             (0.0, 1.0)
         } else {
-            markov_step(rate * (positions_sorted[k] - positions_sorted[k - 1]))
+            let a = rate * (positions_sorted[k] - positions_sorted[k - 1]);
+            ((-a).exp(), innovation(a))
         };
         for j in 0..k {
             l[(k, j)] = rho * l[(k - 1, j)];
@@ -243,7 +244,7 @@ impl WindField {
                         Some(x_prev) => {
                             // a_l = C Δx f_l / U = l a_1 and ρ_l = exp(−a_l) = r^l by
                             // repeated products (relative rounding ≤ l ε); √(1 − ρ²) by
-                            // `markov_step` while a < 1/4, where 1 − ρ² would cancel.
+                            // `innovation` while a < 1/4, where 1 − ρ² would cancel.
                             let a1 = rate[c] * (x - x_prev);
                             let r = (-a1).exp();
                             let mut rho = 1.0;
@@ -251,7 +252,7 @@ impl WindField {
                                 rho *= r;
                                 let a = a1 * (l + 1) as f64;
                                 let s = if a < 0.25 {
-                                    markov_step(a).1
+                                    innovation(a)
                                 } else {
                                     ((1.0 - rho) * (1.0 + rho)).sqrt()
                                 };
@@ -365,7 +366,12 @@ mod tests {
 
     /// 32 Gauss–Legendre points on the 1490 m deck, ascending.
     fn deck() -> Vec<f64> {
-        gauss_legendre(32).0.iter().map(|x| 1490.0 * x).collect()
+        deck_of(32)
+    }
+
+    /// `n` Gauss–Legendre points on the 1490 m deck, ascending.
+    fn deck_of(n: usize) -> Vec<f64> {
+        gauss_legendre(n).0.iter().map(|x| 1490.0 * x).collect()
     }
 
     fn component_spec(spec: &WindFieldSpec, component: Component) -> &ComponentSpec {
@@ -449,6 +455,46 @@ mod tests {
     }
 
     #[test]
+    fn synthesis_is_the_dense_cholesky_sum() {
+        // Bin l of the FFT of u_k (and w_k) over one period is √(2S(f_l)Δf)/2 · B_k(f_l) with
+        // B_k = Σ_j L_kj(f_l) e^{iφ_jl}: rebuilt from the phases (same streams and order as the
+        // generation) and the dense `coherence_cholesky`, it agrees to 1e-10 absolute on |B| ~ 1
+        // (rounding of the recursion, r^l products ≤ l ε, and the FFT).
+        let x = scattered_positions(6);
+        let mut order: Vec<usize> = (0..6).collect();
+        order.reverse(); // the caller's order differs from the sorted one
+        let given: Vec<f64> = order.iter().map(|&i| x[i]).collect();
+        let s = spec(SpectrumModel::Kaimal, 42, 60.0, 2.0);
+        let field = WindField::generate(&s, &given);
+        let n_f = Grid::new(s.cutoff_hz, s.duration_s).frequencies;
+        let df = field.frequency_step_hz();
+        let rng_u = Xoshiro256PlusPlus::seed_from_u64(s.seed);
+        let mut rng_w = rng_u.clone();
+        rng_w.jump();
+        for (component, mut rng) in [(Component::Along, rng_u), (Component::Vertical, rng_w)] {
+            let phasors: Vec<Vec<Complex<f64>>> = (0..6)
+                .map(|_| (0..n_f).map(|_| random_phasor(&mut rng)).collect())
+                .collect();
+            let c = component_spec(&s, component);
+            let expected = target(&s, &field, component);
+            for (caller, &sorted) in order.iter().enumerate() {
+                let z = spectrum_of(&series(&field, component, caller));
+                for l in 1..=n_f {
+                    let f = l as f64 * df;
+                    let chol = coherence_cholesky(&x, c.decay, f, U);
+                    let b: Complex<f64> =
+                        (0..6).map(|j| phasors[j][l - 1] * chol[(sorted, j)]).sum();
+                    let got = z[l] / (0.5 * (2.0 * expected[l - 1] * df).sqrt());
+                    assert!(
+                        (got - b).norm() < 1e-10,
+                        "{component:?} point {sorted} bin {l}: {got} vs {b}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
     fn grids_follow_the_documented_rule() {
         // Exact rule of the module doc (brief): T_p = duration, M a power of two
         // ≥ max(2(N_f+1), 10·cutoff·T_p), dt ≤ 1/(10·cutoff).
@@ -500,9 +546,9 @@ mod tests {
         let mut sums = [0.0; 2];
         let mut count = 0;
         for seed in seeds {
-            // 4800 s at 0.25 Hz: the same M = 16384 as 600 s at 2 Hz but 8× the bins where the
-            // energy is (the variance ratio of a point is a S-weighted mean of |B_k(f_l)|²).
-            let spec = spec(SpectrumModel::VonKarman, seed, 4800.0, 0.25);
+            // 3276.8 s at 0.25 Hz: M = 8192, half that of 600 s at 2 Hz, but 5.5× the bins where
+            // the energy is (the variance ratio of a point is a S-weighted mean of |B_k(f_l)|²).
+            let spec = spec(SpectrumModel::VonKarman, seed, 3276.8, 0.25);
             let field = WindField::generate(&spec, &deck());
             for (sum, component) in sums.iter_mut().zip([Component::Along, Component::Vertical]) {
                 let expected = represented(&spec, component);
@@ -534,7 +580,7 @@ mod tests {
             }
         }
         // Other points: E|B_k|² = 1, so the mean over 31 points × 4 seeds is within 3 %
-        // (brief (b)), here with 4800-s records at 0.25 Hz (see `mean_variance_ratios`); over 25
+        // (brief (b)), here with 3276.8-s records at 0.25 Hz (see `mean_variance_ratios`); over 25
         // groups of 4 seeds the error had rms 0.8 % (u) and 0.3 % (w), max 1.6 %.
         for (c, mean) in mean_variance_ratios(0..4).into_iter().enumerate() {
             assert!(
@@ -581,21 +627,23 @@ mod tests {
         edges
     }
 
-    /// Periodogram estimate over the deck points and `seeds`, per octave band of
+    /// Periodogram estimate over `points` deck points and `seeds`, per octave band of
     /// [`f_lo`, `f_hi`) Hz, divided by the target, minus 1; for u and w.
     fn psd_band_errors(
         model: SpectrumModel,
+        points: usize,
         (duration, cutoff): (f64, f64),
         seeds: std::ops::Range<u64>,
         (f_lo, f_hi): (f64, f64),
     ) -> [Vec<f64>; 2] {
+        let positions = deck_of(points);
         let df = 1.0 / duration;
         let mut power: [Vec<f64>; 2] = [vec![], vec![]];
         let mut expected: [Vec<f64>; 2] = [vec![], vec![]];
         let mut count = 0.0;
         for seed in seeds {
             let spec = spec(model, seed, duration, cutoff);
-            let field = WindField::generate(&spec, &deck());
+            let field = WindField::generate(&spec, &positions);
             for (c, component) in [Component::Along, Component::Vertical]
                 .into_iter()
                 .enumerate()
@@ -610,7 +658,7 @@ mod tests {
                     }
                 }
             }
-            count += deck().len() as f64;
+            count += points as f64;
         }
         [0, 1].map(|c| {
             bands(df, f_lo, f_hi)
@@ -623,12 +671,31 @@ mod tests {
         })
     }
 
-    /// The two grids (duration s, cutoff Hz) of the PSD test, their seed counts and frequency
-    /// ranges: 0.01–0.05 Hz from 16384-s records at 0.05 Hz (M = 8192, 164 bins per octave at
-    /// 0.01 Hz), 0.05–1 Hz from 1200-s records at 1 Hz (M = 16384).
-    const PSD_GRIDS: [((f64, f64), u64, (f64, f64)); 2] = [
-        ((16384.0, 0.05), 8, (0.01, 0.05)),
-        ((1200.0, 1.0), 4, (0.05, 1.0)),
+    /// A record length and cutoff (s, Hz) of the PSD test, its deck points, seed count and
+    /// frequency range (Hz).
+    struct PsdGrid {
+        grid: (f64, f64),
+        points: usize,
+        seeds: u64,
+        range: (f64, f64),
+    }
+
+    /// The grids of the PSD test. 0.01–0.05 Hz: 16384-s records at 0.05 Hz (M = 8192, 164 bins
+    /// per octave at 0.01 Hz) on 8 deck points (at these f the 32 points are correlated and
+    /// hardly add information). 0.05–1 Hz: 1638.4-s records at 1 Hz (M = 16384) on 32 points.
+    const PSD_GRIDS: [PsdGrid; 2] = [
+        PsdGrid {
+            grid: (16384.0, 0.05),
+            points: 8,
+            seeds: 8,
+            range: (0.01, 0.05),
+        },
+        PsdGrid {
+            grid: (1638.4, 1.0),
+            points: 32,
+            seeds: 4,
+            range: (0.05, 1.0),
+        },
     ];
 
     #[test]
@@ -661,8 +728,14 @@ mod tests {
         // U/(C f) long), hence the long records of `PSD_GRIDS` below 0.05 Hz; over 25 groups of
         // seeds the worst band error had rms 1.2 % and max 2.4 %.
         for model in [SpectrumModel::VonKarman, SpectrumModel::Kaimal] {
-            for (grid, seeds, range) in PSD_GRIDS {
-                let errors = psd_band_errors(model, grid, 100..100 + seeds, range);
+            for PsdGrid {
+                grid,
+                points,
+                seeds,
+                range,
+            } in PSD_GRIDS
+            {
+                let errors = psd_band_errors(model, points, grid, 100..100 + seeds, range);
                 for (component, errors) in ["u", "w"].iter().zip(errors) {
                     for (band, e) in errors.iter().enumerate() {
                         assert!(
@@ -676,13 +749,13 @@ mod tests {
     }
 
     /// Estimated co-coherence minus the target for Δx = 20 m and 50 m, per band of 64 bins
-    /// (0.027 Hz) over 0.01–0.3 Hz, from 16 independent triples x₀ + {0, 20, 50} m (3 km apart)
-    /// and `seeds`, with 2400-s records at 0.3 Hz (M = 8192).
+    /// (0.024 Hz) over 0.01–0.3 Hz, from 16 independent triples x₀ + {0, 20, 50} m (3 km apart)
+    /// and `seeds`, with 2621.44-s records at 0.3125 Hz (M = 8192; the other component off).
     fn coherence_errors(component: Component, seeds: std::ops::Range<u64>) -> Vec<f64> {
         let positions: Vec<f64> = (0..16)
             .flat_map(|i| [0.0, 20.0, 50.0].map(|d| 3000.0 * i as f64 + d))
             .collect();
-        let duration: f64 = 2400.0;
+        let duration: f64 = 2621.44;
         let df = 1.0 / duration;
         let (lo, hi) = ((0.01 / df).round() as usize, (0.3 / df).round() as usize);
         // Per bin: cross spectra (0–20 m, 0–50 m) and autospectra (0, 20, 50 m).
@@ -691,7 +764,11 @@ mod tests {
         let mut expected = vec![];
         let mut decay = 0.0;
         for seed in seeds {
-            let spec = spec(SpectrumModel::VonKarman, seed, duration, 0.3);
+            let mut spec = spec(SpectrumModel::VonKarman, seed, duration, 0.3125);
+            match component {
+                Component::Along => spec.vertical.intensity = 0.0,
+                Component::Vertical => spec.along.intensity = 0.0,
+            }
             decay = component_spec(&spec, component).decay;
             let field = WindField::generate(&spec, &positions);
             expected = target(&spec, &field, component);
@@ -803,10 +880,17 @@ mod tests {
         }
         println!("variance u {:?} w {:?}", rms_max(&var[0]), rms_max(&var[1]));
         for model in [SpectrumModel::VonKarman, SpectrumModel::Kaimal] {
-            for (grid, seeds, range) in PSD_GRIDS {
+            for PsdGrid {
+                grid,
+                points,
+                seeds,
+                range,
+            } in PSD_GRIDS
+            {
                 let mut worst = [vec![], vec![]];
                 for g in 0..groups {
-                    let e = psd_band_errors(model, grid, 1000 * g..1000 * g + seeds, range);
+                    let seeds = 1000 * g..1000 * g + seeds;
+                    let e = psd_band_errors(model, points, grid, seeds, range);
                     for c in 0..2 {
                         worst[c].push(e[c].iter().fold(0.0f64, |a, e| a.max(e.abs())));
                     }
@@ -858,37 +942,5 @@ mod tests {
             "32 points × 2 components, 1200 s, 2 Hz (M = 32768): {:.2} ms per field",
             1e3 * per
         );
-    }
-}
-#[cfg(test)]
-mod dump_tmp {
-    #[test]
-    #[ignore]
-    fn dump_reference() {
-        use super::*;
-        let spec = WindFieldSpec {
-            mean_speed_m_s: 40.0,
-            along: ComponentSpec {
-                intensity: 0.1,
-                length_scale_m: 160.0,
-                decay: 10.0,
-            },
-            vertical: ComponentSpec {
-                intensity: 0.05,
-                length_scale_m: 13.0,
-                decay: 6.5,
-            },
-            spectrum: SpectrumModel::VonKarman,
-            cutoff_hz: 2.0,
-            duration_s: 300.0,
-            seed: 9,
-        };
-        let x: Vec<f64> = (0..21)
-            .map(|i| ((i * 7) % 21) as f64 * 70.0 + 0.5 * i as f64)
-            .collect();
-        let f = WindField::generate(&spec, &x);
-        let bytes: Vec<u8> = f.data.iter().flat_map(|v| v.to_le_bytes()).collect();
-        let path = std::env::var("WF_DUMP").unwrap();
-        std::fs::write(path, bytes).unwrap();
     }
 }
