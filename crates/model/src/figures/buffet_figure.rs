@@ -130,7 +130,7 @@ pub fn spectra_figure(
         panels: vec![
             panel("u(l/4)", "log₁₀ S_u [m²/Hz]", u_series),
             panel("θ(l/4)", "log₁₀ S_θ [deg²/Hz]", th_series),
-            panel("wind at midspan", "log₁₀ S [(m/s)²/Hz]", wind_series),
+            panel("wind along the deck", "log₁₀ S [(m/s)²/Hz]", wind_series),
         ],
         columns: 3,
         panel_size: (470, 380),

@@ -171,7 +171,8 @@ fn interpolating_coefficients(x: &mut [F64x4]) {
     }
     x[0] = start;
     for n in 1..m {
-        x[n] = x[n] + zs * x[n - 1];
+        let previous = x[n - 1];
+        x[n] += zs * previous;
     }
     // Anti-causal: c⁻_n = z (c⁻_{n+1} − c⁺_n), c⁻_{M−1} = −Σ_k z^{k+1} c⁺_{(M−1+k) mod M}; c = 6c⁻.
     let mut end = F64x4::ZERO;

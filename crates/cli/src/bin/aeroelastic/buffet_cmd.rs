@@ -354,20 +354,30 @@ fn write_outputs(
         .iter()
         .zip(&all[0])
         .map(|((name, _), r)| {
+            // Drawn over the band the time-domain estimate resolves, up to the cut-off.
+            let lowest = mean_spectrum(&r.realizations, 0)
+                .frequency_hz
+                .first()
+                .copied()
+                .unwrap_or(0.0);
+            let band = |v: Vec<(f64, f64)>| -> Vec<(f64, f64)> {
+                v.into_iter()
+                    .filter(|(f, _)| *f >= lowest && *f <= turbulence.cutoff_frequency_hz)
+                    .collect()
+            };
             let pairs = |c: usize| {
                 let s = mean_spectrum(&r.realizations, c);
-                s.frequency_hz.into_iter().zip(s.density).collect()
+                band(s.frequency_hz.into_iter().zip(s.density).collect())
+            };
+            let linear = |f: fn(&LinearSolution) -> &Vec<(f64, f64)>| {
+                band(r.linear.as_ref().map(|l| f(l).clone()).unwrap_or_default())
             };
             ResponseSpectra {
                 name,
                 u: pairs(0),
                 theta: pairs(1),
-                u_linear: r.linear.as_ref().map(|l| l.u.clone()).unwrap_or_default(),
-                theta_linear: r
-                    .linear
-                    .as_ref()
-                    .map(|l| l.theta.clone())
-                    .unwrap_or_default(),
+                u_linear: linear(|l| &l.u),
+                theta_linear: linear(|l| &l.theta),
             }
         })
         .collect();
@@ -416,7 +426,7 @@ fn write_outputs(
     Ok(())
 }
 
-/// The generated (realization 0, the Gauss point nearest midspan) and target wind spectra.
+/// The generated (realization 0, averaged over the Gauss points) and target wind spectra.
 fn wind_spectra<'a>(
     bridge: &Bridge,
     settings: &SimulationSettings,
@@ -427,7 +437,6 @@ fn wind_spectra<'a>(
     let Some(field) = simulator.wind_field(speed) else {
         return Ok(Vec::new());
     };
-    let point = field.points() / 2;
     let dt = field.time_step_s();
     let spec = turbulence.field_spec(speed, settings.duration_s, 0);
     let mut out = Vec::new();
@@ -438,13 +447,24 @@ fn wind_spectra<'a>(
         if part.intensity == 0.0 {
             continue;
         }
-        let series: Vec<f64> = (0..field.samples())
-            .map(|n| match component {
-                Component::Along => field.along(point, n),
-                Component::Vertical => field.vertical(point, n),
-            })
-            .collect();
-        let s = welch(&series, dt, segment_for(series.len()));
+        // Every point has the same one-point spectrum: the estimate is averaged over them.
+        let mut s = model::buffeting::welch::Spectrum::default();
+        for point in 0..field.points() {
+            let series: Vec<f64> = (0..field.samples())
+                .map(|n| match component {
+                    Component::Along => field.along(point, n),
+                    Component::Vertical => field.vertical(point, n),
+                })
+                .collect();
+            let one = welch(&series, dt, segment_for(series.len()));
+            if s.density.is_empty() {
+                s.frequency_hz = one.frequency_hz;
+                s.density = vec![0.0; one.density.len()];
+            }
+            for (d, v) in s.density.iter_mut().zip(one.density) {
+                *d += v / field.points() as f64;
+            }
+        }
         let target = s
             .frequency_hz
             .iter()

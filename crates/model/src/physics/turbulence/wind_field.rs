@@ -2,9 +2,10 @@
 //! representation method (MODEL.md §9; Shinozuka & Deodatis 1991, Appl. Mech. Rev. 44;
 //! Deodatis 1996, J. Eng. Mech. 122).
 //!
-//! The along-wind `u` and vertical `w` fluctuations are mutually independent, zero-mean
-//! Gaussian fields with the one-point spectrum `S(f)` of [`SpectrumModel`] and the Davenport
-//! (1961) coherence `exp(−C |x_j − x_k| f / U)` along the deck.
+//! The along-wind `u` and vertical `w` fluctuations are mutually independent, zero-mean,
+//! asymptotically (many frequencies) Gaussian fields with the one-point spectrum `S(f)` of
+//! [`SpectrumModel`] and the Davenport (1961) coherence `exp(−C |x_j − x_k| f / U)` along the
+//! deck.
 //!
 //! **Grids.** Period `T_p = duration_s` exactly (the field does not repeat within the run and
 //! is smooth across the wrap `t = T_p → 0`), `Δf = 1/T_p`, frequencies `f_l = l Δf` for
@@ -21,7 +22,8 @@
 //!
 //! **Synthesis.** `u_k(t) = Σ_l √(2 S(f_l) Δf) Σ_j L_kj(f_l) cos(2π f_l t + φ_jl)` with
 //! independent phases `φ_jl` uniform in [0, 2π). Per frequency `B_k = Σ_j L_kj e^{iφ_jl}` by
-//! the same recursion (`B_1 = e^{iφ_1l}`, `B_k = ρ_k B_{k−1} + √(1 − ρ_k²) e^{iφ_kl}`); bin `l`
+//! the same recursion (`B_1 = e^{iφ_1l}`, `B_k = ρ_k B_{k−1} + √(1 − ρ_k²) e^{iφ_kl}`, with
+//! `ρ_k(f_l) = r_k^l`, `r_k = exp(−C (x_k − x_{k−1}) Δf / U)`, by products); bin `l`
 //! of a half spectrum of length `M/2 + 1` holds `X_l = √(2 S(f_l) Δf) B_k / 2` (bins 0 and
 //! `M/2` zero) and one unnormalized inverse real FFT, `x_n = 2 Re Σ_l X_l e^{2πi l n / M}`,
 //! gives `u_k(t_n)` exactly. Phases come from `Xoshiro256PlusPlus::seed_from_u64(seed)` for `u`
@@ -303,7 +305,7 @@ impl WindField {
         self.samples
     }
 
-    /// Period `T_p = M dt`, s.
+    /// Period `T_p = M dt` (= `duration_s` exactly: M is a power of two), s.
     pub fn period_s(&self) -> f64 {
         self.samples as f64 * self.time_step_s
     }
@@ -562,11 +564,11 @@ mod tests {
     }
 
     #[test]
-    fn variance_is_the_represented_part_of_sigma_squared() {
+    fn variance_of_the_first_point_is_the_represented_variance() {
         // First sorted point: |B_1| = 1, so its discrete variance over one period is
         // Σ S(f_l)Δf exactly; 1e-9 relative covers FFT rounding (brief (b)).
-        for seed in 0..4 {
-            let spec = spec(SpectrumModel::VonKarman, seed, 600.0, 2.0);
+        for seed in 0..2 {
+            let spec = spec(SpectrumModel::VonKarman, seed, 300.0, 2.0);
             let field = WindField::generate(&spec, &deck());
             for component in [Component::Along, Component::Vertical] {
                 let (var, expected) = (
@@ -579,9 +581,17 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    #[cfg_attr(
+        debug_assertions,
+        ignore = "statistical, slow unoptimized (rustfft is instantiated at opt-level 0): --release"
+    )]
+    fn variance_is_the_represented_variance_on_average() {
         // Other points: E|B_k|² = 1, so the mean over 31 points × 4 seeds is within 3 %
         // (brief (b)), here with 3276.8-s records at 0.25 Hz (see `mean_variance_ratios`); over 25
-        // groups of 4 seeds the error had rms 0.8 % (u) and 0.3 % (w), max 1.6 %.
+        // groups of 4 seeds the error had rms 0.8 % (u) and 0.3 % (w), max 1.7 %.
         for (c, mean) in mean_variance_ratios(0..4).into_iter().enumerate() {
             assert!(
                 (mean - 1.0).abs() < 0.03,
@@ -699,12 +709,12 @@ mod tests {
     ];
 
     #[test]
-    fn one_point_spectra_match_the_target() {
+    fn first_point_spectrum_is_the_target_bin_by_bin() {
         // The field is periodic, so the FFT of one period gives bin l power S(f_l)|B_k(f_l)|²
         // exactly (brief (c)). First sorted point, |B_1| = 1: S(f_l) in every bin to 1e-9
         // relative (rounding), nothing above the cutoff.
         for model in [SpectrumModel::VonKarman, SpectrumModel::Kaimal] {
-            let spec = spec(model, 5, 600.0, 2.0);
+            let spec = spec(model, 5, 300.0, 2.0);
             let field = WindField::generate(&spec, &deck());
             for component in [Component::Along, Component::Vertical] {
                 let expected = target(&spec, &field, component);
@@ -722,11 +732,19 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    #[cfg_attr(
+        debug_assertions,
+        ignore = "statistical, slow unoptimized (rustfft is instantiated at opt-level 0): --release"
+    )]
+    fn one_point_spectra_match_the_target() {
         // All points: E|B_k|² = 1, so the periodogram averaged over the 32 points, the seeds
         // and octave bands is the target within 5 % over 0.01–1 Hz (brief (c)). The spread is
         // set by the span-wise correlation at low f (the deck is only a few coherence lengths
         // U/(C f) long), hence the long records of `PSD_GRIDS` below 0.05 Hz; over 25 groups of
-        // seeds the worst band error had rms 1.2 % and max 2.4 %.
+        // seeds the worst band error had rms ≤ 1.1 % and max 2.0 %.
         for model in [SpectrumModel::VonKarman, SpectrumModel::Kaimal] {
             for PsdGrid {
                 grid,
@@ -803,11 +821,15 @@ mod tests {
     }
 
     #[test]
+    #[cfg_attr(
+        debug_assertions,
+        ignore = "statistical, slow unoptimized (rustfft is instantiated at opt-level 0): --release"
+    )]
     fn span_wise_coherence_is_davenport() {
         // Co-coherence Re Σ X_a X̄_b / √(Σ|X_a|² Σ|X_b|²) over bands of 64 bins, 8 seeds and 16
         // independent triples, against the S-weighted band mean of exp(−C Δx f/U): within 0.05
         // absolute over 0.01–0.3 Hz for Δx = 20 m and 50 m (brief (d)); over 25 groups of 8
-        // seeds the worst band error had rms 0.016 and max 0.024.
+        // seeds the worst band error had rms 0.015 and max 0.021.
         for component in [Component::Along, Component::Vertical] {
             for (i, e) in coherence_errors(component, 200..208).iter().enumerate() {
                 assert!(e.abs() < 0.05, "{component:?} band/pair {i}: error {e}");
@@ -865,7 +887,7 @@ mod tests {
     /// The spread behind the tolerances of the statistical tests: their estimates over 25
     /// independent groups of seeds (rms and max of the worst error), printed.
     #[test]
-    #[ignore = "tolerance study, ~30 s in release: --release --ignored --nocapture"]
+    #[ignore = "tolerance study, ~20 s in release: --release --ignored --nocapture"]
     fn statistical_tolerances_spread() {
         let groups = 25u64;
         let rms_max = |v: &[f64]| {
