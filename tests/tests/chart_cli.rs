@@ -56,6 +56,12 @@ fn write_chart(dir: &Path) -> PathBuf {
             "long_run_s": [100.0, 150.0],
             "robustness": true,
             "robustness_speed_m_s": 65.0
+        },
+        "turbulence": {
+            "service_speed_m_s": 40.0,
+            "lco_speed_m_s": 65.0,
+            "realizations": 1,
+            "wind": {"statistics_start_s": 50.0}
         }
     });
     let path = dir.join("chart.json");
@@ -76,7 +82,12 @@ fn chart_cmd(path: &Path) -> Command {
 fn files(out: &Path) -> Vec<(String, Vec<u8>)> {
     let mut v = Vec::new();
     for cell in ["ve-0.5pct-3m", "h-0.5pct-3m"] {
-        for f in ["result.json", "best_design.json", "evaluation.json"] {
+        for f in [
+            "result.json",
+            "best_design.json",
+            "evaluation.json",
+            "turbulent.json",
+        ] {
             let p = out.join(cell).join(f);
             v.push((
                 format!("{cell}/{f}"),
@@ -84,7 +95,11 @@ fn files(out: &Path) -> Vec<(String, Vec<u8>)> {
             ));
         }
     }
-    for f in ["chart.md", "uncontrolled.json"] {
+    for f in [
+        "chart.md",
+        "uncontrolled.json",
+        "uncontrolled_turbulent.json",
+    ] {
         v.push((f.into(), std::fs::read(out.join(f)).unwrap()));
     }
     v
@@ -111,6 +126,14 @@ fn chart_runs_draws_and_resumes_after_a_kill_with_identical_results() {
         "{md}"
     );
     assert!(md.contains("ve-0.5pct-3m") && md.contains("h-0.5pct-3m"));
+    // The turbulence column (issue 22): the bare deck and both optima at 40 and 65 m/s.
+    let turbulent = md
+        .split("## In turbulent wind")
+        .nth(1)
+        .expect("turbulence section");
+    for row in ["| uncontrolled |", "| ve-0.5pct-3m |", "| h-0.5pct-3m |"] {
+        assert!(turbulent.contains(row), "{row} in {turbulent}");
+    }
     // Clusters are numbered from 1 in chart.md as in the reports (3 clusters: 1, 2, 3).
     assert!(md.contains("cluster 3 out of service") && md.contains("bridge stiffness +10 %"));
     assert!(!md.contains("cluster 0 out of service"), "{md}");

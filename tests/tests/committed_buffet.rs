@@ -85,3 +85,43 @@ fn committed_buffeting_results_reproduce() {
         assert_eq!(over(&b[2], &format!("{cluster}.yielded_share")), 0.0);
     }
 }
+
+/// The committed chart's "In turbulent wind" rows (`results/chart/chart.md`, the cell's study
+/// settings: N = 6, rtol 1e-6, 4 realizations) and `aeroelastic buffet`'s committed sweep of the
+/// same optima (`results/buffet/sweep`: rtol 1e-7, the same 4 seeds) are two code paths over the
+/// same runs: σ_u(l/4) at 40 and 65 m/s agree within 1 % (the tolerance's effect), for the bare
+/// deck and the VE and H optima at 1 %.
+#[test]
+fn chart_turbulence_rows_agree_with_the_buffet_sweep() {
+    let md = std::fs::read_to_string(e2e::repo_root().join("results/chart/chart.md")).unwrap();
+    let section = md
+        .split("## In turbulent wind")
+        .nth(1)
+        .expect("chart.md has the turbulence section");
+    let sweep = repo_json("results/buffet/sweep/buffet.json");
+    let sigma = |speed: f64, case: usize| {
+        let s = sweep["speeds"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|s| s["speed_m_s"].as_f64() == Some(speed))
+            .unwrap();
+        over(&s["cases"][case], "u_quarter_m.std")
+    };
+    for (cell, case) in [("uncontrolled", 0), ("ve-1pct-1m", 1), ("h-1pct-1m", 2)] {
+        let line = section
+            .lines()
+            .find(|l| l.starts_with(&format!("| {cell} |")))
+            .unwrap_or_else(|| panic!("no row {cell}"));
+        let cols: Vec<&str> = line.split('|').map(str::trim).collect();
+        let value = |c: &str| c.split('±').next().unwrap().trim().parse::<f64>().unwrap();
+        for (column, speed) in [(2, 40.0), (5, 65.0)] {
+            let chart = value(cols[column]);
+            let buffet = sigma(speed, case);
+            assert!(
+                (chart / buffet - 1.0).abs() < 0.01,
+                "{cell} at {speed} m/s: chart {chart} vs buffet {buffet}"
+            );
+        }
+    }
+}

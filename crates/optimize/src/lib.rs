@@ -43,7 +43,7 @@ pub use search::{
 pub use workflow::{
     batch, best_design_check, cell_evaluation, chart, chart_cells, chart_invariants,
     document_check, mass_bracket, report, size_report, size_spec, size_verification, sizing,
-    study_run, summary,
+    study_run, summary, turbulent_check,
 };
 // How the chart and the reports are drawn and written, and their progress lines: internal.
 pub(crate) use workflow::{chart_figure, chart_report, job_progress};

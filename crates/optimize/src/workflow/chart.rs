@@ -28,6 +28,7 @@ use crate::chart_invariants::{invariant_rows, violations, CellRow};
 use crate::objective::Target;
 use crate::study::{Seed, StrokeLimit};
 use crate::study_run::{run_study, Outcome, Overrides, PreparedStudy, StudyResult};
+use crate::turbulent_check::{evaluate_turbulent, TurbulentEvaluation};
 use anyhow::{Context, Result};
 use model::io::{prepare_output_dir, write_atomic, write_json};
 use model::paper_figures::{BifurcationPoint, Case};
@@ -51,6 +52,14 @@ pub use crate::chart_cells::*;
 
 /// A cell with its runs so far.
 type CellRuns = (Cell, Vec<CellRun>);
+
+/// `turbulent.json`: an optimum's turbulent responses, valid for one bridge, design, check and
+/// duration (the key).
+#[derive(Serialize, Deserialize)]
+struct TurbulentFile {
+    key: String,
+    evaluation: TurbulentEvaluation,
+}
 
 /// `evaluation.json`: the evaluation of a study's optimum, valid for one study configuration and
 /// one set of evaluation settings.
@@ -95,6 +104,12 @@ impl Chart {
         config
             .evaluation
             .validate(&format!("{}: evaluation", path.display()))?;
+        if let Some(t) = &config.turbulence {
+            t.validate(
+                &format!("{}: turbulence", path.display()),
+                config.evaluation.duration_s,
+            )?;
+        }
         if config.seeds.is_empty() || config.seeds.len() > 10 {
             return Err(bad(
                 "seeds",
@@ -405,11 +420,14 @@ impl Chart {
             let best = best_run(&runs);
             let dir = self.root.join(cell.name());
             let evaluation = self.evaluate(&cell, &runs[best].result, &dir, quiet)?;
+            let turbulent =
+                self.turbulent_of(&cell.name(), Some(&runs[best].result), None, &dir, quiet)?;
             done.push(CellOutcome {
                 cell,
                 runs,
                 best,
                 evaluation,
+                turbulent,
                 repairs,
             });
         }
@@ -612,6 +630,56 @@ impl Chart {
         Ok(evaluation)
     }
 
+    /// An optimum (`result`) or, with `bare` instead, the bare deck of that study, in
+    /// turbulent wind; from `turbulent.json` (`uncontrolled_turbulent.json`) in `dir` if it
+    /// matches; `None` without a `turbulence` section in the chart.
+    fn turbulent_of(
+        &self,
+        name: &str,
+        result: Option<&StudyResult>,
+        bare: Option<&StudyResult>,
+        dir: &Path,
+        quiet: bool,
+    ) -> Result<Option<TurbulentEvaluation>> {
+        let Some(check) = &self.config.turbulence else {
+            return Ok(None);
+        };
+        let Some(source) = result.or(bare) else {
+            return Ok(None);
+        };
+        let design = result.map(|r| &r.best_design);
+        let duration = self.config.evaluation.duration_s;
+        let key = key_of(&(&source.bridge_config, design, check, duration))?;
+        let file = if result.is_some() {
+            "turbulent.json"
+        } else {
+            "uncontrolled_turbulent.json"
+        };
+        let path = dir.join(file);
+        if let Ok(text) = std::fs::read_to_string(&path) {
+            if let Ok(f) = serde_json::from_str::<TurbulentFile>(&text) {
+                if f.key == key {
+                    return Ok(Some(f.evaluation));
+                }
+            }
+        }
+        if !quiet {
+            eprintln!(
+                "{name}: in turbulent wind ({} realizations)",
+                check.realizations
+            );
+        }
+        let evaluation = evaluate_turbulent(&source.bridge_config, design, check, duration)?;
+        write_json(
+            &path,
+            &TurbulentFile {
+                key,
+                evaluation: evaluation.clone(),
+            },
+        )?;
+        Ok(Some(evaluation))
+    }
+
     /// The uncontrolled bridge's evaluation (from `uncontrolled.json` if it matches).
     fn uncontrolled(&self, any: &StudyResult) -> Result<DesignEvaluation> {
         let key = key_of(&(&any.bridge_config, &self.config.evaluation))?;
@@ -727,7 +795,9 @@ impl Chart {
             )
             .map_err(anyhow::Error::msg)?;
         }
-        let md = crate::chart_report::markdown(&self.config, cells, &uncontrolled);
+        let bare =
+            self.turbulent_of("uncontrolled", None, Some(first.result()), &self.root, true)?;
+        let md = crate::chart_report::markdown(&self.config, cells, &uncontrolled, bare.as_ref());
         write_atomic(&self.root.join("chart.md"), md.as_bytes())?;
         Ok(())
     }
@@ -780,6 +850,7 @@ mod tests {
                 iterations: None,
                 seeds: vec![1, 2],
                 evaluation: crate::cell_evaluation::EvaluationSettings::default(),
+                turbulence: None,
             },
             root: PathBuf::from("out/t"),
         }

@@ -42,6 +42,9 @@ pub struct ChartConfig {
     /// What each optimum is evaluated for.
     #[serde(default)]
     pub evaluation: EvaluationSettings,
+    /// Each optimum (and the bare deck) also in turbulent wind (issue 22); absent: no column.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub turbulence: Option<crate::turbulent_check::TurbulentCheck>,
 }
 
 fn default_seeds() -> Vec<u64> {
@@ -143,6 +146,8 @@ pub struct CellOutcome {
     /// Index of the best run.
     pub best: usize,
     pub evaluation: DesignEvaluation,
+    /// The optimum in turbulent wind, if the chart asks for it.
+    pub turbulent: Option<crate::turbulent_check::TurbulentEvaluation>,
     /// Invariant violations that made the chart rerun this cell, in words.
     pub repairs: Vec<String>,
 }

@@ -12,6 +12,7 @@ use crate::chart_cells::{
 };
 use crate::chart_invariants::{invariant_rows, violations, H_VERSUS_VE_TOLERANCE};
 use crate::objective::Status;
+use crate::turbulent_check::TurbulentEvaluation;
 use model::design::LawConfig;
 use std::fmt::Write as _;
 
@@ -72,6 +73,7 @@ pub fn markdown(
     config: &ChartConfig,
     cells: &[CellOutcome],
     uncontrolled: &DesignEvaluation,
+    uncontrolled_turbulent: Option<&TurbulentEvaluation>,
 ) -> String {
     let c = config;
     let e = &c.evaluation;
@@ -98,6 +100,7 @@ pub fn markdown(
     convergence(&mut s, cells);
     invariants(&mut s, cells);
     hysteresis(&mut s, config, cells, reference);
+    turbulence(&mut s, config, cells, uncontrolled_turbulent);
     let _ = writeln!(
         s,
         "\nFigures: [chart.svg](chart.svg); branches per mass: {}.",
@@ -680,5 +683,86 @@ fn hysteresis(s: &mut String, config: &ChartConfig, cells: &[CellOutcome], refer
                 better.join(", ")
             }
         );
+    }
+}
+
+/// The optima in turbulent wind (issue 22): σ and peak of u(l/4), σ of θ(l/4), the largest
+/// peak stroke and the H-TMDs' yielded share, at the service and at the LCO speed.
+fn turbulence(
+    s: &mut String,
+    config: &ChartConfig,
+    cells: &[CellOutcome],
+    bare: Option<&TurbulentEvaluation>,
+) {
+    let Some(check) = &config.turbulence else {
+        return;
+    };
+    let w = &check.wind;
+    let _ = writeln!(
+        s,
+        "\n## In turbulent wind (the smooth-flow optima; MODEL.md §9)\n\n\
+         I_u {}, I_w {}, ˣL_u {} m, ˣL_w {} m, C_u {}, C_w {}, {} spectra to {} Hz; mean over {} \
+         realizations of {} s (statistics from {} s). σ: standard deviation; peak: largest \
+         |u(l/4)|; stroke: the largest peak stroke of any cluster; yielded: the largest share of \
+         time an H cluster's devices spend beyond y_y.\n",
+        w.along_intensity,
+        w.vertical_intensity,
+        w.along_length_scale_m,
+        w.vertical_length_scale_m,
+        w.along_decay,
+        w.vertical_decay,
+        w.spectrum.name(),
+        w.cutoff_frequency_hz,
+        check.realizations,
+        config.evaluation.duration_s,
+        w.statistics_start_s
+    );
+    let (a, b) = (check.service_speed_m_s, check.lco_speed_m_s);
+    let _ = writeln!(
+        s,
+        "| cell | σ_u at {a} m/s [m] | σ_θ [deg] | stroke [m] | σ_u at {b} m/s [m] | peak u [m] | σ_θ [deg] | stroke [m] | yielded at {b} m/s |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+    let row = |s: &mut String, name: &str, t: &TurbulentEvaluation| {
+        let stroke = |r: &crate::turbulent_check::TurbulentResponse| {
+            if r.stroke_peak_m > 0.0 {
+                format!("{:.2}", r.stroke_peak_m)
+            } else {
+                "–".into()
+            }
+        };
+        let diverged = |r: &crate::turbulent_check::TurbulentResponse| {
+            if r.diverged > 0 {
+                format!(" ({} diverged)", r.diverged)
+            } else {
+                String::new()
+            }
+        };
+        let _ = writeln!(
+            s,
+            "| {name} | {:.3} ± {:.3}{} | {:.2} | {} | {:.3} ± {:.3}{} | {:.2} | {:.2} | {} | {} |",
+            t.service.u_std_m,
+            t.service.u_std_spread_m,
+            diverged(&t.service),
+            t.service.theta_std_deg,
+            stroke(&t.service),
+            t.lco.u_std_m,
+            t.lco.u_std_spread_m,
+            diverged(&t.lco),
+            t.lco.u_peak_m,
+            t.lco.theta_std_deg,
+            stroke(&t.lco),
+            t.lco
+                .yielded_share
+                .map_or("–".into(), |y| format!("{:.0} %", 100.0 * y)),
+        );
+    };
+    if let Some(t) = bare {
+        row(s, "uncontrolled", t);
+    }
+    for c in cells {
+        if let Some(t) = &c.turbulent {
+            row(s, &c.cell.name(), t);
+        }
     }
 }

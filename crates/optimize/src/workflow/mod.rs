@@ -22,3 +22,4 @@ pub mod size_verification;
 pub mod sizing;
 pub mod study_run;
 pub mod summary;
+pub mod turbulent_check;

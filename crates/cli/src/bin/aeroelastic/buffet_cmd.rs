@@ -116,7 +116,7 @@ pub fn run(a: Args) -> Result<()> {
     }
     println!(
         "buffeting in turbulent wind ({}): I_u {}, I_w {}, L_u {} m, L_w {} m, C_u {}, C_w {}, \
-         {:?} spectra to {} Hz; N = {}, {} s per run, statistics from {} s, {} realizations",
+         {} spectra to {} Hz; N = {}, {} s per run, statistics from {} s, {} realizations",
         if defaults {
             "the defaults of MODEL.md §9"
         } else {
@@ -128,7 +128,7 @@ pub fn run(a: Args) -> Result<()> {
         turbulence.vertical_length_scale_m,
         turbulence.along_decay,
         turbulence.vertical_decay,
-        turbulence.spectrum,
+        turbulence.spectrum.name(),
         turbulence.cutoff_frequency_hz,
         bridge.modes_per_field(),
         settings.duration_s,

@@ -36,6 +36,14 @@ pub enum Component {
 }
 
 impl SpectrumModel {
+    /// The model's name in words ("von Kármán", "Kaimal").
+    pub fn name(self) -> &'static str {
+        match self {
+            SpectrumModel::VonKarman => "von Kármán",
+            SpectrumModel::Kaimal => "Kaimal",
+        }
+    }
+
     /// One-sided PSD `S(f)` in (m/s)²/Hz of `component` with standard deviation `sigma_m_s`,
     /// integral length scale `length_scale_m` and mean speed `mean_speed_m_s`, at `f_hz ≥ 0`.
     pub fn psd(
