@@ -184,6 +184,14 @@ fn buffet_refuses_bad_input() {
         &["buffet", &calm, "--speed", "40"],
         &["turbulence.along_intensity", "> 0"],
     );
+    let huge = with(&|c| {
+        c["turbulence"]["cutoff_frequency_hz"] = 20.0.into();
+        c["simulation"]["duration_s"] = 100000.0.into();
+    });
+    refused(
+        &["buffet", &huge, "--speed", "40"],
+        &["turbulence.cutoff_frequency_hz", "20", "the field's size"],
+    );
     let typo = with(&|c| c["turbulence"]["seeds"] = 3.into());
     refused(&["buffet", &typo, "--speed", "40"], &["seeds"]);
     refused(

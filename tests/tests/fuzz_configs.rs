@@ -1,5 +1,5 @@
-//! Config fuzzing (issue: faults, item 1): 10,000 mutated bridge configurations and absorber
-//! designs — wrong types, negative / zero / NaN / huge numbers, missing and extra fields, empty
+//! Config fuzzing (issue: faults, item 1): 10,000 mutated bridge configurations (smooth and
+//! turbulent, issue 22) and absorber designs — wrong types, negative / zero / NaN / huge numbers, missing and extra fields, empty
 //! arrays, deep nesting, devices outside the span, overlapping clusters — go through the loaders
 //! and validators. Nothing panics; every refusal is one line naming a field, its value and what
 //! is valid; every accepted document simulates (briefly) without a NaN anywhere in its output.
@@ -20,6 +20,9 @@ fn brief(cfg: &mut BridgeConfig) {
     cfg.simulation.duration_s = 2.0;
     cfg.simulation.sample_interval_s = cfg.simulation.sample_interval_s.min(1.0);
     cfg.simulation.max_steps = 20_000;
+    if let Some(t) = cfg.turbulence.as_mut() {
+        t.statistics_start_s = 0.0;
+    }
 }
 
 fn assert_no_nan(summary: &model::simulate::SimulationSummary) {
@@ -34,10 +37,11 @@ static ACCEPTED: AtomicUsize = AtomicUsize::new(0);
 static REFUSED: AtomicUsize = AtomicUsize::new(0);
 
 fn exercise(which: u8, picks: &[(usize, u8, f64)]) {
-    let (mut doc, is_bridge) = match which % 3 {
+    let (mut doc, is_bridge) = match which % 4 {
         0 => (repo_json("configs/runyang.json"), true),
         1 => (repo_json("configs/designs/ve-paper.json"), false),
-        _ => (repo_json("configs/designs/h-paper.json"), false),
+        2 => (repo_json("configs/designs/h-paper.json"), false),
+        _ => (repo_json("configs/runyang-turbulent.json"), true),
     };
     let mut all = Vec::new();
     paths(&doc, vec![], &mut all);

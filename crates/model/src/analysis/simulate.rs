@@ -190,7 +190,7 @@ impl<'a> Simulator<'a> {
     ) -> Result<Simulator<'a>> {
         settings.validate()?;
         if let Some(t) = &bridge.turbulence {
-            t.validate(settings.duration_s)?;
+            t.validate(settings.duration_s, bridge.quadrature_points)?;
         }
         Ok(Simulator {
             bridge,

@@ -47,6 +47,9 @@ pub struct TurbulenceConfig {
     pub statistics_start_s: f64,
 }
 
+/// Largest cut-off (Hz) × duration (s) × points of a wind field (its memory, MODEL.md §9.1).
+pub const MAX_FIELD_SIZE: f64 = 3.2e6;
+
 /// The wind speed of the dynamic pressure (MODEL.md §9.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -131,8 +134,9 @@ pub mod spec {
 }
 
 impl TurbulenceConfig {
-    /// Checks every field against its range; `duration_s` is the simulation's.
-    pub fn validate(&self, duration_s: f64) -> Result<()> {
+    /// Checks every field against its range; `duration_s` is the simulation's and `points`
+    /// the Gauss points the field is generated at (`analysis.quadrature_points`).
+    pub fn validate(&self, duration_s: f64, points: usize) -> Result<()> {
         use spec::*;
         ALONG_INTENSITY.check(self.along_intensity)?;
         VERTICAL_INTENSITY.check(self.vertical_intensity)?;
@@ -147,6 +151,20 @@ impl TurbulenceConfig {
                 STATISTICS_START.path,
                 self.statistics_start_s,
                 &format!("< simulation.duration_s = {duration_s} s"),
+            ));
+        }
+        // The field holds ≈ 10·f_c·T samples of u and w per point: bounded so that it fits in
+        // memory (≈ 0.5 GB, with the simulation's interpolation table as much again).
+        let largest = MAX_FIELD_SIZE / (duration_s * points.max(1) as f64);
+        if self.cutoff_frequency_hz > largest {
+            return Err(CUTOFF.reject_at(
+                CUTOFF.path,
+                self.cutoff_frequency_hz,
+                &format!(
+                    "≤ {largest:.4} Hz with simulation.duration_s = {duration_s} s and \
+                     analysis.quadrature_points = {points} (cut-off × duration × points ≤ \
+                     {MAX_FIELD_SIZE:e}: the field's size)"
+                ),
             ));
         }
         Ok(())

@@ -103,7 +103,7 @@ pub fn run(a: Args) -> Result<()> {
         .into());
     }
     let settings = settings_with_overrides(&cfg, a.duration, a.rtol)?;
-    turbulence.validate(settings.duration_s)?;
+    turbulence.validate(settings.duration_s, cfg.analysis.quadrature_points)?;
     let bridge = Bridge::new(&cfg)?;
     let designs = load_designs(&a.design, &bridge)?;
     prepare_output_dir(&a.out)?;

@@ -180,6 +180,9 @@ fn print_table(
             s.rhs_evaluations,
             s.wall_time_s
         );
+        if let Some(rms) = s.buffeting_rms_m {
+            println!("    buffeting RMS √(mean u(l/4)²) from the statistics start: {rms:.4} m");
+        }
         if let Some(d) = &s.divergence {
             println!(
                 "    diverged at t = {:.1} s (U = {} m/s): {}",
@@ -197,6 +200,13 @@ fn print_table(
         "  (u, θ: LCO amplitudes max|u|, max|θ| at l/4 over the last 25 % of the run; D: traveled \
          distance ∫|u̇| dt; wall: computing time)"
     );
+    if let Some(t) = &bridge.turbulence {
+        println!(
+            "  in turbulent wind (the configuration's turbulence section, MODEL.md §9): I_u {}, \
+             I_w {}, seed {}; `aeroelastic buffet` gives the statistics over realizations",
+            t.along_intensity, t.vertical_intensity, t.seed
+        );
+    }
     println!(
         "\nwrote {}/{{simulation.json, history.csv, history.svg}}",
         a.out.display()
