@@ -181,3 +181,40 @@ fn zero_intensity_reproduces_smooth_flow_bit_for_bit() {
         .zip(&hb.u_m)
         .all(|(x, y)| x.to_bits() == y.to_bits()));
 }
+
+/// The early abandonment of the `buffeting_rms` objective is exact: the bound a watcher sees,
+/// √(Σu²/n_total) over the samples so far, never decreases, never exceeds the run's final
+/// buffeting RMS (MODEL.md §9.4) and ends within 1 % of it (one step's samples short).
+#[test]
+fn buffeting_rms_bound_only_grows_to_the_final_value() {
+    let (mut cfg, _) = weakly_turbulent(1200.0);
+    cfg.simulation.duration_s = 400.0;
+    if let Some(t) = cfg.turbulence.as_mut() {
+        t.statistics_start_s = 100.0;
+    }
+    let bridge = Bridge::new(&cfg).unwrap();
+    let array = AbsorberArray::empty();
+    let simulator = Simulator::new(&bridge, &array, &cfg.simulation).unwrap();
+    let mut bounds = Vec::new();
+    let mut watch = |p: &model::simulate::RunProgress| -> bool {
+        bounds.push(p.buffeting_rms_bound_m().unwrap());
+        false
+    };
+    let run = simulator
+        .run_watched(40.0, None, false, None, Some(&mut watch))
+        .unwrap();
+    let last = run.summary.buffeting_rms_m.unwrap();
+    assert!(
+        bounds.windows(2).all(|w| w[1] >= w[0]),
+        "the bound decreased"
+    );
+    assert!(bounds.iter().all(|&b| b <= last * (1.0 + 1e-12)));
+    // The watcher runs before the step's samples are taken: its last bound lacks one step's
+    // samples (of ≈ 1500 in the window).
+    let final_bound = *bounds.last().unwrap();
+    assert!(final_bound > (1.0 - 1e-2) * last, "{final_bound} vs {last}");
+    assert!(
+        bounds[bounds.len() / 10] < 0.5 * last,
+        "the bound starts low"
+    );
+}
