@@ -112,10 +112,22 @@ fn time_domain_matches_the_frequency_domain_solution_of_the_same_field() {
 /// expectation of the realizations' steady-state variance: at the field's frequencies
 /// Σ_l S(f_l) Δf equals the mean over 24 realizations of the exact steady-state variance of
 /// u(l/4) within 3 standard errors of that mean (a statistical tolerance: the realizations'
-/// variances scatter by ≈ 12 % (measured), as a few resonant bins carry much of the response).
+/// variances scatter by ≈ 12 % (measured), as a few resonant bins carry much of the response);
+/// quasi-steady and with Liepmann's admittance (the field and the ensemble filtered alike).
 #[test]
 fn ensemble_spectrum_is_the_mean_of_the_realizations() {
-    let (cfg, bridge) = weakly_turbulent(1200.0);
+    use model::turbulence_config::Admittance;
+    for admittance in [Admittance::QuasiSteady, Admittance::Liepmann] {
+        ensemble_matches_realizations(admittance);
+    }
+}
+
+fn ensemble_matches_realizations(admittance: model::turbulence_config::Admittance) {
+    let (mut cfg, _) = weakly_turbulent(1200.0);
+    if let Some(t) = cfg.turbulence.as_mut() {
+        t.admittance = admittance;
+    }
+    let bridge = Bridge::new(&cfg).unwrap();
     let turbulence = cfg.turbulence.clone().unwrap();
     let array = AbsorberArray::empty();
     let speed = 30.0;
@@ -138,7 +150,7 @@ fn ensemble_spectrum_is_the_mean_of_the_realizations() {
         .collect();
     let (mean, std) = mean_std(&variances);
     let standard_error = std / (variances.len() as f64 - 1.0).sqrt();
-    eprintln!("ensemble {ensemble:.5e} m², realizations {mean:.5e} ± {standard_error:.1e} m² (scatter {std:.1e})");
+    eprintln!("{admittance:?}: ensemble {ensemble:.5e} m², realizations {mean:.5e} ± {standard_error:.1e} m² (scatter {std:.1e})");
     assert!(
         (mean - ensemble).abs() < 3.0 * standard_error,
         "mean steady-state variance {mean:.5e} m² ± {standard_error:.1e} vs ensemble {ensemble:.5e} m²"

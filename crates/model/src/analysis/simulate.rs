@@ -218,7 +218,8 @@ impl<'a> Simulator<'a> {
     /// (MODEL.md §9), if the bridge's wind is turbulent.
     pub fn wind_field(&self, speed_m_s: f64) -> Option<crate::physics::turbulence::WindField> {
         let t = self.bridge.turbulence.as_ref()?;
-        let spec = t.field_spec(speed_m_s, self.settings.duration_s, self.realization);
+        let width = self.bridge.aero.b * self.bridge.scales.length_m;
+        let spec = t.field_spec(speed_m_s, self.settings.duration_s, self.realization, width);
         let (x, _) = crate::quadrature::gauss_legendre(self.bridge.quadrature_points);
         let positions: Vec<f64> = x.iter().map(|x| x * self.bridge.scales.length_m).collect();
         Some(crate::physics::turbulence::WindField::generate(

@@ -45,6 +45,25 @@ pub struct TurbulenceConfig {
     /// Statistics (RMS, peaks, yielded share) start after this time (s), so the start-up
     /// transient from the initial perturbation is left out; 0 ≤ t < simulation.duration_s.
     pub statistics_start_s: f64,
+    /// Aerodynamic admittance of the gust loads: `quasi_steady` (default, χ = 1) or `liepmann`
+    /// (|χ|² = 1/(1 + 2π² f B/U) on both components; written only when not the default).
+    #[serde(skip_serializing_if = "Admittance::is_quasi_steady")]
+    pub admittance: Admittance,
+}
+
+/// Aerodynamic admittance of the gust loads (MODEL.md §9.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Admittance {
+    #[default]
+    QuasiSteady,
+    Liepmann,
+}
+
+impl Admittance {
+    fn is_quasi_steady(&self) -> bool {
+        *self == Admittance::QuasiSteady
+    }
 }
 
 /// Largest cut-off (Hz) × duration (s) × points of a wind field (its memory, MODEL.md §9.1).
@@ -73,6 +92,7 @@ impl Default for TurbulenceConfig {
             seed: 1,
             dynamic_pressure: DynamicPressure::AlongWind,
             statistics_start_s: 120.0,
+            admittance: Admittance::QuasiSteady,
         }
     }
 }
@@ -177,8 +197,14 @@ impl TurbulenceConfig {
     }
 
     /// The field of realization `realization` (seed + realization) at mean speed `speed_m_s`
-    /// over `duration_s`.
-    pub fn field_spec(&self, speed_m_s: f64, duration_s: f64, realization: u64) -> WindFieldSpec {
+    /// over `duration_s`, for a deck `width_m` wide (the admittance's chord).
+    pub fn field_spec(
+        &self,
+        speed_m_s: f64,
+        duration_s: f64,
+        realization: u64,
+        width_m: f64,
+    ) -> WindFieldSpec {
         WindFieldSpec {
             mean_speed_m_s: speed_m_s,
             along: ComponentSpec {
@@ -195,6 +221,7 @@ impl TurbulenceConfig {
             cutoff_hz: self.cutoff_frequency_hz,
             duration_s,
             seed: self.seed.wrapping_add(realization),
+            admittance_width_m: (self.admittance == Admittance::Liepmann).then_some(width_m),
         }
     }
 

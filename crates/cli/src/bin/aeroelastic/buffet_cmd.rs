@@ -438,7 +438,12 @@ fn wind_spectra<'a>(
         return Ok(Vec::new());
     };
     let dt = field.time_step_s();
-    let spec = turbulence.field_spec(speed, settings.duration_s, 0);
+    let spec = turbulence.field_spec(
+        speed,
+        settings.duration_s,
+        0,
+        bridge.aero.b * bridge.scales.length_m,
+    );
     let mut out = Vec::new();
     for (name, component, part) in [
         ("u", Component::Along, &spec.along),
@@ -470,13 +475,7 @@ fn wind_spectra<'a>(
             .iter()
             .filter(|f| **f <= turbulence.cutoff_frequency_hz)
             .map(|&f| {
-                let psd = spec.spectrum.psd(
-                    component,
-                    part.intensity * speed,
-                    part.length_scale_m,
-                    speed,
-                    f,
-                );
+                let psd = spec.component_psd(component, f);
                 (f, psd)
             })
             .collect();

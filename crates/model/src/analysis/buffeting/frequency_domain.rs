@@ -106,7 +106,8 @@ impl<'a> LinearBuffeting<'a> {
         let scale = self.bridge.scales.speed(1.0);
         let u = self.speed_m_s;
         let g = self.positions_m.len();
-        let spec = turbulence.field_spec(u, 1.0, 0);
+        let width = self.bridge.aero.b * self.bridge.scales.length_m;
+        let spec = turbulence.field_spec(u, 1.0, 0, width);
         let mut s_q = DMatrix::<f64>::zeros(rows.ncols(), rows.ncols());
         for (c, (component, shape)) in [
             (Component::Along, &self.load_shapes[0]),
@@ -120,11 +121,7 @@ impl<'a> LinearBuffeting<'a> {
             if sigma == 0.0 {
                 continue;
             }
-            let psd = spec
-                .spectrum
-                .psd(component, sigma, part.length_scale_m, u, f_hz)
-                * scale
-                * scale;
+            let psd = spec.component_psd(component, f_hz) * scale * scale;
             let coherence = DMatrix::from_fn(g, g, |i, j| {
                 davenport_coherence(
                     part.decay,

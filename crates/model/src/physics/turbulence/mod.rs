@@ -8,4 +8,6 @@ pub mod spectra;
 pub mod wind_field;
 
 pub use spectra::{davenport_coherence, Component, SpectrumModel};
-pub use wind_field::{coherence_cholesky, ComponentSpec, WindField, WindFieldSpec};
+pub use wind_field::{
+    coherence_cholesky, liepmann_admittance, ComponentSpec, WindField, WindFieldSpec,
+};

@@ -67,6 +67,35 @@ pub struct WindFieldSpec {
     pub duration_s: f64,
     /// Seed of the random phases.
     pub seed: u64,
+    /// Deck width B (m) of the Liepmann admittance |χ(f)|² = 1/(1 + 2π² f B/U) applied to both
+    /// components (the field then holds the effective gusts of the loads); `None`:
+    /// quasi-steady, χ = 1.
+    pub admittance_width_m: Option<f64>,
+}
+
+impl WindFieldSpec {
+    /// The one-point spectrum of `component` at `f_hz` that the field represents: the model's
+    /// S(f) times the admittance |χ(f)|² if any ((m/s)²/Hz).
+    pub fn component_psd(&self, component: Component, f_hz: f64) -> f64 {
+        let c = match component {
+            Component::Along => &self.along,
+            Component::Vertical => &self.vertical,
+        };
+        let u = self.mean_speed_m_s;
+        let s = self
+            .spectrum
+            .psd(component, c.intensity * u, c.length_scale_m, u, f_hz);
+        match self.admittance_width_m {
+            Some(b) => s * liepmann_admittance(b, f_hz, u),
+            None => s,
+        }
+    }
+}
+
+/// Liepmann's approximation of the Sears function, |χ(f)|² = 1/(1 + 2π² f B/U) (Liepmann 1952,
+/// J. Aeronaut. Sci. 19): the share of a gust's power at f that reaches the section's lift.
+pub fn liepmann_admittance(width_m: f64, f_hz: f64, mean_speed_m_s: f64) -> f64 {
+    1.0 / (1.0 + 2.0 * std::f64::consts::PI.powi(2) * f_hz * width_m / mean_speed_m_s)
 }
 
 /// `u` and `w` at the points of the deck over one period, time-major.
@@ -218,7 +247,7 @@ impl WindField {
             rate[c] = cs.decay * df / u;
             for (l, a) in half_amplitude[c].iter_mut().enumerate() {
                 let f = (l + 1) as f64 * df;
-                let s = spec.spectrum.psd(component, sigma, cs.length_scale_m, u, f);
+                let s = spec.component_psd(component, f);
                 *a = 0.5 * (2.0 * s * df).sqrt();
             }
         }
@@ -363,6 +392,7 @@ mod tests {
             cutoff_hz,
             duration_s,
             seed,
+            admittance_width_m: None,
         }
     }
 
@@ -730,6 +760,31 @@ mod tests {
                         assert!(est < 1e-20 * expected[0], "{model:?} {component:?} bin {l}");
                     }
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn admittance_filters_the_field_by_liepmann() {
+        // Liepmann's |χ|² = 1/(1 + 2π² f B/U): 1 at f = 0, ½ at f = U/(2π² B), decreasing
+        // (Liepmann 1952). With it the first sorted point's periodogram is S(f_l)|χ(f_l)|² in
+        // every bin to 1e-9 (the same exactness as without it).
+        let (b, u) = (35.9, U);
+        assert_eq!(liepmann_admittance(b, 0.0, u), 1.0);
+        let half = u / (2.0 * std::f64::consts::PI.powi(2) * b);
+        assert!((liepmann_admittance(b, half, u) - 0.5).abs() < 1e-15);
+        assert!(liepmann_admittance(b, 0.2, u) > liepmann_admittance(b, 0.3, u));
+        let mut spec = spec(SpectrumModel::VonKarman, 5, 300.0, 2.0);
+        spec.admittance_width_m = Some(b);
+        let field = WindField::generate(&spec, &deck());
+        for component in [Component::Along, Component::Vertical] {
+            let quasi_steady = target(&spec, &field, component);
+            let x = spectrum_of(&series(&field, component, 0));
+            let df = field.frequency_step_hz();
+            for (l, z) in x.iter().enumerate().skip(1).take(quasi_steady.len()) {
+                let expected = quasi_steady[l - 1] * liepmann_admittance(b, l as f64 * df, u);
+                let rel = 2.0 * z.norm_sqr() / df / expected - 1.0;
+                assert!(rel.abs() < 1e-9, "{component:?} bin {l}: {rel}");
             }
         }
     }
