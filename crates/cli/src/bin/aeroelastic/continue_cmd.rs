@@ -153,6 +153,12 @@ pub fn run(a: Args) -> Result<()> {
             .map_err(|e| anyhow::anyhow!("{}", e.to_string().replace("--step", "--sweep-step")))?;
     }
     let (cfg, bridge) = load_bridge(&a.config, a.modes)?;
+    if bridge.turbulence.is_some() {
+        eprintln!(
+            "note: {}: the turbulence section is not used here (limit cycles are continued in smooth wind, MODEL.md §9); `aeroelastic buffet` runs in it",
+            a.config.display()
+        );
+    }
     let simulation = settings_with_overrides(&cfg, a.duration, None)?;
     let opts = options(&a, &simulation)?;
     let designs = load_designs(&a.design, &bridge)?;

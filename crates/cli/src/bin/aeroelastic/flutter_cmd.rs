@@ -77,6 +77,12 @@ pub fn run(mut a: Args) -> Result<()> {
         a.design = a.design.or(Some(st.design));
     }
     let (_, bridge) = load_bridge(&a.config, a.modes)?;
+    if bridge.turbulence.is_some() {
+        eprintln!(
+            "note: {}: the turbulence section is not used here (the flutter analysis is linear in smooth wind, MODEL.md §9); `aeroelastic buffet` runs in it",
+            a.config.display()
+        );
+    }
     let design = match &a.design {
         Some(p) => Some(load_design(p, &bridge)?),
         None => None,
