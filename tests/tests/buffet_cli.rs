@@ -76,7 +76,7 @@ fn buffet_reports_statistics_over_realizations() {
         let (std, spread) = over(case, "u_quarter_m.std");
         let (peak, _) = over(case, "u_quarter_m.peak");
         assert!(std > 0.01 && std <= rms && rms < peak, "{std} {rms} {peak}");
-        assert!(spread >= 0.0);
+        assert!(spread > 0.0, "two seeds give two different responses");
         let linear = case["linear_theory"]["u_quarter_std_m"].as_f64().unwrap();
         assert!(
             (std / linear - 1.0).abs() < 0.3,

@@ -39,7 +39,7 @@ pub struct GustTable {
 impl GustTable {
     /// The table of `field` (generated at the `points` Gauss–Legendre points of the span, in
     /// their ascending order) for the nondimensional mean speed `speed`.
-    // The lanes index four arrays of a block in step.
+    // The slots index the four arrays of every row in step.
     #[allow(clippy::needless_range_loop)]
     pub fn new(
         field: &WindField,
@@ -57,21 +57,11 @@ impl GustTable {
         let mut rows = Vec::with_capacity(samples * blocks);
         for n in 0..samples {
             let row = field.row(n);
-            for b in 0..blocks {
-                let mut lanes = [[0.0; LANES]; 4];
-                for lane in 0..LANES {
-                    let g = b * LANES + lane;
-                    if g >= half {
-                        break;
-                    }
-                    let mirror = points - 1 - g;
-                    lanes[0][lane] = row[2 * g] * ratio;
-                    lanes[1][lane] = row[2 * g + 1] * ratio;
-                    lanes[2][lane] = row[2 * mirror] * ratio;
-                    lanes[3][lane] = row[2 * mirror + 1] * ratio;
-                }
-                rows.push(lanes.map(F64x4::from_array));
-            }
+            push_blocks(
+                points,
+                |g| (row[2 * g] * ratio, row[2 * g + 1] * ratio),
+                &mut rows,
+            );
         }
         for b in 0..blocks {
             for slot in 0..4 {
@@ -96,21 +86,9 @@ impl GustTable {
     /// A steady table for tests: gust ratios (u/U, w/U) per Gauss point, in ascending order.
     #[cfg(test)]
     pub(crate) fn steady(ratios: &[(f64, f64)], pressure: PressureSpeed) -> GustTable {
-        let points = ratios.len();
-        let half = points.div_ceil(2);
-        let blocks = half.div_ceil(LANES);
         let mut rows = Vec::new();
-        for b in 0..blocks {
-            let mut lanes = [[0.0; LANES]; 4];
-            for (lane, g) in (b * LANES..half.min((b + 1) * LANES)).enumerate() {
-                let mirror = points - 1 - g;
-                lanes[0][lane] = ratios[g].0;
-                lanes[1][lane] = ratios[g].1;
-                lanes[2][lane] = ratios[mirror].0;
-                lanes[3][lane] = ratios[mirror].1;
-            }
-            rows.push(lanes.map(F64x4::from_array));
-        }
+        push_blocks(ratios.len(), |g| ratios[g], &mut rows);
+        let blocks = rows.len();
         GustTable {
             blocks,
             current: rows.clone(),
@@ -147,6 +125,23 @@ impl GustTable {
             }
             *out = acc;
         }
+    }
+}
+
+/// Appends one sample's blocks: per block of [`LANES`] left-half points g, the gust ratios
+/// `gust(g)` = (u/U, w/U) at g and at its mirror `points − 1 − g` (padding lanes zero).
+fn push_blocks(points: usize, gust: impl Fn(usize) -> (f64, f64), rows: &mut Vec<[F64x4; 4]>) {
+    let half = points.div_ceil(2);
+    for b in 0..half.div_ceil(LANES) {
+        let mut lanes = [[0.0; LANES]; 4];
+        for (lane, g) in (b * LANES..half.min((b + 1) * LANES)).enumerate() {
+            let ((u, w), (u_m, w_m)) = (gust(g), gust(points - 1 - g));
+            lanes[0][lane] = u;
+            lanes[1][lane] = w;
+            lanes[2][lane] = u_m;
+            lanes[3][lane] = w_m;
+        }
+        rows.push(lanes.map(F64x4::from_array));
     }
 }
 

@@ -420,8 +420,14 @@ impl Chart {
             let best = best_run(&runs);
             let dir = self.root.join(cell.name());
             let evaluation = self.evaluate(&cell, &runs[best].result, &dir, quiet)?;
-            let turbulent =
-                self.turbulent_of(&cell.name(), Some(&runs[best].result), None, &dir, quiet)?;
+            let result = &runs[best].result;
+            let turbulent = self.turbulent(
+                &cell.name(),
+                &result.bridge_config,
+                Some(&result.best_design),
+                &dir.join("turbulent.json"),
+                quiet,
+            )?;
             done.push(CellOutcome {
                 cell,
                 runs,
@@ -630,33 +636,22 @@ impl Chart {
         Ok(evaluation)
     }
 
-    /// An optimum (`result`) or, with `bare` instead, the bare deck of that study, in
-    /// turbulent wind; from `turbulent.json` (`uncontrolled_turbulent.json`) in `dir` if it
-    /// matches; `None` without a `turbulence` section in the chart.
-    fn turbulent_of(
+    /// `design` (`None`: the bare deck) on the bridge of `config` in turbulent wind; from
+    /// `path` if it matches; `None` without a `turbulence` section in the chart.
+    fn turbulent(
         &self,
         name: &str,
-        result: Option<&StudyResult>,
-        bare: Option<&StudyResult>,
-        dir: &Path,
+        config: &model::BridgeConfig,
+        design: Option<&model::DesignConfig>,
+        path: &Path,
         quiet: bool,
     ) -> Result<Option<TurbulentEvaluation>> {
         let Some(check) = &self.config.turbulence else {
             return Ok(None);
         };
-        let Some(source) = result.or(bare) else {
-            return Ok(None);
-        };
-        let design = result.map(|r| &r.best_design);
         let duration = self.config.evaluation.duration_s;
-        let key = key_of(&(&source.bridge_config, design, check, duration))?;
-        let file = if result.is_some() {
-            "turbulent.json"
-        } else {
-            "uncontrolled_turbulent.json"
-        };
-        let path = dir.join(file);
-        if let Ok(text) = std::fs::read_to_string(&path) {
+        let key = key_of(&(config, design, check, duration))?;
+        if let Ok(text) = std::fs::read_to_string(path) {
             if let Ok(f) = serde_json::from_str::<TurbulentFile>(&text) {
                 if f.key == key {
                     return Ok(Some(f.evaluation));
@@ -669,9 +664,9 @@ impl Chart {
                 check.realizations
             );
         }
-        let evaluation = evaluate_turbulent(&source.bridge_config, design, check, duration)?;
+        let evaluation = evaluate_turbulent(config, design, check, duration)?;
         write_json(
-            &path,
+            path,
             &TurbulentFile {
                 key,
                 evaluation: evaluation.clone(),
@@ -795,8 +790,13 @@ impl Chart {
             )
             .map_err(anyhow::Error::msg)?;
         }
-        let bare =
-            self.turbulent_of("uncontrolled", None, Some(first.result()), &self.root, true)?;
+        let bare = self.turbulent(
+            "uncontrolled",
+            &first.result().bridge_config,
+            None,
+            &self.root.join("uncontrolled_turbulent.json"),
+            true,
+        )?;
         let md = crate::chart_report::markdown(&self.config, cells, &uncontrolled, bare.as_ref());
         write_atomic(&self.root.join("chart.md"), md.as_bytes())?;
         Ok(())

@@ -4,7 +4,7 @@
 //! the buffeting response (σ and peak of u(l/4), σ of θ(l/4)), the largest device stroke and,
 //! for H-TMDs, the yielded share of time — mean over the realizations.
 
-use model::buffeting::{aggregate, run_realizations};
+use model::buffeting::{aggregate, named, run_realizations};
 use model::design::DesignConfig;
 use model::turbulence_config::TurbulenceConfig;
 use model::{Bridge, BridgeConfig};
@@ -97,7 +97,7 @@ pub fn evaluate_turbulent(
     let at = |speed: f64| -> model::Result<TurbulentResponse> {
         let runs = run_realizations(&bridge, &array, &cfg.simulation, speed, check.realizations)?;
         let over = aggregate(&runs);
-        let get = |name: &str| over.iter().find(|g| g.name == name);
+        let get = |name: &str| named(&over, name);
         let mean = |name: &str| get(name).map_or(0.0, |g| g.mean);
         let largest = |suffix: &str| {
             over.iter()

@@ -11,7 +11,7 @@ use anyhow::Result;
 use model::absorber::AbsorberArray;
 use model::buffeting::frequency_domain::LinearBuffeting;
 use model::buffeting::welch::{segment_for, welch};
-use model::buffeting::{aggregate, mean_spectrum, run_realizations, Aggregate, Realization};
+use model::buffeting::{aggregate, mean_spectrum, named, run_realizations, Aggregate, Realization};
 use model::config::SimulationSettings;
 use model::figures::buffet_figure::{
     rms_figure, spectra_figure, ResponseSpectra, RmsCurve, WindSpectra,
@@ -245,9 +245,7 @@ fn run_case(
 }
 
 fn value(over: &[Aggregate], name: &str) -> Option<(f64, f64)> {
-    over.iter()
-        .find(|g| g.name == name)
-        .map(|g| (g.mean, g.std))
+    named(over, name).map(|g| (g.mean, g.std))
 }
 
 fn print_case(name: &str, speed: f64, r: &CaseResult) {
@@ -433,7 +431,8 @@ fn wind_spectra<'a>(
     turbulence: &TurbulenceConfig,
     speed: f64,
 ) -> Result<Vec<WindSpectra<'a>>> {
-    let simulator = Simulator::new(bridge, &EMPTY, settings)?;
+    let bare = AbsorberArray::empty();
+    let simulator = Simulator::new(bridge, &bare, settings)?;
     let Some(field) = simulator.wind_field(speed) else {
         return Ok(Vec::new());
     };
@@ -492,5 +491,3 @@ fn wind_spectra<'a>(
     }
     Ok(out)
 }
-
-static EMPTY: std::sync::LazyLock<AbsorberArray> = std::sync::LazyLock::new(AbsorberArray::empty);

@@ -25,9 +25,9 @@ use realfft::RealFftPlanner;
 /// The linearized bridge in a gusty wind at one mean speed.
 pub struct LinearBuffeting<'a> {
     bridge: &'a Bridge,
-    /// A(U) and B.
+    /// A(U), and B as complex (the right-hand side of every frequency's solve).
     a: DMatrix<f64>,
-    b: DMatrix<f64>,
+    b: DMatrix<C64>,
     /// Span positions (m) and weights of the Gauss points.
     positions_m: Vec<f64>,
     /// Per component (u, w): the 2N × G matrix of w_g φ_j(x_g) times the load derivatives.
@@ -62,7 +62,7 @@ impl<'a> LinearBuffeting<'a> {
         LinearBuffeting {
             bridge,
             a: linear.matrix(speed),
-            b: linear.force_input(),
+            b: linear.force_input().map(|v| C64::new(v, 0.0)),
             positions_m: x.iter().map(|x| x * bridge.scales.length_m).collect(),
             load_shapes: [shape(f_u, m_u), shape(f_w, m_w)],
             outputs: [output(0), output(n)],
@@ -82,8 +82,8 @@ impl<'a> LinearBuffeting<'a> {
             };
             diagonal - C64::new(self.a[(i, j)], 0.0)
         });
-        let b = self.b.map(|v| C64::new(v, 0.0));
-        let h = system.lu().solve(&b)?;
+        let b = &self.b;
+        let h = system.lu().solve(b)?;
         let mut rows = DMatrix::zeros(2, b.ncols());
         for (r, c) in self.outputs.iter().enumerate() {
             for j in 0..b.ncols() {
@@ -183,14 +183,17 @@ impl<'a> LinearBuffeting<'a> {
         let length = self.bridge.scales.length_m;
         let mut series = [vec![0.0; m], vec![0.0; m]];
         let mut half = [inverse.make_input_vec(), inverse.make_input_vec()];
+        let shapes = self
+            .load_shapes
+            .each_ref()
+            .map(|m| m.map(|v| C64::new(v, 0.0)));
         for l in 1..bins - 1 {
             let column = |c: usize| amplitudes[c].column(l).into_owned();
             let (au, aw) = (column(0), column(1));
             if au.iter().chain(aw.iter()).all(|a| a.norm_sqr() == 0.0) {
                 continue;
             }
-            let q = self.load_shapes[0].map(|v| C64::new(v, 0.0)) * au
-                + self.load_shapes[1].map(|v| C64::new(v, 0.0)) * aw;
+            let q = &shapes[0] * au + &shapes[1] * aw;
             let rows = self.output_response(l as f64 * df)?;
             let response = rows * q;
             for (r, h) in half.iter_mut().enumerate() {

@@ -60,6 +60,7 @@ pub fn run_realizations(
         ));
     };
     let start_s = turbulence.statistics_start_s;
+    let layout = crate::assembly::AeroelasticSystem::new(bridge, array, 0.0).layout;
     (0..realizations)
         .into_par_iter()
         .map(|k| {
@@ -67,7 +68,6 @@ pub fn run_realizations(
                 .with_realization(k)
                 .recording_states();
             let result = simulator.run(speed_m_s, false, None)?;
-            let layout = crate::assembly::AeroelasticSystem::new(bridge, array, 0.0).layout;
             let states = result.states.as_ref().filter(|_| !result.summary.diverged);
             let statistics =
                 states.map(|s| RunStatistics::of(s, layout, array, &bridge.scales, start_s));
@@ -129,6 +129,11 @@ pub fn aggregate(realizations: &[Realization]) -> Vec<Aggregate> {
             }
         })
         .collect()
+}
+
+/// The aggregate of the statistic `name` (e.g. `u_quarter_m.std`), if present.
+pub fn named<'a>(over: &'a [Aggregate], name: &str) -> Option<&'a Aggregate> {
+    over.iter().find(|g| g.name == name)
 }
 
 /// The mean of the realizations' spectra (component 0: u, 1: θ), bin by bin.
