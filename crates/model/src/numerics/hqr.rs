@@ -33,75 +33,49 @@ fn sign(x: f64, y: f64) -> f64 {
     }
 }
 
-/// The eigenvalues of the upper Hessenberg matrix `h` (destroyed). Written with 1-based
-/// indices (`at!(i, j)` is h[i−1, j−1]) so that it reads line for line like the reference.
-#[allow(clippy::many_single_char_names)]
+/// 1-based access `at!(hs, n; i, j)` = h[i−1, j−1] to the column-major Hessenberg matrix of
+/// order n, so that the code reads line for line like the reference.
+macro_rules! at {
+    ($hs:ident, $n:ident; $i:expr, $j:expr) => {
+        $hs[($i - 1) + ($j - 1) * $n]
+    };
+}
+
+/// The eigenvalues of the upper Hessenberg matrix `h` (destroyed), deflating one or two roots
+/// at a time from the bottom (index `nn`) and sweeping the active block `l..=nn` otherwise.
 fn hessenberg_eigenvalues(mut h: DMatrix<f64>) -> Option<Vec<C64>> {
     let n = h.nrows();
     let hs = h.as_mut_slice();
-    macro_rules! at {
-        ($i:expr, $j:expr) => {
-            hs[($i - 1) + ($j - 1) * n]
-        };
-    }
     let mut wr = vec![0.0; n + 1];
     let mut wi = vec![0.0; n + 1];
     let mut anorm = 0.0;
     for i in 1..=n {
         for j in (i.max(2) - 1)..=n {
-            anorm += at!(i, j).abs();
+            anorm += at!(hs, n; i, j).abs();
         }
     }
     let mut nn = n;
+    // Sum of the exceptional shifts so far.
     let mut t = 0.0;
     let mut budget = 30 * n.max(10);
-    let (mut p, mut q, mut r, mut s, mut w, mut x, mut y, mut z);
     while nn >= 1 {
         let mut its = 0;
         loop {
-            // Look for a single small subdiagonal element.
-            let mut l = nn;
-            while l >= 2 {
-                s = at!(l - 1, l - 1).abs() + at!(l, l).abs();
-                if s == 0.0 {
-                    s = anorm;
-                }
-                if at!(l, l - 1).abs() + s == s {
-                    at!(l, l - 1) = 0.0;
-                    break;
-                }
-                l -= 1;
-            }
-            x = at!(nn, nn);
+            let l = small_subdiagonal(hs, n, nn, anorm);
+            let mut x = at!(hs, n; nn, nn);
             if l == nn {
                 // One root found.
                 wr[nn] = x + t;
                 wi[nn] = 0.0;
                 nn -= 1;
             } else {
-                y = at!(nn - 1, nn - 1);
-                w = at!(nn, nn - 1) * at!(nn - 1, nn);
+                let mut y = at!(hs, n; nn - 1, nn - 1);
+                let mut w = at!(hs, n; nn, nn - 1) * at!(hs, n; nn - 1, nn);
                 if l == nn - 1 {
                     // Two roots found.
-                    p = 0.5 * (y - x);
-                    q = p * p + w;
-                    z = q.abs().sqrt();
-                    x += t;
-                    if q >= 0.0 {
-                        z = p + sign(z, p);
-                        wr[nn - 1] = x + z;
-                        wr[nn] = x + z;
-                        if z != 0.0 {
-                            wr[nn] = x - w / z;
-                        }
-                        wi[nn - 1] = 0.0;
-                        wi[nn] = 0.0;
-                    } else {
-                        wr[nn - 1] = x + p;
-                        wr[nn] = x + p;
-                        wi[nn - 1] = -z;
-                        wi[nn] = z;
-                    }
+                    let (re, im) = two_roots(x, y, w, t);
+                    (wr[nn - 1], wr[nn]) = (re[0], re[1]);
+                    (wi[nn - 1], wi[nn]) = (im[0], im[1]);
                     nn = nn.saturating_sub(2);
                 } else {
                     // No roots yet: a double-shift QR sweep on rows and columns l..nn.
@@ -110,84 +84,24 @@ fn hessenberg_eigenvalues(mut h: DMatrix<f64>) -> Option<Vec<C64>> {
                     }
                     budget -= 1;
                     if its > 0 && its % EXCEPTIONAL_SHIFT_EVERY == 0 {
-                        // Exceptional shift.
                         t += x;
                         for i in 1..=nn {
-                            at!(i, i) -= x;
+                            at!(hs, n; i, i) -= x;
                         }
-                        s = at!(nn, nn - 1).abs() + at!(nn - 1, nn - 2).abs();
+                        let s = at!(hs, n; nn, nn - 1).abs() + at!(hs, n; nn - 1, nn - 2).abs();
                         x = 0.75 * s;
                         y = x;
                         w = -0.4375 * s * s;
                     }
                     its += 1;
-                    // Look for two consecutive small subdiagonal elements.
-                    let mut m = nn - 2;
-                    loop {
-                        z = at!(m, m);
-                        r = x - z;
-                        s = y - z;
-                        p = (r * s - w) / at!(m + 1, m) + at!(m, m + 1);
-                        q = at!(m + 1, m + 1) - z - r - s;
-                        r = at!(m + 2, m + 1);
-                        s = p.abs() + q.abs() + r.abs();
-                        p /= s;
-                        q /= s;
-                        r /= s;
-                        if m == l {
-                            break;
-                        }
-                        let u = at!(m, m - 1).abs() * (q.abs() + r.abs());
-                        let v =
-                            p.abs() * (at!(m - 1, m - 1).abs() + z.abs() + at!(m + 1, m + 1).abs());
-                        if u + v == v {
-                            break;
-                        }
-                        m -= 1;
-                    }
+                    let (m, pqr) = sweep_start(hs, n, l, nn, [x, y, w]);
                     for i in (m + 2)..=nn {
-                        at!(i, i - 2) = 0.0;
+                        at!(hs, n; i, i - 2) = 0.0;
                         if i != m + 2 {
-                            at!(i, i - 3) = 0.0;
+                            at!(hs, n; i, i - 3) = 0.0;
                         }
                     }
-                    // Double QR step on rows l..nn and columns m..nn.
-                    for k in m..nn {
-                        if k != m {
-                            p = at!(k, k - 1);
-                            q = at!(k + 1, k - 1);
-                            r = 0.0;
-                            if k != nn - 1 {
-                                r = at!(k + 2, k - 1);
-                            }
-                            x = p.abs() + q.abs() + r.abs();
-                            if x != 0.0 {
-                                p /= x;
-                                q /= x;
-                                r /= x;
-                            }
-                        }
-                        s = sign((p * p + q * q + r * r).sqrt(), p);
-                        if s != 0.0 {
-                            if k == m {
-                                if l != m {
-                                    at!(k, k - 1) = -at!(k, k - 1);
-                                }
-                            } else {
-                                at!(k, k - 1) = -s * x;
-                            }
-                            p += s;
-                            x = p / s;
-                            y = q / s;
-                            z = r / s;
-                            q /= p;
-                            r /= p;
-                            let three = k != nn - 1;
-                            reflect_from_left(hs, n, k, nn, three, [q, r, x, y, z]);
-                            let mmin = if nn < k + 3 { nn } else { k + 3 };
-                            reflect_from_right(hs, n, k, l..=mmin, three, [q, r, x, y, z]);
-                        }
-                    }
+                    double_qr_step(hs, n, l, m, nn, pqr);
                 }
             }
             if nn < 2 || l + 1 >= nn {
@@ -200,6 +114,116 @@ fn hessenberg_eigenvalues(mut h: DMatrix<f64>) -> Option<Vec<C64>> {
         .iter()
         .all(|v| v.re.is_finite() && v.im.is_finite())
         .then_some(values)
+}
+
+/// The row l ≤ nn where the active block starts: the lowest l with a negligible subdiagonal
+/// element h[l, l−1] (set to zero), or 1.
+fn small_subdiagonal(hs: &mut [f64], n: usize, nn: usize, anorm: f64) -> usize {
+    let mut l = nn;
+    while l >= 2 {
+        let mut s = at!(hs, n; l - 1, l - 1).abs() + at!(hs, n; l, l).abs();
+        if s == 0.0 {
+            s = anorm;
+        }
+        if at!(hs, n; l, l - 1).abs() + s == s {
+            at!(hs, n; l, l - 1) = 0.0;
+            break;
+        }
+        l -= 1;
+    }
+    l
+}
+
+/// The two eigenvalues (real parts, imaginary parts) of the trailing 2 × 2 block with
+/// diagonal x (bottom), y and off-diagonal product w, shifted back by t.
+fn two_roots(x: f64, y: f64, w: f64, t: f64) -> ([f64; 2], [f64; 2]) {
+    let p = 0.5 * (y - x);
+    let q = p * p + w;
+    let mut z = q.abs().sqrt();
+    let x = x + t;
+    if q >= 0.0 {
+        z = p + sign(z, p);
+        let second = if z != 0.0 { x - w / z } else { x + z };
+        ([x + z, second], [0.0, 0.0])
+    } else {
+        ([x + p, x + p], [-z, z])
+    }
+}
+
+/// The row m ≥ l where the double-shift sweep starts (two consecutive small subdiagonal
+/// elements) for the shifts given by x, y, w, and the first column (p, q, r) of the shifted
+/// product there, scaled to unit 1-norm.
+fn sweep_start(
+    hs: &[f64],
+    n: usize,
+    l: usize,
+    nn: usize,
+    [x, y, w]: [f64; 3],
+) -> (usize, [f64; 3]) {
+    let mut m = nn - 2;
+    loop {
+        let z = at!(hs, n; m, m);
+        let r = x - z;
+        let s = y - z;
+        let p = (r * s - w) / at!(hs, n; m + 1, m) + at!(hs, n; m, m + 1);
+        let q = at!(hs, n; m + 1, m + 1) - z - r - s;
+        let r = at!(hs, n; m + 2, m + 1);
+        let s = p.abs() + q.abs() + r.abs();
+        let (p, q, r) = (p / s, q / s, r / s);
+        if m == l {
+            return (m, [p, q, r]);
+        }
+        let u = at!(hs, n; m, m - 1).abs() * (q.abs() + r.abs());
+        let v =
+            p.abs() * (at!(hs, n; m - 1, m - 1).abs() + z.abs() + at!(hs, n; m + 1, m + 1).abs());
+        if u + v == v {
+            return (m, [p, q, r]);
+        }
+        m -= 1;
+    }
+}
+
+/// The double QR step on rows l..nn and columns m..nn, chasing the bulge started by the
+/// column (p, q, r) with one 3 × 3 (last: 2 × 2) reflector per k.
+fn double_qr_step(hs: &mut [f64], n: usize, l: usize, m: usize, nn: usize, [p0, q0, r0]: [f64; 3]) {
+    let (mut p, mut q, mut r) = (p0, q0, r0);
+    let mut x = 0.0;
+    for k in m..nn {
+        if k != m {
+            p = at!(hs, n; k, k - 1);
+            q = at!(hs, n; k + 1, k - 1);
+            r = 0.0;
+            if k != nn - 1 {
+                r = at!(hs, n; k + 2, k - 1);
+            }
+            x = p.abs() + q.abs() + r.abs();
+            if x != 0.0 {
+                p /= x;
+                q /= x;
+                r /= x;
+            }
+        }
+        let s = sign((p * p + q * q + r * r).sqrt(), p);
+        if s != 0.0 {
+            if k == m {
+                if l != m {
+                    at!(hs, n; k, k - 1) = -at!(hs, n; k, k - 1);
+                }
+            } else {
+                at!(hs, n; k, k - 1) = -s * x;
+            }
+            p += s;
+            x = p / s;
+            let y = q / s;
+            let z = r / s;
+            q /= p;
+            r /= p;
+            let three = k != nn - 1;
+            reflect_from_left(hs, n, k, nn, three, [q, r, x, y, z]);
+            let mmin = if nn < k + 3 { nn } else { k + 3 };
+            reflect_from_right(hs, n, k, l..=mmin, three, [q, r, x, y, z]);
+        }
+    }
 }
 
 /// The double-shift reflector P = I − [x y z]ᵀ[1 q r] applied from the left to rows k, k+1
