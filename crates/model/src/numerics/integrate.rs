@@ -267,143 +267,196 @@ fn drive<S: OdeSystem, M: Scheme>(
     settings: &Settings,
     mut observer: impl FnMut(&StepView) -> StepControl,
 ) -> (Stats, Option<Stop>) {
-    let n = system.dim();
-    assert_eq!(y.len(), n, "state dimension");
-    let mut m = M::new(n);
-    let mut y_new = vec![0.0; n];
-    let mut y_switch = vec![0.0; n];
-    let mut stats = Stats::default();
-    let mut t = t0;
-    system.rhs(t, y, m.start());
-    stats.rhs_evaluations += 1;
-    let mut h = if settings.h_initial > 0.0 {
-        settings.h_initial
-    } else {
-        let f0 = m.start().to_vec();
-        initial_step(
-            system,
-            t,
-            y,
-            &f0,
-            settings,
-            M::ORDER,
-            &mut y_switch,
-            &mut y_new,
-            &mut stats,
-        )
-    };
-    h = h.min(settings.h_max).max(settings.h_min);
+    assert_eq!(y.len(), system.dim(), "state dimension");
+    let (mut run, mut h) = Stepping::<M>::start(system, t0, y, settings);
     let ctl = M::CONTROLLER;
-    let mut facold: f64 = 1e-4;
     let mut last_rejected = false;
-    if system.after_step(y, None) {
-        system.rhs(t, y, m.start());
-        stats.rhs_evaluations += 1;
-    }
     loop {
+        let t = run.t;
         if t >= t_end {
-            return (stats, None);
+            return (run.stats, None);
         }
-        if stats.accepted_steps + stats.rejected_steps >= settings.max_steps {
-            return (stats, Some(Stop::StepBudget { t }));
+        if run.stats.accepted_steps + run.stats.rejected_steps >= settings.max_steps {
+            return (run.stats, Some(Stop::StepBudget { t }));
         }
         let last = t + h >= t_end;
         if last {
             h = t_end - t;
         }
-        let err = m.attempt(system, t, y, h, settings, &mut y_new);
-        stats.rhs_evaluations += M::TRIAL_EVALUATIONS;
+        let err = run.m.attempt(system, t, y, h, settings, &mut run.y_new);
+        run.stats.rhs_evaluations += M::TRIAL_EVALUATIONS;
         if !err.is_finite() {
-            return (stats, Some(Stop::NonFinite { t }));
+            return (run.stats, Some(Stop::NonFinite { t }));
         }
         let fac11 = err.powf(ctl.expo);
-        let fac = (fac11 / facold.powf(ctl.beta) / ctl.safe).clamp(ctl.grow, ctl.shrink);
+        let fac = (fac11 / run.facold.powf(ctl.beta) / ctl.safe).clamp(ctl.grow, ctl.shrink);
         let mut h_new = h / fac;
         if err <= 1.0 {
-            m.accept(system, t, y, h, &y_new);
-            stats.rhs_evaluations += M::ACCEPT_EVALUATIONS;
             let t_trial = if last { t_end } else { t + h };
-            let trial = StepView {
-                t_old: t,
-                t_new: t_trial,
-                h,
-                y_new: &y_new,
-                dense: m.dense(),
-            };
-            let switch = system.locate_switch(&trial);
-            if let Some((ts, which)) = switch {
-                if ts > t && ts < t_trial {
-                    // A switch inside the step: the frozen regime is right on [t, ts], so the
-                    // step's dense output is accurate there. Accept the step up to ts from it,
-                    // apply the switch and restart (one extra evaluation, no step thrown away).
-                    trial.interpolate_all(ts, &mut y_switch);
-                    stats.switch_landings += 1;
-                    facold = err.max(1e-4);
-                    stats.accepted_steps += 1;
-                    let t_old = t;
-                    t = ts;
-                    y.copy_from_slice(&y_switch);
-                    system.after_step(y, Some(which));
-                    system.rhs(t, y, m.start());
-                    stats.rhs_evaluations += 1;
-                    let view = StepView {
-                        t_old,
-                        t_new: t,
-                        h,
-                        y_new: y,
-                        dense: m.dense(),
-                    };
-                    if let StepControl::Stop(reason) = observer(&view) {
-                        return (stats, Some(Stop::Observer(reason)));
-                    }
+            match run.accept(system, y, h, t_trial, err, &mut observer) {
+                Err(stop) => return (run.stats, Some(stop)),
+                Ok(Accepted::AtSwitch) => {
                     last_rejected = false;
                     h = h_new.min(settings.h_max);
                     if h < settings.h_min {
-                        return (stats, Some(Stop::StepTooSmall { t, h }));
+                        return (run.stats, Some(Stop::StepTooSmall { t: run.t, h }));
                     }
                     continue;
                 }
+                Ok(Accepted::Whole) => {
+                    if last_rejected {
+                        h_new = h_new.min(h);
+                    }
+                    last_rejected = false;
+                }
             }
-            facold = err.max(1e-4);
-            stats.accepted_steps += 1;
-            let t_old = t;
-            t = t_trial;
-            y.copy_from_slice(&y_new);
-            m.advance();
-            // A switch at the end of the step (a system that deferred its switches there) is
-            // applied now; one outside the step is left to the next.
-            let at_end = switch
-                .filter(|&(ts, _)| ts == t_trial)
-                .map(|(_, which)| which);
-            if system.after_step(y, at_end)
-                && !(at_end.is_some() && system.patch_derivative(y, m.start()))
-            {
-                system.rhs(t, y, m.start());
-                stats.rhs_evaluations += 1;
-            }
-            let view = StepView {
-                t_old,
-                t_new: t,
-                h: t - t_old,
-                y_new: y,
-                dense: m.dense(),
-            };
-            if let StepControl::Stop(reason) = observer(&view) {
-                return (stats, Some(Stop::Observer(reason)));
-            }
-            if last_rejected {
-                h_new = h_new.min(h);
-            }
-            last_rejected = false;
         } else {
             h_new = h / (fac11 / ctl.safe).min(ctl.shrink);
-            stats.rejected_steps += 1;
+            run.stats.rejected_steps += 1;
             last_rejected = true;
         }
         h = h_new.min(settings.h_max);
         // (A short last step that reaches t_end proposes a short next one: not an error.)
-        if h < settings.h_min && t < t_end {
-            return (stats, Some(Stop::StepTooSmall { t, h }));
+        if h < settings.h_min && run.t < t_end {
+            return (run.stats, Some(Stop::StepTooSmall { t: run.t, h }));
+        }
+    }
+}
+
+/// The stepping loop's state between steps: the scheme's stages, two scratch states, the
+/// counters, the time and the controller's memory of the last accepted error.
+struct Stepping<M> {
+    m: M,
+    y_new: Vec<f64>,
+    y_switch: Vec<f64>,
+    stats: Stats,
+    t: f64,
+    facold: f64,
+}
+
+/// How an accepted step ended.
+enum Accepted {
+    /// At a switch inside the step (the rest of the step is redone in the new regime).
+    AtSwitch,
+    /// At the end of the step.
+    Whole,
+}
+
+impl<M: Scheme> Stepping<M> {
+    /// The loop at t0: f(t0, y0) evaluated, the first step size chosen (given or Hairer's
+    /// heuristic, clamped to [h_min, h_max]) and the system's after-step hook applied to y0.
+    fn start<S: OdeSystem>(
+        system: &mut S,
+        t0: f64,
+        y: &mut [f64],
+        settings: &Settings,
+    ) -> (Self, f64) {
+        let n = system.dim();
+        let mut run = Stepping {
+            m: M::new(n),
+            y_new: vec![0.0; n],
+            y_switch: vec![0.0; n],
+            stats: Stats::default(),
+            t: t0,
+            facold: 1e-4,
+        };
+        system.rhs(t0, y, run.m.start());
+        run.stats.rhs_evaluations += 1;
+        let h = if settings.h_initial > 0.0 {
+            settings.h_initial
+        } else {
+            let f0 = run.m.start().to_vec();
+            initial_step(
+                system,
+                t0,
+                y,
+                &f0,
+                settings,
+                M::ORDER,
+                &mut run.y_switch,
+                &mut run.y_new,
+                &mut run.stats,
+            )
+        };
+        if system.after_step(y, None) {
+            system.rhs(t0, y, run.m.start());
+            run.stats.rhs_evaluations += 1;
+        }
+        (run, h.min(settings.h_max).max(settings.h_min))
+    }
+
+    /// Accepts the step of size h to `t_trial` whose solution `attempt` left in `y_new`
+    /// (error norm `err` ≤ 1): up to a switch inside it if the system locates one, else whole;
+    /// then the system's hook and the observer, whose stop ends the run.
+    fn accept<S: OdeSystem>(
+        &mut self,
+        system: &mut S,
+        y: &mut [f64],
+        h: f64,
+        t_trial: f64,
+        err: f64,
+        observer: &mut impl FnMut(&StepView) -> StepControl,
+    ) -> Result<Accepted, Stop> {
+        let t = self.t;
+        self.m.accept(system, t, y, h, &self.y_new);
+        self.stats.rhs_evaluations += M::ACCEPT_EVALUATIONS;
+        let trial = StepView {
+            t_old: t,
+            t_new: t_trial,
+            h,
+            y_new: &self.y_new,
+            dense: self.m.dense(),
+        };
+        let switch = system.locate_switch(&trial);
+        self.facold = err.max(1e-4);
+        self.stats.accepted_steps += 1;
+        if let Some((ts, which)) = switch.filter(|&(ts, _)| ts > t && ts < t_trial) {
+            // A switch inside the step: the frozen regime is right on [t, ts], so the step's
+            // dense output is accurate there. Accept the step up to ts from it, apply the
+            // switch and restart (one extra evaluation, no step thrown away).
+            trial.interpolate_all(ts, &mut self.y_switch);
+            self.stats.switch_landings += 1;
+            self.t = ts;
+            y.copy_from_slice(&self.y_switch);
+            system.after_step(y, Some(which));
+            system.rhs(ts, y, self.m.start());
+            self.stats.rhs_evaluations += 1;
+            let view = StepView {
+                t_old: t,
+                t_new: ts,
+                h,
+                y_new: y,
+                dense: self.m.dense(),
+            };
+            return match observer(&view) {
+                StepControl::Stop(reason) => Err(Stop::Observer(reason)),
+                StepControl::Continue => Ok(Accepted::AtSwitch),
+            };
+        }
+        self.t = t_trial;
+        y.copy_from_slice(&self.y_new);
+        self.m.advance();
+        // A switch at the end of the step (a system that deferred its switches there) is
+        // applied now; one outside the step is left to the next.
+        let at_end = switch
+            .filter(|&(ts, _)| ts == t_trial)
+            .map(|(_, which)| which);
+        if system.after_step(y, at_end)
+            && !(at_end.is_some() && system.patch_derivative(y, self.m.start()))
+        {
+            system.rhs(t_trial, y, self.m.start());
+            self.stats.rhs_evaluations += 1;
+        }
+        let view = StepView {
+            t_old: t,
+            t_new: t_trial,
+            h: t_trial - t,
+            y_new: y,
+            dense: self.m.dense(),
+        };
+        match observer(&view) {
+            StepControl::Stop(reason) => Err(Stop::Observer(reason)),
+            StepControl::Continue => Ok(Accepted::Whole),
         }
     }
 }
