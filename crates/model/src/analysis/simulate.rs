@@ -5,16 +5,17 @@
 //! bound), reported with its time and wind speed — never as NaN.
 
 use crate::absorber::AbsorberArray;
-use crate::assembly::AeroelasticSystem;
+use crate::assembly::{AeroelasticSystem, Layout};
 use crate::bridge::Bridge;
 use crate::config::SimulationSettings;
 use crate::error::{ModelError, Result};
 use crate::integrate::{
-    integrate_with, OdeSystem, RungeKuttaPair, Settings, StepControl, StepView, Stop,
+    integrate_with, OdeSystem, RungeKuttaPair, Settings, Stats, StepControl, StepView, Stop,
 };
 use crate::response::{AmplitudeWindows, ClusterResponse, EnergyBalance};
 use crate::step_observers::{DivergenceCheck, QuarterOutputs, RunEnd, Sampler, StrokeTracker};
 use crate::turning_points::TurningPoints;
+use crate::units::Scales;
 
 const DEG: f64 = 180.0 / std::f64::consts::PI;
 use serde::Serialize;
@@ -181,6 +182,103 @@ pub struct Simulator<'a> {
     record_states: bool,
 }
 
+/// What a run's step observer keeps: the amplitude windows, the largest strokes, the sampled
+/// history and D = ∫|u̇(l/4)| dt̂ (nondimensional: the total variation of u(l/4) over the
+/// accepted steps, from their ends and the turning points inside them), and how it ended.
+struct Observed {
+    layout: Layout,
+    quarter: QuarterOutputs,
+    divergence_check: DivergenceCheck,
+    /// Start of the amplitude window (nondimensional).
+    amplitude_start: f64,
+    windows: AmplitudeWindows,
+    strokes: StrokeTracker,
+    sampler: Sampler,
+    traveled: f64,
+    t_last: f64,
+    ended: Option<RunEnd>,
+}
+
+impl Observed {
+    /// Observes the accepted step `v`: ends the run when `interrupt` is set, the state left its
+    /// bounds or `watch` abandons it; otherwise updates D, the amplitudes, strokes and samples.
+    fn step(
+        &mut self,
+        v: &StepView,
+        sc: &Scales,
+        array: &AbsorberArray,
+        interrupt: Option<&AtomicBool>,
+        watch: Option<&mut &mut dyn FnMut(&RunProgress) -> bool>,
+    ) -> StepControl {
+        self.t_last = v.t_new;
+        let layout = self.layout;
+        let mut end = |e: RunEnd| {
+            let words = match &e {
+                RunEnd::Interrupted => "interrupted".to_string(),
+                RunEnd::Abandoned => "abandoned".to_string(),
+                RunEnd::Diverged(why) => why.clone(),
+            };
+            self.ended = Some(e);
+            StepControl::Stop(words)
+        };
+        if interrupt.is_some_and(|flag| flag.load(Ordering::Relaxed)) {
+            return end(RunEnd::Interrupted);
+        }
+        let y = v.y_new;
+        if y[..layout.dynamic()].iter().any(|a| !a.is_finite()) {
+            return end(RunEnd::Diverged("the state became non-finite".into()));
+        }
+        let u_quarter = self.quarter.u();
+        let u_turns = TurningPoints::find(v, &u_quarter, DECK_SUBINTERVALS);
+        let u_old = u_quarter.value_at(v, v.t_old);
+        let traveled_old = self.traveled;
+        self.traveled += u_turns.variation(u_old, v.t_new, u_quarter.of(y));
+        if let Some(why) = self.divergence_check.check(y, sc) {
+            return end(RunEnd::Diverged(why));
+        }
+        record_amplitudes(
+            &mut self.windows,
+            v,
+            &self.quarter,
+            &u_turns,
+            self.amplitude_start,
+            sc,
+        );
+        self.strokes.observe(v, array, layout);
+        if let Some(w) = watch {
+            let progress = RunProgress {
+                time_s: sc.seconds(v.t_new),
+                traveled_m: sc.metres(self.traveled),
+                max_stroke: &self.strokes.strokes,
+                length_m: sc.length_m,
+                squares: self.sampler.squares,
+            };
+            if w(&progress) {
+                return end(RunEnd::Abandoned);
+            }
+        }
+        self.sampler
+            .sample_step(v, &self.quarter, &mut self.windows, sc, |ts, u| {
+                traveled_old + u_turns.variation(u_old, ts, u)
+            });
+        StepControl::Continue
+    }
+}
+
+/// A run after its integration: the system and state at the end, the integrator's counters
+/// and stop, the observations, its start (wall clock) and whether the history is kept.
+struct Finished {
+    system: AeroelasticSystem,
+    x: Vec<f64>,
+    stats: Stats,
+    stop: Option<Stop>,
+    seen: Observed,
+    started: Instant,
+    record: bool,
+    /// The end time (nondimensional).
+    t_end: f64,
+}
+
 impl<'a> Simulator<'a> {
     /// Validates the settings and prepares a simulator.
     pub fn new(
@@ -327,11 +425,6 @@ impl<'a> Simulator<'a> {
         let (mut system, mut x, settings) = self.prepare(speed_m_s, initial)?;
         let layout = system.layout;
         let t_end = settings.h_max;
-        let divergence_check = DivergenceCheck::new(layout.n, sc, &self.settings);
-        let quarter = QuarterOutputs::new(layout);
-        let u_quarter = quarter.u();
-        let mut windows = AmplitudeWindows::new(t_end);
-        let mut strokes = StrokeTracker::new(self.array.clusters.len());
         let amplitude_start = 0.75 * t_end;
         let mut sampler = Sampler::new(
             sc.time(self.settings.sample_interval_s),
@@ -346,56 +439,22 @@ impl<'a> Simulator<'a> {
         if let Some(t) = &self.bridge.turbulence {
             sampler.accumulate_squares(sc.time(t.statistics_start_s));
         }
+        let quarter = QuarterOutputs::new(layout);
         sampler.start(quarter.of_state(&x), sc);
-        // D = ∫|u̇(l/4)| dt̂ (nondimensional), the total variation of u(l/4) over the accepted
-        // steps, from their ends and the turning points inside them.
-        let mut traveled = 0.0;
-        let mut t_last = 0.0;
-        let mut ended: Option<RunEnd> = None;
-        let observer = |v: &StepView| -> StepControl {
-            t_last = v.t_new;
-            let mut end = |e: RunEnd| {
-                let words = match &e {
-                    RunEnd::Interrupted => "interrupted".to_string(),
-                    RunEnd::Abandoned => "abandoned".to_string(),
-                    RunEnd::Diverged(why) => why.clone(),
-                };
-                ended = Some(e);
-                StepControl::Stop(words)
-            };
-            if interrupt.is_some_and(|flag| flag.load(Ordering::Relaxed)) {
-                return end(RunEnd::Interrupted);
-            }
-            let y = v.y_new;
-            if y[..layout.dynamic()].iter().any(|a| !a.is_finite()) {
-                return end(RunEnd::Diverged("the state became non-finite".into()));
-            }
-            let u_turns = TurningPoints::find(v, &u_quarter, DECK_SUBINTERVALS);
-            let u_old = u_quarter.value_at(v, v.t_old);
-            let traveled_old = traveled;
-            traveled += u_turns.variation(u_old, v.t_new, u_quarter.of(y));
-            if let Some(why) = divergence_check.check(y, sc) {
-                return end(RunEnd::Diverged(why));
-            }
-            record_amplitudes(&mut windows, v, &quarter, &u_turns, amplitude_start, sc);
-            strokes.observe(v, self.array, layout);
-            if let Some(w) = watch.as_mut() {
-                let progress = RunProgress {
-                    time_s: sc.seconds(v.t_new),
-                    traveled_m: sc.metres(traveled),
-                    max_stroke: &strokes.strokes,
-                    length_m: sc.length_m,
-                    squares: sampler.squares,
-                };
-                if w(&progress) {
-                    return end(RunEnd::Abandoned);
-                }
-            }
-            sampler.sample_step(v, &quarter, &mut windows, sc, |ts, u| {
-                traveled_old + u_turns.variation(u_old, ts, u)
-            });
-            StepControl::Continue
+        let mut seen = Observed {
+            layout,
+            quarter,
+            divergence_check: DivergenceCheck::new(layout.n, sc, &self.settings),
+            amplitude_start,
+            windows: AmplitudeWindows::new(t_end),
+            strokes: StrokeTracker::new(self.array.clusters.len()),
+            sampler,
+            traveled: 0.0,
+            t_last: 0.0,
+            ended: None,
         };
+        let array = self.array;
+        let observer = |v: &StepView| seen.step(v, sc, array, interrupt, watch.as_mut());
         let (stats, stop) = integrate_with(
             self.method(),
             &mut system,
@@ -405,9 +464,47 @@ impl<'a> Simulator<'a> {
             &settings,
             observer,
         );
-        if ended == Some(RunEnd::Interrupted) {
+        if seen.ended == Some(RunEnd::Interrupted) {
             return Err(ModelError::Interrupted);
         }
+        self.conclude(
+            speed_m_s,
+            Finished {
+                system,
+                x,
+                stats,
+                stop,
+                seen,
+                started,
+                record,
+                t_end,
+            },
+        )
+    }
+
+    /// The result of a finished (or abandoned, or diverged) run from what its observer saw.
+    fn conclude(&self, speed_m_s: f64, run: Finished) -> Result<SimulationResult> {
+        let Finished {
+            mut system,
+            x,
+            stats,
+            stop,
+            seen,
+            started,
+            record,
+            t_end,
+        } = run;
+        let sc = &self.bridge.scales;
+        let layout = system.layout;
+        let Observed {
+            windows,
+            strokes,
+            sampler,
+            traveled,
+            t_last,
+            ended,
+            ..
+        } = seen;
         let t_reached = match &stop {
             Some(Stop::StepTooSmall { t, .. } | Stop::StepBudget { t } | Stop::NonFinite { t }) => {
                 *t
