@@ -511,6 +511,46 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
         }
     }
 
+    /// A step of arclength `ds` from `last` whose tangent turns by at most 30°.
+    fn step_turning_little(
+        &mut self,
+        last: &BranchPoint,
+        ds: f64,
+    ) -> Result<(BranchPoint, usize), Failure> {
+        match self.step_from(last, ds) {
+            Ok((p, it)) if self.dot(&p.tangent, &last.tangent) >= 30f64.to_radians().cos() => {
+                Ok((p, it))
+            }
+            Ok(_) => Err(Failure("the tangent turned by more than 30°".into())),
+            Err(f) => Err(f),
+        }
+    }
+
+    /// The point on the parameter bound `bound` between `last` and `point` (beyond it), solved
+    /// at fixed parameter from the linear interpolation.
+    fn land_on_bound(
+        &mut self,
+        last: &BranchPoint,
+        point: &BranchPoint,
+        bound: f64,
+    ) -> Result<BranchPoint, EndReason> {
+        self.problem.set_reference(&last.u, last.p, None);
+        let frac = (bound - last.p) / (point.p - last.p);
+        let mut guess: Vec<f64> = last
+            .u
+            .iter()
+            .zip(&point.u)
+            .map(|(a, b)| a + frac * (b - a))
+            .collect();
+        guess.push(bound);
+        self.solve_fixed(&guess, &last.tangent).map_err(|f| {
+            EndReason::StepTooSmall(format!(
+                "cannot place the last point on the range bound {bound}: {}",
+                f.0
+            ))
+        })
+    }
+
     /// Continues a branch from `start`. `observe` sees every accepted point (special points
     /// included) and may stop the branch; `interrupt` (Ctrl-C) ends it with the points so far.
     pub fn run(
@@ -545,14 +585,7 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
                 ds = ds.min(s.max_parameter_step / tp);
             }
             ds = ds.clamp(s.ds_min, s.ds_max);
-            let next = match self.step_from(&last, ds) {
-                Ok((p, it)) if self.dot(&p.tangent, &last.tangent) >= 30f64.to_radians().cos() => {
-                    Ok((p, it))
-                }
-                Ok(_) => Err(Failure("the tangent turned by more than 30°".into())),
-                Err(f) => Err(f),
-            };
-            let (mut point, iterations) = match next {
+            let (mut point, iterations) = match self.step_turning_little(&last, ds) {
                 Ok(v) => v,
                 Err(f) => {
                     if ds <= s.ds_min * (1.0 + 1e-12) {
@@ -574,22 +607,10 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
                 None
             };
             if let Some(bound) = beyond {
-                self.problem.set_reference(&last.u, last.p, None);
-                let frac = (bound - last.p) / (point.p - last.p);
-                let mut guess: Vec<f64> = last
-                    .u
-                    .iter()
-                    .zip(&point.u)
-                    .map(|(a, b)| a + frac * (b - a))
-                    .collect();
-                guess.push(bound);
-                match self.solve_fixed(&guess, &last.tangent) {
+                match self.land_on_bound(&last, &point, bound) {
                     Ok(p) => point = p,
-                    Err(f) => {
-                        end = Some(EndReason::StepTooSmall(format!(
-                            "cannot place the last point on the range bound {bound}: {}",
-                            f.0
-                        )));
+                    Err(why) => {
+                        end = Some(why);
                         break;
                     }
                 }
@@ -627,13 +648,7 @@ impl<'a, P: ZeroProblem> Continuation<'a, P> {
                 end = Some(EndReason::ParameterRange);
                 break;
             }
-            ds = if iterations <= 5 {
-                1.5 * ds
-            } else if iterations >= 8 {
-                0.7 * ds
-            } else {
-                ds
-            };
+            ds = adapted_step(ds, iterations);
         }
         Ok(Branch {
             points,
@@ -827,4 +842,16 @@ fn crossing_at(
         _ => 0.5 * (before.p + after.p),
     };
     (kind, p)
+}
+
+/// The next arclength step after a corrector that took `iterations` Newton iterations: longer
+/// after ≤ 5, shorter after ≥ 8.
+fn adapted_step(ds: f64, iterations: usize) -> f64 {
+    if iterations <= 5 {
+        1.5 * ds
+    } else if iterations >= 8 {
+        0.7 * ds
+    } else {
+        ds
+    }
 }
