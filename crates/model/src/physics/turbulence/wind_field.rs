@@ -187,23 +187,79 @@ pub fn coherence_cholesky(
     l
 }
 
+/// Range checks of the generator's inputs (the configuration layer reports bad values to the
+/// user; these catch a caller that bypassed it).
+fn debug_check(spec: &WindFieldSpec, positions_m: &[f64]) {
+    let u = spec.mean_speed_m_s;
+    debug_assert!(u > 0.0 && u.is_finite(), "mean speed {u}");
+    debug_assert!(spec.cutoff_hz > 0.0 && spec.cutoff_hz.is_finite());
+    debug_assert!(spec.duration_s > 0.0 && spec.duration_s.is_finite());
+    for c in [&spec.along, &spec.vertical] {
+        debug_assert!(c.intensity >= 0.0 && c.intensity.is_finite(), "{c:?}");
+        debug_assert!(
+            c.length_scale_m > 0.0 && c.length_scale_m.is_finite(),
+            "{c:?}"
+        );
+        debug_assert!(c.decay >= 0.0 && c.decay.is_finite(), "{c:?}");
+    }
+    debug_assert!(positions_m.iter().all(|x| x.is_finite()));
+}
+
+/// Per component (u, w): whether it is generated (σ = 0 leaves exact zeros), the half
+/// amplitudes √(2 S(f_l) Δf)/2 for l = 1..=N_f, and the coherence rate C Δf / U
+/// (ρ = exp(−rate · l · Δx)).
+fn component_constants(
+    spec: &WindFieldSpec,
+    df: f64,
+    n_f: usize,
+) -> ([bool; 2], [Vec<f64>; 2], [f64; 2]) {
+    let u = spec.mean_speed_m_s;
+    let mut active = [false; 2];
+    let mut half_amplitude = [vec![0.0; n_f], vec![0.0; n_f]];
+    let mut rate = [0.0; 2];
+    for (c, (component, cs)) in [
+        (Component::Along, &spec.along),
+        (Component::Vertical, &spec.vertical),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let sigma = cs.intensity * u;
+        active[c] = sigma > 0.0 && n_f > 0;
+        rate[c] = cs.decay * df / u;
+        for (l, a) in half_amplitude[c].iter_mut().enumerate() {
+            let f = (l + 1) as f64 * df;
+            let s = spec.component_psd(component, f);
+            *a = 0.5 * (2.0 * s * df).sqrt();
+        }
+    }
+    (active, half_amplitude, rate)
+}
+
+/// One step of the exact Markov (Cholesky) recursion to the next point, a1 = C Δx Δf / U:
+/// B_l ← ρ_l B_l + √(1 − ρ_l²) ξ_l with a fresh random phasor ξ_l. a_l = l a_1 and
+/// ρ_l = exp(−a_l) = r^l by repeated products (relative rounding ≤ l ε); √(1 − ρ²) by
+/// `innovation` while a < 1/4, where 1 − ρ² would cancel.
+fn markov_step(b: &mut [Complex<f64>], rng: &mut Xoshiro256PlusPlus, a1: f64) {
+    let r = (-a1).exp();
+    let mut rho = 1.0;
+    for (l, b) in b.iter_mut().enumerate() {
+        rho *= r;
+        let a = a1 * (l + 1) as f64;
+        let s = if a < 0.25 {
+            innovation(a)
+        } else {
+            ((1.0 - rho) * (1.0 + rho)).sqrt()
+        };
+        *b = *b * rho + random_phasor(rng) * s;
+    }
+}
+
 impl WindField {
     /// Generates the field at `positions_m` (span coordinates in m, distinct, any order; the
     /// field is reported in the caller's order). See the module doc for the method.
     pub fn generate(spec: &WindFieldSpec, positions_m: &[f64]) -> WindField {
-        let u = spec.mean_speed_m_s;
-        debug_assert!(u > 0.0 && u.is_finite(), "mean speed {u}");
-        debug_assert!(spec.cutoff_hz > 0.0 && spec.cutoff_hz.is_finite());
-        debug_assert!(spec.duration_s > 0.0 && spec.duration_s.is_finite());
-        for c in [&spec.along, &spec.vertical] {
-            debug_assert!(c.intensity >= 0.0 && c.intensity.is_finite(), "{c:?}");
-            debug_assert!(
-                c.length_scale_m > 0.0 && c.length_scale_m.is_finite(),
-                "{c:?}"
-            );
-            debug_assert!(c.decay >= 0.0 && c.decay.is_finite(), "{c:?}");
-        }
-        debug_assert!(positions_m.iter().all(|x| x.is_finite()));
+        debug_check(spec, positions_m);
 
         let grid = Grid::new(spec.cutoff_hz, spec.duration_s);
         let df = 1.0 / grid.period_s;
@@ -228,29 +284,11 @@ impl WindField {
         // Per component: whether it is generated (σ = 0 leaves exact zeros), the half
         // amplitudes √(2 S(f_l) Δf)/2, the coherence rate C Δf / U (ρ = exp(−rate · l · Δx))
         // and the recursion state B_k(f_l) of the current point, l = 1..=N_f.
-        let mut active = [false; 2];
-        let mut half_amplitude = [vec![0.0; n_f], vec![0.0; n_f]];
-        let mut rate = [0.0; 2];
+        let (active, half_amplitude, rate) = component_constants(spec, df, n_f);
         let mut b = [
             vec![Complex::new(0.0, 0.0); n_f],
             vec![Complex::new(0.0, 0.0); n_f],
         ];
-        for (c, (component, cs)) in [
-            (Component::Along, &spec.along),
-            (Component::Vertical, &spec.vertical),
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            let sigma = cs.intensity * u;
-            active[c] = sigma > 0.0 && n_f > 0;
-            rate[c] = cs.decay * df / u;
-            for (l, a) in half_amplitude[c].iter_mut().enumerate() {
-                let f = (l + 1) as f64 * df;
-                let s = spec.component_psd(component, f);
-                *a = 0.5 * (2.0 * s * df).sqrt();
-            }
-        }
 
         let mut planner = RealFftPlanner::<f64>::new();
         let fft = planner.plan_fft_inverse(m);
@@ -272,24 +310,7 @@ impl WindField {
                     let (b, rng) = (&mut b[c], &mut rngs[c]);
                     match previous {
                         None => b.iter_mut().for_each(|b| *b = random_phasor(rng)),
-                        Some(x_prev) => {
-                            // a_l = C Δx f_l / U = l a_1 and ρ_l = exp(−a_l) = r^l by
-                            // repeated products (relative rounding ≤ l ε); √(1 − ρ²) by
-                            // `innovation` while a < 1/4, where 1 − ρ² would cancel.
-                            let a1 = rate[c] * (x - x_prev);
-                            let r = (-a1).exp();
-                            let mut rho = 1.0;
-                            for (l, b) in b.iter_mut().enumerate() {
-                                rho *= r;
-                                let a = a1 * (l + 1) as f64;
-                                let s = if a < 0.25 {
-                                    innovation(a)
-                                } else {
-                                    ((1.0 - rho) * (1.0 + rho)).sqrt()
-                                };
-                                *b = *b * rho + random_phasor(rng) * s;
-                            }
-                        }
+                        Some(x_prev) => markov_step(b, rng, rate[c] * (x - x_prev)),
                     }
                     // The inverse FFT uses its input as scratch: refill every bin.
                     spectrum.fill(Complex::new(0.0, 0.0));
