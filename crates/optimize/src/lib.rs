@@ -20,8 +20,9 @@
 //! Layout, one folder per layer: [`problem`] (what is optimized), [`search`] (how),
 //! [`persist`] (checkpoints and locks), [`workflow`] (studies, batches, reports, charts) and
 //! [`cluster`] (Slurm, status); every module is also re-exported at the root. The library
-//! draws nothing on the terminal and exits no process: progress goes through
-//! [`progress_display`], errors are classified by [`error_class`].
+//! prints nothing and exits no process: progress, news and the text of results go to the
+//! caller's [`monitor::Monitor`], which also says when to stop; long runs return outcome
+//! enums; errors are classified by [`error_class`].
 
 pub mod cluster;
 pub mod error_class;
@@ -37,9 +38,7 @@ pub use persist::checkpoint;
 pub(crate) use persist::folder_lock;
 pub use problem::{linear_objective, objective, robustness, space, study, tuning};
 pub(crate) use search::progress;
-pub use search::{
-    cmaes, evaluator, progress_display, seed_designs, simplex, solver, staged, swarm,
-};
+pub use search::{cmaes, evaluator, monitor, seed_designs, simplex, solver, staged, swarm};
 pub use workflow::{
     batch, best_design_check, cell_evaluation, chart, chart_cells, chart_invariants,
     document_check, mass_bracket, report, size_report, size_spec, size_verification, sizing,

@@ -49,7 +49,7 @@ fn study(dir: &Path, bundled: &str, edit: impl FnOnce(&mut Value)) -> PathBuf {
 }
 
 fn run(p: &PreparedStudy, out: &Path) -> StudyResult {
-    match run_study(p, out, true, true, &NEVER).unwrap() {
+    match run_study(p, out, true, &NEVER).unwrap() {
         Outcome::Finished { result, .. } | Outcome::AlreadyFinished(result) => *result,
         Outcome::Interrupted { .. } => panic!("interrupted"),
     }

@@ -8,11 +8,11 @@
 //! A resumed run regenerates exactly the same points (the solver state and its random
 //! generator are restored bit for bit), finds them in the journal and takes their costs.
 
+use crate::monitor::Monitor;
 use crate::objective::{Status, StudyObjective};
 use argmin::core::Error;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// What a solver needs from the problem: costs of several points at once, each told the value
@@ -50,7 +50,7 @@ pub struct Interrupted;
 pub struct Evaluator<'a, O> {
     objective: &'a O,
     journal: Journal,
-    stop: &'static AtomicBool,
+    monitor: &'static dyn Monitor,
     early_abandonment: bool,
     /// Called after every evaluation (progress).
     on_evaluation: Arc<dyn Fn() + Send + Sync>,
@@ -60,14 +60,14 @@ impl<'a, O: StudyObjective> Evaluator<'a, O> {
     pub fn new(
         objective: &'a O,
         journal: Journal,
-        stop: &'static AtomicBool,
+        monitor: &'static dyn Monitor,
         early_abandonment: bool,
         on_evaluation: Arc<dyn Fn() + Send + Sync>,
     ) -> Self {
         Evaluator {
             objective,
             journal,
-            stop,
+            monitor,
             early_abandonment,
             on_evaluation,
         }
@@ -102,7 +102,7 @@ impl<'a, O: StudyObjective> Evaluator<'a, O> {
             (self.on_evaluation)();
             return Some(e.cost);
         }
-        if self.stop.load(Ordering::SeqCst) {
+        if self.monitor.should_stop() {
             return None;
         }
         let e = self.objective.evaluate_below(x, threshold);

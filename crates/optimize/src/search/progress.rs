@@ -1,12 +1,12 @@
-//! Progress of a study run, counted in objective evaluations (the unit of work): a progress
-//! bar on a terminal (drawn by the program's [`crate::progress_display`]), one plain line per
-//! solver iteration otherwise (log files, cluster jobs).
+//! Progress of a study run, counted in objective evaluations (the unit of work), reported to
+//! the run's [`Monitor`]: its bar if it draws one (a terminal), otherwise one progress line per
+//! solver iteration (log files, cluster jobs).
 //!
 //! The estimate of the remaining time is the wall time per evaluation of this session times
 //! the evaluations left, so it neither jumps between redraws nor counts resumed work as done
 //! in no time; the elapsed time includes the sessions before a resume.
 
-use crate::progress_display::Bar;
+use crate::monitor::{Bar, Monitor};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
@@ -21,25 +21,20 @@ pub struct SearchProgress {
     /// Wall time of the sessions before this one (s).
     elapsed_before: f64,
     bar: Option<Box<dyn Bar>>,
-    plain: bool,
+    monitor: &'static dyn Monitor,
 }
 
 impl SearchProgress {
     /// A reporter for `planned` evaluations of which `done` were made by earlier sessions
-    /// that took `elapsed_before` seconds; `quiet` reports nothing.
+    /// that took `elapsed_before` seconds, reported to `monitor`.
     pub fn new(
         name: &str,
         planned: u64,
         done: u64,
         elapsed_before: f64,
-        quiet: bool,
+        monitor: &'static dyn Monitor,
     ) -> SearchProgress {
-        let bar = if quiet {
-            None
-        } else {
-            crate::progress_display::bar(name, "evaluations", planned.max(done), done)
-        };
-        let plain = !quiet && bar.is_none();
+        let bar = monitor.bar(name, "evaluations", planned.max(done), done);
         SearchProgress {
             name: name.to_string(),
             planned: planned.max(done),
@@ -48,7 +43,7 @@ impl SearchProgress {
             started: Instant::now(),
             elapsed_before,
             bar,
-            plain,
+            monitor,
         }
     }
 
@@ -95,8 +90,9 @@ impl SearchProgress {
         );
         if let Some(b) = &self.bar {
             b.set_message(text);
-        } else if self.plain {
-            eprintln!("{}: {text}, {done}/{} evaluations", self.name, self.planned);
+        } else {
+            let line = format!("{}: {text}, {done}/{} evaluations", self.name, self.planned);
+            self.monitor.progress(&line);
         }
     }
 
@@ -133,7 +129,7 @@ mod tests {
     /// as done in no time.
     #[test]
     fn remaining_time_ignores_resumed_work() {
-        let p = SearchProgress::new("t", 100, 50, 10.0, true);
+        let p = SearchProgress::new("t", 100, 50, 10.0, &crate::monitor::Silent);
         assert!(p.remaining().is_none());
         std::thread::sleep(std::time::Duration::from_millis(20));
         p.evaluation();

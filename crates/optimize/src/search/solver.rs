@@ -17,6 +17,7 @@ use crate::checkpoint::{
     Termination,
 };
 use crate::evaluator::{Evaluator, Interrupted, Journal};
+use crate::monitor::Monitor;
 use crate::objective::{Ledger, StudyObjective};
 use crate::progress::SearchProgress;
 use crate::simplex::{NelderMead, SimplexState};
@@ -30,7 +31,6 @@ use rand_xoshiro::rand_core::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
 /// The best point of a state.
@@ -54,7 +54,7 @@ impl BestPoint for SwarmState {
 pub(crate) fn guard<S>(inner: S, ctx: &RunContext, ledger: &Arc<Ledger>, max: u64) -> Guarded<S> {
     Guarded {
         inner,
-        stop: ctx.stop,
+        monitor: ctx.monitor,
         ledger: ledger.clone(),
         max_evaluations: max,
     }
@@ -63,7 +63,7 @@ pub(crate) fn guard<S>(inner: S, ctx: &RunContext, ledger: &Arc<Ledger>, max: u6
 /// A solver with a stop guard (interrupt flag, evaluation budget) checked between iterations.
 pub struct Guarded<S> {
     pub inner: S,
-    stop: &'static AtomicBool,
+    monitor: &'static dyn Monitor,
     ledger: Arc<Ledger>,
     max_evaluations: u64,
 }
@@ -76,7 +76,7 @@ impl<S: Serialize + serde::de::DeserializeOwned + Clone> Checkpointable for Guar
     fn with_core(&self, core: S) -> Self {
         Guarded {
             inner: core,
-            stop: self.stop,
+            monitor: self.monitor,
             ledger: self.ledger.clone(),
             max_evaluations: self.max_evaluations,
         }
@@ -98,7 +98,7 @@ where
         self.inner.next_iter(problem, state)
     }
     fn terminate(&mut self, state: &I) -> TerminationStatus {
-        if self.stop.load(Ordering::SeqCst) {
+        if self.monitor.should_stop() {
             return TerminationStatus::Terminated(TerminationReason::Interrupt);
         }
         if self.max_evaluations > 0 && self.ledger.counts().evaluations >= self.max_evaluations {
@@ -189,13 +189,12 @@ impl<I: State<Float = f64> + BestPoint> Observe<I> for RunObserver {
 pub struct RunContext {
     pub checkpoint_path: PathBuf,
     pub config_hash: String,
-    pub stop: &'static AtomicBool,
+    /// Progress goes to it, and it says when to stop.
+    pub monitor: &'static dyn Monitor,
     /// Called with every improved best (coordinates, cost): e.g. writes `best_so_far.json`.
     pub on_best: BestCallback,
     /// Starting points for the swarm's first particles (normalized coordinates).
     pub seeds: Vec<Vec<f64>>,
-    /// Reports nothing when true.
-    pub quiet: bool,
     /// SearchProgress name (the study).
     pub name: String,
     /// Formats a cost for the progress lines (unit of the objective).
@@ -436,7 +435,7 @@ pub fn run<O: StudyObjective>(
         planned_evaluations(settings, dim),
         ledger.counts().evaluations,
         elapsed_before,
-        ctx.quiet,
+        ctx.monitor,
     ));
     let elapsed: Arc<dyn Fn() -> f64 + Send + Sync> = {
         let p = progress.clone();
@@ -449,7 +448,7 @@ pub fn run<O: StudyObjective>(
     let evaluator = Evaluator::new(
         objective,
         journal.clone(),
-        ctx.stop,
+        ctx.monitor,
         settings.early_abandonment,
         tick,
     );

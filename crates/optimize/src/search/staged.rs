@@ -190,7 +190,7 @@ impl Run<'_> {
             spec.planned,
             ledger.counts().evaluations,
             self.clock.elapsed(),
-            self.ctx.quiet,
+            self.ctx.monitor,
         ));
         let tick: Arc<dyn Fn() + Send + Sync> = {
             let p = progress.clone();
@@ -199,7 +199,7 @@ impl Run<'_> {
         let evaluator = Evaluator::new(
             objective,
             self.journal.clone(),
-            self.ctx.stop,
+            self.ctx.monitor,
             spec.early_abandonment,
             tick,
         );

@@ -4,14 +4,14 @@
 //! (`--task I`, what each Slurm array task calls) and its report written on its own
 //! (`--report-only`, what the dependent report job calls).
 
+use crate::monitor::Monitor;
 use crate::objective::Target;
 use crate::study::SearchMethod;
 use crate::study_run::{run_study, Outcome, Overrides, PreparedStudy, StudyResult};
-use crate::summary::Completion;
+use crate::summary::{interrupted_text, result_text, Completion};
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
 
 /// The batch document.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -201,8 +201,7 @@ impl Batch {
         default_target: Target,
         cli: &Overrides,
         fresh: bool,
-        quiet: bool,
-        stop: &'static AtomicBool,
+        monitor: &'static dyn Monitor,
     ) -> Result<bool> {
         let which: Vec<usize> = match task {
             Some(i) => vec![i],
@@ -215,22 +214,22 @@ impl Batch {
             let name = &self.config.studies[i].name;
             let p = self.prepare(i, default_target, cli)?;
             let out = self.study_dir(i);
-            if task.is_some() && !quiet {
-                eprintln!(
+            if task.is_some() {
+                monitor.progress(&format!(
                     "task {i} of 0-{}: study {name} into {}",
                     self.len() - 1,
                     out.display()
-                );
+                ));
             }
-            match run_study(&p, &out, fresh, quiet, stop)? {
+            match run_study(&p, &out, fresh, monitor)? {
                 Outcome::Finished { result, seconds } => {
-                    crate::summary::print_result(&result, &out, Completion::Now { seconds });
+                    monitor.output(&result_text(&result, &out, Completion::Now { seconds }));
                 }
                 Outcome::AlreadyFinished(result) => {
-                    crate::summary::print_result(&result, &out, Completion::Earlier);
+                    monitor.output(&result_text(&result, &out, Completion::Earlier));
                 }
                 Outcome::Interrupted { kept_evaluations } => {
-                    crate::summary::print_interrupted(name, &out, kept_evaluations);
+                    monitor.notice(&interrupted_text(name, &out, kept_evaluations));
                     return Ok(true);
                 }
             }
@@ -240,7 +239,12 @@ impl Batch {
 
     /// Writes `OUT/report/` from the studies' results; every study must be finished (a
     /// `result.json` of its current configuration).
-    pub fn write_report(&self, default_target: Target, cli: &Overrides, quiet: bool) -> Result<()> {
+    pub fn write_report(
+        &self,
+        default_target: Target,
+        cli: &Overrides,
+        monitor: &'static dyn Monitor,
+    ) -> Result<()> {
         let mut missing = Vec::new();
         for i in 0..self.len() {
             let p = self.prepare(i, default_target, cli)?;
@@ -264,7 +268,7 @@ impl Batch {
             &self.root.join("report"),
             1200.0,
             self.config.report_sweep,
-            quiet,
+            monitor,
         )?;
         Ok(())
     }

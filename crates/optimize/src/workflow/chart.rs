@@ -25,6 +25,7 @@
 
 use crate::cell_evaluation::{evaluate_design, DesignEvaluation};
 use crate::chart_invariants::{invariant_rows, violations, CellRow};
+use crate::monitor::Monitor;
 use crate::objective::Target;
 use crate::study::{Seed, StrokeLimit};
 use crate::study_run::{run_study, Outcome, Overrides, PreparedStudy, StudyResult};
@@ -36,7 +37,6 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
 
 /// Rerun passes for violated invariants.
 const REPAIR_PASSES: usize = 3;
@@ -321,25 +321,26 @@ impl Chart {
         seed: u64,
         seeds: Vec<Seed>,
         search: bool,
-        quiet: bool,
-        stop: &'static AtomicBool,
+        monitor: &'static dyn Monitor,
     ) -> Result<Option<StudyResult>> {
         let p = self.prepare(cell, label, seed, seeds, search)?;
         let dir = self.root.join(cell.name()).join(folder);
-        Ok(match run_study(&p, &dir, false, quiet, stop)? {
+        Ok(match run_study(&p, &dir, false, monitor)? {
             Outcome::Finished { result, seconds } => {
-                if !quiet {
-                    crate::summary::print_result(
-                        &result,
-                        &dir,
-                        crate::summary::Completion::Now { seconds },
-                    );
-                }
+                monitor.progress(&crate::summary::result_text(
+                    &result,
+                    &dir,
+                    crate::summary::Completion::Now { seconds },
+                ));
                 Some(*result)
             }
             Outcome::AlreadyFinished(result) => Some(*result),
             Outcome::Interrupted { kept_evaluations } => {
-                crate::summary::print_interrupted(&p.study.name, &dir, kept_evaluations);
+                monitor.notice(&crate::summary::interrupted_text(
+                    &p.study.name,
+                    &dir,
+                    kept_evaluations,
+                ));
                 None
             }
         })
@@ -398,7 +399,7 @@ impl Chart {
 
     /// Runs (or resumes) every cell, checks the invariants (rerunning violating cells) and
     /// evaluates every optimum; `None` if interrupted.
-    pub fn run(&self, quiet: bool, stop: &'static AtomicBool) -> Result<Option<Vec<CellOutcome>>> {
+    pub fn run(&self, monitor: &'static dyn Monitor) -> Result<Option<Vec<CellOutcome>>> {
         prepare_output_dir(&self.root)?;
         if self.config.seeds.is_empty() {
             return Err(model::error::invalid(
@@ -409,24 +410,24 @@ impl Chart {
             )
             .into());
         }
-        let Some(mut cells) = self.search_cells(quiet, stop)? else {
+        let Some(mut cells) = self.search_cells(monitor)? else {
             return Ok(None);
         };
-        let Some(repairs) = self.repair(&mut cells, quiet, stop)? else {
+        let Some(repairs) = self.repair(&mut cells, monitor)? else {
             return Ok(None);
         };
         let mut done = Vec::new();
         for ((cell, runs), repairs) in cells.into_iter().zip(repairs) {
             let best = best_run(&runs);
             let dir = self.root.join(cell.name());
-            let evaluation = self.evaluate(&cell, &runs[best].result, &dir, quiet)?;
+            let evaluation = self.evaluate(&cell, &runs[best].result, &dir, monitor)?;
             let result = &runs[best].result;
             let turbulent = self.turbulent(
                 &cell.name(),
                 &result.bridge_config,
                 Some(&result.best_design),
                 &dir.join("turbulent.json"),
-                quiet,
+                monitor,
             )?;
             done.push(CellOutcome {
                 cell,
@@ -444,11 +445,7 @@ impl Chart {
 
     /// Every cell's runs (one per solver seed, or the looser limit's optimum where it is
     /// within this limit), in the run order; `None` if interrupted.
-    fn search_cells(
-        &self,
-        quiet: bool,
-        stop: &'static AtomicBool,
-    ) -> Result<Option<Vec<CellRuns>>> {
+    fn search_cells(&self, monitor: &'static dyn Monitor) -> Result<Option<Vec<CellRuns>>> {
         let mut cells: Vec<(Cell, Vec<CellRun>)> = Vec::new();
         for cell in self.run_order() {
             let mut runs = Vec::new();
@@ -460,7 +457,7 @@ impl Chart {
                 let seeds = self.seeds(&cell, &[]);
                 let seed = self.config.seeds[0];
                 let Some(result) =
-                    self.run_one(&cell, "looser", &label, seed, seeds, false, quiet, stop)?
+                    self.run_one(&cell, "looser", &label, seed, seeds, false, monitor)?
                 else {
                     return Ok(None);
                 };
@@ -483,8 +480,7 @@ impl Chart {
                     seed,
                     seeds,
                     true,
-                    quiet,
-                    stop,
+                    monitor,
                 )?
                 else {
                     return Ok(None);
@@ -506,8 +502,7 @@ impl Chart {
     fn repair(
         &self,
         cells: &mut [(Cell, Vec<CellRun>)],
-        quiet: bool,
-        stop: &'static AtomicBool,
+        monitor: &'static dyn Monitor,
     ) -> Result<Option<Vec<Vec<String>>>> {
         let mut repairs: Vec<Vec<String>> = vec![Vec::new(); cells.len()];
         let largest_yield = self.largest_yield_m(cells);
@@ -556,8 +551,7 @@ impl Chart {
                     seed,
                     seeds,
                     true,
-                    quiet,
-                    stop,
+                    monitor,
                 )?
                 else {
                     return Ok(None);
@@ -602,7 +596,7 @@ impl Chart {
         cell: &Cell,
         result: &StudyResult,
         dir: &Path,
-        quiet: bool,
+        monitor: &'static dyn Monitor,
     ) -> Result<DesignEvaluation> {
         let key = key_of(&(&result.config_hash, &self.config.evaluation))?;
         let path = dir.join("evaluation.json");
@@ -613,12 +607,10 @@ impl Chart {
                 }
             }
         }
-        if !quiet {
-            eprintln!(
-                "{}: evaluating the optimum (flutter, branch, long run, robustness)",
-                cell.name()
-            );
-        }
+        monitor.progress(&format!(
+            "{}: evaluating the optimum (flutter, branch, long run, robustness)",
+            cell.name()
+        ));
         let evaluation = evaluate_design(
             &cell.name(),
             &result.bridge_config,
@@ -644,7 +636,7 @@ impl Chart {
         config: &model::BridgeConfig,
         design: Option<&model::DesignConfig>,
         path: &Path,
-        quiet: bool,
+        monitor: &'static dyn Monitor,
     ) -> Result<Option<TurbulentEvaluation>> {
         let Some(check) = &self.config.turbulence else {
             return Ok(None);
@@ -658,12 +650,10 @@ impl Chart {
                 }
             }
         }
-        if !quiet {
-            eprintln!(
-                "{name}: in turbulent wind ({} realizations)",
-                check.realizations
-            );
-        }
+        monitor.progress(&format!(
+            "{name}: in turbulent wind ({} realizations)",
+            check.realizations
+        ));
         let evaluation = evaluate_turbulent(config, design, check, duration)?;
         write_json(
             path,
@@ -795,7 +785,7 @@ impl Chart {
             &first.result().bridge_config,
             None,
             &self.root.join("uncontrolled_turbulent.json"),
-            true,
+            &crate::monitor::Silent,
         )?;
         let md = crate::chart_report::markdown(&self.config, cells, &uncontrolled, bare.as_ref());
         write_atomic(&self.root.join("chart.md"), md.as_bytes())?;
@@ -813,9 +803,9 @@ pub enum ChartOutcome {
 }
 
 /// `optimize chart CHART`: runs, evaluates and draws.
-pub fn chart_command(path: &Path, quiet: bool, stop: &'static AtomicBool) -> Result<ChartOutcome> {
+pub fn chart_command(path: &Path, monitor: &'static dyn Monitor) -> Result<ChartOutcome> {
     let chart = Chart::load(path)?;
-    match chart.run(quiet, stop)? {
+    match chart.run(monitor)? {
         None => Ok(ChartOutcome::Interrupted),
         Some(cells) => {
             chart.write(&cells)?;
@@ -825,7 +815,8 @@ pub fn chart_command(path: &Path, quiet: bool, stop: &'static AtomicBool) -> Res
                 "wrote {}/{{chart.md, chart.svg, fig5_*.svg}}",
                 chart.root.display()
             );
-            println!("{s}");
+            s.push('\n');
+            monitor.output(&s);
             Ok(ChartOutcome::Finished)
         }
     }

@@ -1,18 +1,16 @@
 //! Progress of a phase made of independent jobs (the report's flutter analyses, time
-//! histories and sweep points): a bar when stderr is a terminal and the program installed a
-//! [`crate::progress_display`], otherwise one plain
-//! line per finished job (for log files and cluster jobs), nothing when quiet. Thread-safe, so
-//! rayon workers report as they finish.
+//! histories and sweep points), reported to the run's [`Monitor`]: its bar if it draws one,
+//! otherwise one progress line per finished job (for log files and cluster jobs). Thread-safe,
+//! so rayon workers report as they finish.
 
-use crate::progress_display::Bar;
+use crate::monitor::{Bar, Monitor};
 use std::sync::Mutex;
 use std::time::Instant;
 
 /// How progress is shown.
 enum Display {
     Bar(Box<dyn Bar>),
-    Lines,
-    Hidden,
+    Lines(&'static dyn Monitor),
 }
 
 /// Progress of `total` jobs.
@@ -26,15 +24,11 @@ pub struct JobProgress {
 }
 
 impl JobProgress {
-    /// A bar on a terminal, plain lines otherwise, nothing if `quiet`.
-    pub fn new(label: &str, total: u64, quiet: bool) -> JobProgress {
-        let display = if quiet {
-            Display::Hidden
-        } else {
-            match crate::progress_display::bar(label, "jobs", total, 0) {
-                Some(bar) => Display::Bar(bar),
-                None => Display::Lines,
-            }
+    /// The monitor's bar, or its progress lines.
+    pub fn new(label: &str, total: u64, monitor: &'static dyn Monitor) -> JobProgress {
+        let display = match monitor.bar(label, "jobs", total, 0) {
+            Some(bar) => Display::Bar(bar),
+            None => Display::Lines(monitor),
         };
         JobProgress {
             display,
@@ -55,13 +49,12 @@ impl JobProgress {
                 b.set_message(what.to_string());
                 b.inc(1);
             }
-            Display::Lines => eprintln!(
+            Display::Lines(monitor) => monitor.progress(&format!(
                 "{}: {done}/{} done, {what} ({:.0} s elapsed)",
                 self.label,
                 self.total,
                 self.started.elapsed().as_secs_f64()
-            ),
-            Display::Hidden => {}
+            )),
         }
     }
 

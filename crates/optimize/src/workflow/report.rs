@@ -3,6 +3,7 @@
 //! regenerated for the designs, and per-configuration JSON).
 
 use crate::job_progress::JobProgress;
+use crate::monitor::Monitor;
 use crate::study_run::StudyResult;
 use crate::summary;
 use crate::tuning::tune;
@@ -25,14 +26,15 @@ use std::path::{Path, PathBuf};
 /// Most candidate pair positions of `optimize tune` (span / spacing).
 pub const MAX_CANDIDATES: f64 = 10_000.0;
 
-/// `optimize tune`: LP allocation + Den Hartog tuning, compared with the paper's layout.
+/// `optimize tune`: LP allocation + Den Hartog tuning, compared with the paper's layout; the
+/// text of the result (lines for stdout).
 pub fn tune_command(
     config: &Path,
     mass_fraction: f64,
     spacing_m: f64,
     min_pairs: usize,
     out: &Path,
-) -> Result<()> {
+) -> Result<String> {
     crate::study::spec::MASS_BUDGET.check_at("--mass-fraction", mass_fraction)?;
     let spacing = model::fields::FieldSpec::new("--spacing", "m", Bound::LeftOpen(0.0, 1e4));
     spacing.check(spacing_m)?;
@@ -64,6 +66,7 @@ pub fn tune_command(
     let u1 = FlutterAnalysis::new(&bridge, &arr).lowest_flutter_speed(0.0, 100.0, 2.0)?;
     write_json(&out.join("tuned-ve.json"), &t.design)?;
     write_json(&out.join("tuning.json"), &t)?;
+    let mut s = String::new();
     let describe = |c: &model::flutter::FlutterCondition| {
         format!(
             "{:.2} m/s, {:.4} Hz, {}",
@@ -72,7 +75,8 @@ pub fn tune_command(
             c.symmetry.name()
         )
     };
-    println!(
+    writeln!(
+        s,
         "critical flutter modes of the uncontrolled bridge: {}",
         t.conditions
             .iter()
@@ -80,7 +84,7 @@ pub fn tune_command(
             .map(|(i, c)| format!("mode {}: {}", i + 1, describe(c)))
             .collect::<Vec<_>>()
             .join("; ")
-    );
+    )?;
     let ratios: Vec<String> = t
         .allocation
         .effective_ratios
@@ -88,7 +92,8 @@ pub fn tune_command(
         .enumerate()
         .map(|(i, r)| format!("mode {} {:.3e}", i + 1, r))
         .collect();
-    println!(
+    writeln!(
+        s,
         "LP allocation (clarabel, {}): the smaller modal effective mass ratio is maximized to {:.3e} ({})",
         match t.allocation.status.as_str() {
             "Solved" => "optimal",
@@ -97,10 +102,11 @@ pub fn tune_command(
         },
         t.allocation.min_effective_ratio,
         ratios.join(", ")
-    );
+    )?;
     let l = bridge.scales.length_m;
     for c in &t.clusters {
-        println!(
+        writeln!(
+            s,
             "  cluster at {:.1} m ({:.3} l): {} pairs, {:.0} kg, tuned to mode {} (μ_eff {:.3e}): f_t {:.4} Hz, ζ_t {:.4}",
             c.centre_m,
             c.centre_m / l,
@@ -110,9 +116,12 @@ pub fn tune_command(
             c.effective_mass_ratio,
             c.tuning_frequency_hz,
             c.damping_ratio
-        );
+        )?;
     }
-    println!("  (the paper's layout: clusters at 0.25 l, 0.50 l and 0.75 l, five pairs each)");
+    writeln!(
+        s,
+        "  (the paper's layout: clusters at 0.25 l, 0.50 l and 0.75 l, five pairs each)"
+    )?;
     let speed = |u: Option<f64>| match u {
         Some(u) => format!("{u:.2} m/s"),
         None => "no flutter up to 100 m/s".into(),
@@ -121,13 +130,14 @@ pub fn tune_command(
         (Some(a), Some(b)) => format!(" ({:+.1} %)", (b / a - 1.0) * 100.0),
         _ => String::new(),
     };
-    println!(
+    writeln!(
+        s,
         "flutter speed: uncontrolled {} → tuned {}{change}",
         speed(u0),
         speed(u1)
-    );
-    println!("wrote {}/{{tuned-ve.json, tuning.json}}", out.display());
-    Ok(())
+    )?;
+    writeln!(s, "wrote {}/{{tuned-ve.json, tuning.json}}", out.display())?;
+    Ok(s)
 }
 
 /// Figures of merit of one configuration.
@@ -144,13 +154,13 @@ pub struct ConfigurationReport {
 pub const REPORT_SPEEDS: [f64; 2] = [57.0, 65.0];
 
 /// `optimize report DIR...`.
-/// Progress: a bar on a terminal, one plain line per finished job otherwise, none if `quiet`.
+/// Progress (one job per flutter analysis, time history and sweep point) and the report's text go to `monitor`.
 pub fn report_command(
     dirs: &[PathBuf],
     out: &Path,
     duration_s: f64,
     sweep: bool,
-    quiet: bool,
+    monitor: &'static dyn Monitor,
 ) -> Result<()> {
     model::config::spec::DURATION.check_at("--duration", duration_s)?;
     if dirs.is_empty() {
@@ -163,7 +173,7 @@ pub fn report_command(
     }
     let results = read_results(dirs)?;
     prepare_output_dir(out)?;
-    let report = Report::new(&results, duration_s, out, sweep, quiet)?;
+    let report = Report::new(&results, duration_s, out, sweep, monitor)?;
     let (loci, runs) = report.loci_and_histories()?;
     let reports: Vec<ConfigurationReport> = report
         .configs
@@ -191,8 +201,10 @@ pub fn report_command(
     report.progress.finish();
     let md = markdown(&report.bridge, &reports, &results, sweep);
     write_atomic(&out.join("report.md"), md.as_bytes()).context("writing report.md")?;
-    println!("{md}");
-    println!("wrote {}/report.md and figures", out.display());
+    monitor.output(&format!(
+        "{md}\nwrote {}/report.md and figures\n",
+        out.display()
+    ));
     Ok(())
 }
 
@@ -243,7 +255,7 @@ impl<'o> Report<'o> {
         duration_s: f64,
         out: &'o Path,
         sweep: bool,
-        quiet: bool,
+        monitor: &'static dyn Monitor,
     ) -> Result<Report<'o>> {
         let mut cfg = results[0].bridge_config.clone();
         cfg.simulation.duration_s = duration_s;
@@ -268,7 +280,7 @@ impl<'o> Report<'o> {
             bridge,
             configs,
             arrays,
-            progress: JobProgress::new("report", total as u64, quiet),
+            progress: JobProgress::new("report", total as u64, monitor),
             out,
         })
     }

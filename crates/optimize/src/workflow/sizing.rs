@@ -28,6 +28,7 @@
 
 use crate::chart_cells::{mass_label, Law};
 use crate::mass_bracket::{next_mass, Next, TriedLevel};
+use crate::monitor::Monitor;
 use crate::objective::Target;
 use crate::size_spec::SizeSpec;
 use crate::size_verification::{verify, Verification};
@@ -37,7 +38,6 @@ use anyhow::{Context, Result};
 use model::io::{prepare_output_dir, write_json};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
 
 /// One law sized nominally or robustly.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -340,14 +340,17 @@ impl Sizing {
         study: &Path,
         dir: &Path,
         overrides: &Overrides,
-        quiet: bool,
-        stop: &'static AtomicBool,
+        monitor: &'static dyn Monitor,
     ) -> Result<Option<StudyResult>> {
         let p = PreparedStudy::load(study, Target::PostFlutter, overrides)?;
-        Ok(match run_study(&p, dir, false, quiet, stop)? {
+        Ok(match run_study(&p, dir, false, monitor)? {
             Outcome::Finished { result, .. } | Outcome::AlreadyFinished(result) => Some(*result),
             Outcome::Interrupted { kept_evaluations } => {
-                crate::summary::print_interrupted(&p.study.name, dir, kept_evaluations);
+                monitor.notice(&crate::summary::interrupted_text(
+                    &p.study.name,
+                    dir,
+                    kept_evaluations,
+                ));
                 None
             }
         })
@@ -362,8 +365,7 @@ impl Sizing {
         attempt: u32,
         extra_seeds: Vec<Seed>,
         done: &[VariantAnswer],
-        quiet: bool,
-        stop: &'static AtomicBool,
+        monitor: &'static dyn Monitor,
     ) -> Result<Option<Level>> {
         let attempt_dir = |root: PathBuf| match attempt {
             0 => root,
@@ -383,26 +385,23 @@ impl Sizing {
         let study = self.level_study(variant, mass, seeds)?;
         let study_path = dir.join("study.json");
         write_json(&study_path, &study)?;
-        if !quiet {
-            eprintln!(
-                "{}: {} at {} % of the deck mass{}",
-                self.spec.name,
-                variant.label(),
-                crate::chart_cells::trim(100.0 * mass),
-                if attempt > 0 {
-                    format!(" (rerun {attempt}: a lower mass achieved more)")
-                } else {
-                    String::new()
-                }
-            );
-        }
+        monitor.progress(&format!(
+            "{}: {} at {} % of the deck mass{}",
+            self.spec.name,
+            variant.label(),
+            crate::chart_cells::trim(100.0 * mass),
+            if attempt > 0 {
+                format!(" (rerun {attempt}: a lower mass achieved more)")
+            } else {
+                String::new()
+            }
+        ));
         let linear_dir = dir.join("linear");
         let only_linear = Overrides {
             nonlinear_evaluations: Some(0),
             ..Overrides::default()
         };
-        let Some(linear) = self.run_step(&study_path, &linear_dir, &only_linear, quiet, stop)?
-        else {
+        let Some(linear) = self.run_step(&study_path, &linear_dir, &only_linear, monitor)? else {
             return Ok(None);
         };
         let required = self.spec.requirement.flutter_speed_m_s;
@@ -430,8 +429,7 @@ impl Sizing {
                 linear_stage_from: Some(linear_dir.join("result.json")),
                 ..Overrides::default()
             };
-            let Some(searched) = self.run_step(&study_path, &search_dir, &full, quiet, stop)?
-            else {
+            let Some(searched) = self.run_step(&study_path, &search_dir, &full, monitor)? else {
                 return Ok(None);
             };
             stage = LevelStage::Nonlinear;
@@ -550,8 +548,7 @@ impl Sizing {
         &self,
         variant: Variant,
         done: &[VariantAnswer],
-        quiet: bool,
-        stop: &'static AtomicBool,
+        monitor: &'static dyn Monitor,
     ) -> Result<Option<VariantAnswer>> {
         let spec = &self.spec;
         let required = spec.requirement.flutter_speed_m_s;
@@ -583,22 +580,19 @@ impl Sizing {
                 Next::Try(m) => {
                     let mut all = done.to_vec();
                     all.push(answer.clone());
-                    let Some(level) = self.level(variant, m, attempt, extra, &all, quiet, stop)?
-                    else {
+                    let Some(level) = self.level(variant, m, attempt, extra, &all, monitor)? else {
                         return Ok(None);
                     };
-                    if !quiet {
-                        eprintln!(
-                            "  {} % ({:.0} t): {}",
-                            crate::chart_cells::trim(100.0 * m),
-                            level.mass_kg / 1000.0,
-                            if level.feasible {
-                                "feasible".to_string()
-                            } else {
-                                format!("not feasible: {}", level.reasons.join("; "))
-                            }
-                        );
-                    }
+                    monitor.progress(&format!(
+                        "  {} % ({:.0} t): {}",
+                        crate::chart_cells::trim(100.0 * m),
+                        level.mass_kg / 1000.0,
+                        if level.feasible {
+                            "feasible".to_string()
+                        } else {
+                            format!("not feasible: {}", level.reasons.join("; "))
+                        }
+                    ));
                     answer.levels.push(level);
                 }
                 Next::Found { least_feasible } => {
@@ -635,8 +629,7 @@ impl Sizing {
     pub fn run(
         &self,
         only: Option<Law>,
-        quiet: bool,
-        stop: &'static AtomicBool,
+        monitor: &'static dyn Monitor,
     ) -> Result<Option<SizeResult>> {
         prepare_output_dir(&self.root)?;
         let mut answers: Vec<VariantAnswer> = Vec::new();
@@ -648,7 +641,7 @@ impl Sizing {
             variants.splice(0..0, self.variants(Some(Law::Viscoelastic)));
         }
         for variant in variants {
-            let Some(a) = self.size_variant(variant, &answers, quiet, stop)? else {
+            let Some(a) = self.size_variant(variant, &answers, monitor)? else {
                 return Ok(None);
             };
             write_json(&self.root.join(variant.name()).join("answer.json"), &a)?;
@@ -714,8 +707,7 @@ pub fn size_command(
     path: &Path,
     out: Option<&Path>,
     only: Option<Law>,
-    quiet: bool,
-    stop: &'static AtomicBool,
+    monitor: &'static dyn Monitor,
 ) -> Result<SizeOutcome> {
     let sizing = Sizing::load(path, out)?;
     if let Some(law) = only {
@@ -729,22 +721,25 @@ pub fn size_command(
             .into());
         }
     }
-    match sizing.run(only, quiet, stop)? {
+    match sizing.run(only, monitor)? {
         None => Ok(SizeOutcome::Interrupted),
         Some(result) => {
-            print!("{}", crate::size_report::summary(&result));
-            if only.is_some() && sizing.spec.laws.len() > 1 {
-                println!(
+            let wrote = if only.is_some() && sizing.spec.laws.len() > 1 {
+                format!(
                     "wrote {}/{{<law>/answer.json, best_design_<law>.json}}; run without --law \
                      for size.json, size.md and front.svg (finished laws are read back)",
                     sizing.root.display()
-                );
+                )
             } else {
-                println!(
+                format!(
                     "wrote {}/{{size.json, size.md, front.svg, best_design_*.json}}",
                     sizing.root.display()
-                );
-            }
+                )
+            };
+            monitor.output(&format!(
+                "{}{wrote}\n",
+                crate::size_report::summary(&result)
+            ));
             Ok(SizeOutcome::Finished)
         }
     }

@@ -3,6 +3,7 @@
 //! `result.json` (deterministic: no timings) and `best_design.json` (a design `aeroelastic` accepts).
 
 use crate::checkpoint::{read_matching, RunRecord};
+use crate::monitor::Monitor;
 use crate::objective::{
     BridgeObjective, Evaluation, LedgerCounts, ObjectiveParts, Status, StudyObjective, Target,
 };
@@ -16,7 +17,6 @@ use model::{Bridge, BridgeConfig};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 /// Command-line choices that override the study document.
@@ -341,8 +341,7 @@ pub fn run_study(
     p: &PreparedStudy,
     out: &Path,
     fresh: bool,
-    quiet: bool,
-    stop: &'static AtomicBool,
+    monitor: &'static dyn Monitor,
 ) -> Result<Outcome> {
     prepare_output_dir(out)?;
     let _lock = crate::folder_lock::FolderLock::acquire(out)?; // held until this run returns
@@ -365,14 +364,14 @@ pub fn run_study(
             }
         }
     }
-    if let (Some(doc), false) = (&resumed, quiet) {
-        eprintln!(
+    if let Some(doc) = &resumed {
+        monitor.progress(&format!(
             "{}: resuming from {} ({} phase, {} evaluations done)",
             p.study.name,
             ckpt.display(),
             doc.phase_name,
             doc.record.ledger.evaluations
-        );
+        ));
     }
     let objective = p.objective()?;
     let s = &p.study.solver;
@@ -389,14 +388,13 @@ pub fn run_study(
     let ctx = RunContext {
         checkpoint_path: ckpt,
         config_hash: p.config_hash.clone(),
-        stop,
+        monitor,
         on_best,
         seeds: p
             .seeds
             .iter()
             .map(|d| objective.space.coordinates_of(d))
             .collect(),
-        quiet,
         name: p.study.name.clone(),
         describe_cost: {
             let penalty = Some(objective.penalty());

@@ -7,6 +7,7 @@ use crate::objective::{Status, Target};
 use crate::study::Metric;
 use crate::study_run::StudyResult;
 use model::design::{ClusterConfig, LawConfig};
+use std::fmt::Write as _;
 use std::path::Path;
 
 /// Whether a study was run now or found finished in its folder.
@@ -197,39 +198,45 @@ pub fn cluster_line(c: &ClusterConfig, span_m: f64) -> String {
     )
 }
 
-/// Prints a study's result (stdout); says so when it was found finished and nothing was run.
-pub fn print_result(r: &StudyResult, out: &Path, completion: Completion) {
+/// A study's result in words (lines for stdout); says so when it was found finished and
+/// nothing was run.
+pub fn result_text(r: &StudyResult, out: &Path, completion: Completion) -> String {
     let span = r.bridge_config.deck.span_m;
+    let mut s = String::new();
     if completion == Completion::Earlier {
-        println!(
+        let _ = writeln!(
+            s,
             "{}: already finished in {} (its result.json matches this configuration): nothing was run or written; use --fresh to run it again",
             r.study,
             out.display()
         );
     }
-    println!(
+    let _ = writeln!(
+        s,
         "{} ({} target): {}",
         r.study,
         target_name(r.target),
         objective_description(r)
     );
-    match r.best_status {
-        Status::Ok => println!("  best {}", best_versus_uncontrolled(r)),
-        status => println!(
+    let _ = match r.best_status {
+        Status::Ok => writeln!(s, "  best {}", best_versus_uncontrolled(r)),
+        status => writeln!(
+            s,
             "  no acceptable design found: the best one is {} (objective {:.4e} is the penalty \
              ranking it, not a distance)",
             status_words(status),
             r.best_objective
         ),
-    }
+    };
     if let Some(v) = per_speed_values(r) {
-        println!("  per wind speed: {v}");
+        let _ = writeln!(s, "  per wind speed: {v}");
     }
     let time = match completion {
         Completion::Now { seconds } => format!(", {}", crate::progress::clock(seconds)),
         Completion::Earlier => String::new(),
     };
-    println!(
+    let _ = writeln!(
+            s,
         "  {} iterations, {} evaluations ({} diverged, {} infeasible, {} over the stroke limit, {} failed, {} stopped early because they could no longer win){time}",
         r.iterations,
         r.evaluations,
@@ -239,11 +246,11 @@ pub fn print_result(r: &StudyResult, out: &Path, completion: Completion) {
         r.failed_evaluations,
         r.abandoned_evaluations,
     );
-    println!("  optimized parameters:");
+    let _ = writeln!(s, "  optimized parameters:");
     for (k, v) in &r.best_parameters {
-        println!("    {k:<34} {}", parameter_value(k, *v, span));
+        let _ = writeln!(s, "    {k:<34} {}", parameter_value(k, *v, span));
     }
-    println!("  best design:");
+    let _ = writeln!(s, "  best design:");
     for (i, c) in r.best_design.clusters.iter().enumerate() {
         let stroke = r
             .best_strokes_m
@@ -258,14 +265,16 @@ pub fn print_result(r: &StudyResult, out: &Path, completion: Completion) {
                 format!("; largest stroke {s:.2} m{limit}")
             })
             .unwrap_or_default();
-        println!("    {}. {}{stroke}", i + 1, cluster_line(c, span));
+        let _ = writeln!(s, "    {}. {}{stroke}", i + 1, cluster_line(c, span));
     }
     if let Completion::Now { .. } = completion {
-        println!(
+        let _ = writeln!(
+            s,
             "wrote {}/{{result.json, best_design.json, best_so_far.json, checkpoint.json}}",
             out.display()
         );
     }
+    s
 }
 
 /// What an evaluation status means, in words.
@@ -281,9 +290,9 @@ pub fn status_words(s: Status) -> &'static str {
     }
 }
 
-/// Prints what an interrupted run kept (stderr): the checkpoint and how many evaluations of the
+/// What an interrupted run kept, in a line: the checkpoint and how many evaluations of the
 /// unfinished iteration it holds, or that nothing could be kept.
-pub fn print_interrupted(study: &str, out: &Path, kept_evaluations: usize) {
+pub fn interrupted_text(study: &str, out: &Path, kept_evaluations: usize) -> String {
     let ckpt = out.join("checkpoint.json");
     if ckpt.exists() {
         let partial = if kept_evaluations > 0 {
@@ -291,12 +300,12 @@ pub fn print_interrupted(study: &str, out: &Path, kept_evaluations: usize) {
         } else {
             String::new()
         };
-        eprintln!(
+        format!(
             "{study}: interrupted; checkpoint {}{partial}; rerun the same command to resume",
             ckpt.display()
-        );
+        )
     } else {
-        eprintln!("{study}: interrupted before any evaluation finished; nothing was kept");
+        format!("{study}: interrupted before any evaluation finished; nothing was kept")
     }
 }
 

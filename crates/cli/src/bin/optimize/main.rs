@@ -24,14 +24,15 @@ use clap::{Args, Parser, Subcommand};
 use optimize::objective::Target;
 use optimize::study::SearchMethod;
 use optimize::study_run::{run_study, Outcome, Overrides, PreparedStudy};
-use optimize::summary::Completion;
+use optimize::summary::{interrupted_text, result_text, Completion};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
+use terminal_monitor::monitor;
 
 mod cluster;
 mod stop_signals;
-mod terminal_progress;
+mod terminal_monitor;
 
 #[derive(Parser)]
 #[command(
@@ -244,28 +245,36 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     install_ctrlc();
     stop_signals::install();
-    terminal_progress::install();
     let result = match cli.command {
         Some(Command::Tune(a)) => whole("--min-pairs", Some(a.min_pairs), Some(MIN_PAIRS))
             .and_then(|pairs| {
                 let pairs = pairs.unwrap_or(1) as usize;
                 optimize::report::tune_command(&a.config, a.mass_fraction, a.spacing, pairs, &a.out)
-                    .map(|()| 0)
+                    .map(|text| {
+                        print!("{text}");
+                        0
+                    })
             }),
-        Some(Command::Report(a)) => {
-            optimize::report::report_command(&a.dirs, &a.out, a.duration, !a.no_sweep, a.quiet)
-                .map(|()| 0)
-        }
+        Some(Command::Report(a)) => optimize::report::report_command(
+            &a.dirs,
+            &a.out,
+            a.duration,
+            !a.no_sweep,
+            monitor(a.quiet),
+        )
+        .map(|()| 0),
         Some(Command::Slurm(a)) => cluster::slurm_command(a),
         Some(Command::Status(a)) => cluster::status_command(a),
         Some(Command::Chart(a)) => stop_signals::stoppable(|| {
-            optimize::chart::chart_command(&a.chart, a.quiet, &STOP).map(|outcome| match outcome {
-                optimize::chart::ChartOutcome::Finished => 0,
-                optimize::chart::ChartOutcome::Interrupted => stop_signals::stopped_code(),
-            })
+            optimize::chart::chart_command(&a.chart, monitor(a.quiet)).map(
+                |outcome| match outcome {
+                    optimize::chart::ChartOutcome::Finished => 0,
+                    optimize::chart::ChartOutcome::Interrupted => stop_signals::stopped_code(),
+                },
+            )
         }),
         Some(Command::Size(a)) => stop_signals::stoppable(|| {
-            optimize::sizing::size_command(&a.spec, a.out.as_deref(), a.law, a.quiet, &STOP).map(
+            optimize::sizing::size_command(&a.spec, a.out.as_deref(), a.law, monitor(a.quiet)).map(
                 |outcome| match outcome {
                     optimize::sizing::SizeOutcome::Finished => 0,
                     optimize::sizing::SizeOutcome::Interrupted => stop_signals::stopped_code(),
@@ -321,7 +330,7 @@ fn run_command(a: RunArgs) -> Result<u8> {
         if !a.report_only {
             let task = batch.task(a.task, std::env::var("SLURM_ARRAY_TASK_ID").ok())?;
             let interrupted = stop_signals::stoppable(|| {
-                batch.run_studies(task, a.target, &o, a.fresh, a.quiet, &STOP)
+                batch.run_studies(task, a.target, &o, a.fresh, monitor(a.quiet))
             })?;
             if interrupted {
                 return Ok(stop_signals::stopped_code());
@@ -330,7 +339,7 @@ fn run_command(a: RunArgs) -> Result<u8> {
                 return Ok(0);
             }
         }
-        batch.write_report(a.target, &o, a.quiet)?;
+        batch.write_report(a.target, &o, monitor(a.quiet))?;
         return Ok(0);
     }
     let Some(study) = &a.study else {
@@ -351,19 +360,25 @@ fn run_command(a: RunArgs) -> Result<u8> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("out/optimize").join(&p.study.name));
     let bridge_path = optimize::study::StudyConfig::resolve(study, &p.study.bridge);
-    match stop_signals::stoppable(|| run_study(&p, &out, a.fresh, a.quiet, &STOP))? {
+    match stop_signals::stoppable(|| run_study(&p, &out, a.fresh, monitor(a.quiet)))? {
         Outcome::Finished { result, seconds } => {
-            optimize::summary::print_result(&result, &out, Completion::Now { seconds });
+            print!(
+                "{}",
+                result_text(&result, &out, Completion::Now { seconds })
+            );
             print_check(&result, &bridge_path, &out)?;
             Ok(0)
         }
         Outcome::AlreadyFinished(result) => {
-            optimize::summary::print_result(&result, &out, Completion::Earlier);
+            print!("{}", result_text(&result, &out, Completion::Earlier));
             print_check(&result, &bridge_path, &out)?;
             Ok(0)
         }
         Outcome::Interrupted { kept_evaluations } => {
-            optimize::summary::print_interrupted(&p.study.name, &out, kept_evaluations);
+            eprintln!(
+                "{}",
+                interrupted_text(&p.study.name, &out, kept_evaluations)
+            );
             Ok(stop_signals::stopped_code())
         }
     }
