@@ -362,6 +362,41 @@ impl BridgeObjective {
         Ok(speed.unwrap_or(f.to_m_s))
     }
 
+    /// With the continued LCO metric, the stable orbit's u(l/4) amplitude and strokes at each
+    /// post-flutter speed, solved once for all speeds (`None` where there is no stable orbit,
+    /// and at every speed for the other metrics: the transient is run there instead).
+    fn continued_amplitudes(
+        &self,
+        bridge: &Bridge,
+        array: &AbsorberArray,
+    ) -> Vec<Option<(f64, Vec<f64>)>> {
+        let speeds = &self.post_flutter.speeds_m_s;
+        if self.post_flutter.metric != Metric::LcoAmplitudeContinued {
+            return vec![None; speeds.len()];
+        }
+        let options = LcoOptions {
+            from_m_s: self.flutter.from_m_s,
+            ..LcoOptions::with_simulation(&self.simulation)
+        };
+        match stable_lco_amplitudes(bridge, array, speeds, &options) {
+            Ok(c) => c
+                .amplitudes
+                .iter()
+                .map(|a| {
+                    a.u_amplitude_m().map(|u| {
+                        let strokes = a
+                            .stable_cycle
+                            .as_ref()
+                            .map(|c| c.max_stroke_m.clone())
+                            .unwrap_or_default();
+                        (u, strokes)
+                    })
+                })
+                .collect(),
+            Err(_) => vec![None; speeds.len()],
+        }
+    }
+
     /// The post-flutter cost of `array` (see the module documentation), stopping as soon as
     /// it is known to exceed `threshold`.
     fn post_flutter_below(
@@ -382,35 +417,8 @@ impl BridgeObjective {
         let rms = self.post_flutter.metric == Metric::BuffetingRms;
         let realizations = self.realizations();
         let per_speed = realizations as f64;
-        // Continued amplitudes: solved once for all speeds; a speed without a stable orbit
-        // falls back to the transient below.
         let speeds = &self.post_flutter.speeds_m_s;
-        let continued: Vec<Option<(f64, Vec<f64>)>> =
-            if self.post_flutter.metric == Metric::LcoAmplitudeContinued {
-                let options = LcoOptions {
-                    from_m_s: self.flutter.from_m_s,
-                    ..LcoOptions::with_simulation(&self.simulation)
-                };
-                match stable_lco_amplitudes(bridge, array, speeds, &options) {
-                    Ok(c) => c
-                        .amplitudes
-                        .iter()
-                        .map(|a| {
-                            a.u_amplitude_m().map(|u| {
-                                let strokes = a
-                                    .stable_cycle
-                                    .as_ref()
-                                    .map(|c| c.max_stroke_m.clone())
-                                    .unwrap_or_default();
-                                (u, strokes)
-                            })
-                        })
-                        .collect(),
-                    Err(_) => vec![None; speeds.len()],
-                }
-            } else {
-                vec![None; speeds.len()]
-            };
+        let continued = self.continued_amplitudes(bridge, array);
         let penalty = self.penalty();
         // The speeds are run from the highest down: the largest contributions to the sum come
         // first, so that an evaluation that cannot win is abandoned as early as possible. The

@@ -73,6 +73,103 @@ pub struct DesignSpace {
     span_m: f64,
 }
 
+/// Checks that variable `i` (`v`) may set its parameter on cluster `c` — no other variable sets
+/// it, no clash of the design file's and the engineer's parameters, a law that has it — and
+/// records the assignment in `set`.
+fn check_assignment(
+    i: usize,
+    v: &Variable,
+    c: usize,
+    set: &mut Vec<(Parameter, usize)>,
+    base: &DesignConfig,
+) -> Result<()> {
+    if set.contains(&(v.parameter, c)) {
+        return Err(invalid(
+            format!("variables[{i}]"),
+            format!("{} of cluster {c}", v.parameter.name()),
+            "-",
+            "each parameter of a cluster set by one variable only",
+        ));
+    }
+    set.push((v.parameter, c));
+    let clash = |p: Parameter| {
+        (p.engineer() && v.parameter.replaced_by_engineer())
+            || (p.replaced_by_engineer() && v.parameter.engineer())
+    };
+    if let Some((other, _)) = set.iter().find(|(p, k)| *k == c && clash(*p)) {
+        return Err(invalid(
+            format!("variables[{i}].parameter"),
+            v.parameter.name(),
+            "-",
+            format!(
+                "not together with {} on cluster {c}: use the design file's \
+                 parameters (tuning_frequency_hz, damping_ratio, \
+                 post_yield_stiffness_ratio, hardening_ratio) or the engineer's \
+                 (post_yield_frequency_hz, pre_to_post_frequency_ratio, \
+                 post_yield_damping_ratio, hardening_stroke_m)",
+                other.name()
+            ),
+        ));
+    }
+    if v.parameter.engineer() {
+        if let LawConfig::Hysteretic {
+            post_yield_stiffness_ratio,
+            ..
+        } = base.clusters[c].law
+        {
+            if post_yield_stiffness_ratio <= 0.0 {
+                return Err(invalid(
+                    format!("base_design.clusters[{c}].law.post_yield_stiffness_ratio"),
+                    post_yield_stiffness_ratio,
+                    "-",
+                    "> 0 when the study searches the engineer parameters (k_b = 0 has no post-yield frequency)",
+                ));
+            }
+        }
+    }
+    if v.parameter.hysteretic_only()
+        && matches!(base.clusters[c].law, LawConfig::Viscoelastic { .. })
+    {
+        return Err(invalid(
+            format!("variables[{i}].parameter"),
+            v.parameter.name(),
+            "-",
+            format!("a parameter of cluster {c}'s law (viscoelastic: tuning_frequency_hz, damping_ratio)"),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks the mirrored pairs of cluster indices against the `nc` clusters and the dimensions:
+/// a mirrored cluster is set only together with its original.
+fn check_mirrors(mirror: &[[usize; 2]], dims: &[Dimension], nc: usize) -> Result<()> {
+    for (k, &[a, b]) in mirror.iter().enumerate() {
+        if a >= nc || b >= nc || a == b {
+            return Err(invalid(
+                format!("mirror[{k}]"),
+                format!("[{a}, {b}]"),
+                "-",
+                format!("two different cluster indices below {nc}"),
+            ));
+        }
+        if let Some(d) = dims
+            .iter()
+            .find(|d| d.clusters.contains(&b) && !d.clusters.contains(&a))
+        {
+            return Err(invalid(
+                format!("mirror[{k}]"),
+                format!("[{a}, {b}]"),
+                "-",
+                format!(
+                    "cluster {b} mirrors cluster {a}: {} may set it only together with cluster {a}",
+                    d.label
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 impl DesignSpace {
     /// Builds and checks the space of `study` around `base` on `bridge`.
     pub fn new(study: &StudyConfig, base: DesignConfig, bridge: &Bridge) -> Result<DesignSpace> {
@@ -98,60 +195,7 @@ impl DesignSpace {
                 .map_err(|e| invalid(format!("variables[{i}].clusters"), e.0, "-", e.1))?;
             for g in groups {
                 for &c in &g {
-                    if set.contains(&(v.parameter, c)) {
-                        return Err(invalid(
-                            format!("variables[{i}]"),
-                            format!("{} of cluster {c}", v.parameter.name()),
-                            "-",
-                            "each parameter of a cluster set by one variable only",
-                        ));
-                    }
-                    set.push((v.parameter, c));
-                    let clash = |p: Parameter| {
-                        (p.engineer() && v.parameter.replaced_by_engineer())
-                            || (p.replaced_by_engineer() && v.parameter.engineer())
-                    };
-                    if let Some((other, _)) = set.iter().find(|(p, k)| *k == c && clash(*p)) {
-                        return Err(invalid(
-                            format!("variables[{i}].parameter"),
-                            v.parameter.name(),
-                            "-",
-                            format!(
-                                "not together with {} on cluster {c}: use the design file's \
-                                 parameters (tuning_frequency_hz, damping_ratio, \
-                                 post_yield_stiffness_ratio, hardening_ratio) or the engineer's \
-                                 (post_yield_frequency_hz, pre_to_post_frequency_ratio, \
-                                 post_yield_damping_ratio, hardening_stroke_m)",
-                                other.name()
-                            ),
-                        ));
-                    }
-                    if v.parameter.engineer() {
-                        if let LawConfig::Hysteretic {
-                            post_yield_stiffness_ratio,
-                            ..
-                        } = base.clusters[c].law
-                        {
-                            if post_yield_stiffness_ratio <= 0.0 {
-                                return Err(invalid(
-                                    format!("base_design.clusters[{c}].law.post_yield_stiffness_ratio"),
-                                    post_yield_stiffness_ratio,
-                                    "-",
-                                    "> 0 when the study searches the engineer parameters (k_b = 0 has no post-yield frequency)",
-                                ));
-                            }
-                        }
-                    }
-                    if v.parameter.hysteretic_only()
-                        && matches!(base.clusters[c].law, LawConfig::Viscoelastic { .. })
-                    {
-                        return Err(invalid(
-                            format!("variables[{i}].parameter"),
-                            v.parameter.name(),
-                            "-",
-                            format!("a parameter of cluster {c}'s law (viscoelastic: tuning_frequency_hz, damping_ratio)"),
-                        ));
-                    }
+                    check_assignment(i, v, c, &mut set, &base)?;
                 }
                 let label = match &v.clusters {
                     ClusterSelection::Keyword(SelectionKeyword::All) => "all".to_string(),
@@ -171,30 +215,7 @@ impl DesignSpace {
                 });
             }
         }
-        for (k, &[a, b]) in study.mirror.iter().enumerate() {
-            if a >= nc || b >= nc || a == b {
-                return Err(invalid(
-                    format!("mirror[{k}]"),
-                    format!("[{a}, {b}]"),
-                    "-",
-                    format!("two different cluster indices below {nc}"),
-                ));
-            }
-            if let Some(d) = dims
-                .iter()
-                .find(|d| d.clusters.contains(&b) && !d.clusters.contains(&a))
-            {
-                return Err(invalid(
-                    format!("mirror[{k}]"),
-                    format!("[{a}, {b}]"),
-                    "-",
-                    format!(
-                        "cluster {b} mirrors cluster {a}: {} may set it only together with cluster {a}",
-                        d.label
-                    ),
-                ));
-            }
-        }
+        check_mirrors(&study.mirror, &dims, nc)?;
         Ok(DesignSpace {
             base,
             dims,

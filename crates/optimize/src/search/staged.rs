@@ -34,7 +34,7 @@ use crate::checkpoint::{
 use crate::cmaes::{CmaEs, CmaesSettings, CmaesState, RestartFrom};
 use crate::evaluator::{Evaluator, Interrupted, Journal};
 use crate::linear_objective::{LinearCriterion, LinearObjective};
-use crate::objective::{BridgeObjective, StudyObjective, Target};
+use crate::objective::{BridgeObjective, Ledger, StudyObjective, Target};
 use crate::progress::SearchProgress;
 use crate::seed_designs::{diverse, nonlinear_forms};
 use crate::solver::{
@@ -178,31 +178,14 @@ struct Run<'c> {
 }
 
 impl Run<'_> {
-    fn phase<O: StudyObjective>(&self, objective: &O, spec: PhaseSpec) -> Result<PhaseEnd, Error> {
-        let ledger = objective.ledger().clone();
+    /// The checkpoint of phase `spec` (the study objective's counts in `ledger`) and the
+    /// record at its start (what an interruption before its first iteration keeps).
+    fn checkpoint_file(
+        &self,
+        spec: &PhaseSpec,
+        ledger: &Arc<Ledger>,
+    ) -> (JsonCheckpoint, RunRecord) {
         let linear = spec.phase == StagedPhase::Linear;
-        let label = match spec.phase {
-            StagedPhase::Linear => format!("{} (linear stage)", self.ctx.name),
-            _ => self.ctx.name.clone(),
-        };
-        let progress = Arc::new(SearchProgress::new(
-            &label,
-            spec.planned,
-            ledger.counts().evaluations,
-            self.clock.elapsed(),
-            self.ctx.monitor,
-        ));
-        let tick: Arc<dyn Fn() + Send + Sync> = {
-            let p = progress.clone();
-            Arc::new(move || p.evaluation())
-        };
-        let evaluator = Evaluator::new(
-            objective,
-            self.journal.clone(),
-            self.ctx.monitor,
-            spec.early_abandonment,
-            tick,
-        );
         let record_at_start = {
             let mut r = self.record.lock().expect("record lock").clone();
             r.ledger = if linear { r.ledger } else { ledger.counts() };
@@ -230,7 +213,18 @@ impl Run<'_> {
             // The study objective's counts stay those of the record (none yet).
             file.ledger.restore(record_at_start.ledger);
         }
-        let observer = RunObserver {
+        (file, record_at_start)
+    }
+
+    /// The observer of phase `spec`: records the history, reports progress, writes the best.
+    fn observer(
+        &self,
+        spec: &PhaseSpec,
+        ledger: &Arc<Ledger>,
+        progress: &Arc<SearchProgress>,
+    ) -> RunObserver {
+        let linear = spec.phase == StagedPhase::Linear;
+        RunObserver {
             phase: spec.phase.name().to_string(),
             record: self.record.clone(),
             ledger: ledger.clone(),
@@ -250,7 +244,36 @@ impl Run<'_> {
             every_iteration: !linear,
             linear,
             last_report: None,
+        }
+    }
+
+    fn phase<O: StudyObjective>(&self, objective: &O, spec: PhaseSpec) -> Result<PhaseEnd, Error> {
+        let ledger = objective.ledger().clone();
+        let linear = spec.phase == StagedPhase::Linear;
+        let label = match spec.phase {
+            StagedPhase::Linear => format!("{} (linear stage)", self.ctx.name),
+            _ => self.ctx.name.clone(),
         };
+        let progress = Arc::new(SearchProgress::new(
+            &label,
+            spec.planned,
+            ledger.counts().evaluations,
+            self.clock.elapsed(),
+            self.ctx.monitor,
+        ));
+        let tick: Arc<dyn Fn() + Send + Sync> = {
+            let p = progress.clone();
+            Arc::new(move || p.evaluation())
+        };
+        let evaluator = Evaluator::new(
+            objective,
+            self.journal.clone(),
+            self.ctx.monitor,
+            spec.early_abandonment,
+            tick,
+        );
+        let (file, record_at_start) = self.checkpoint_file(&spec, &ledger);
+        let observer = self.observer(&spec, &ledger, &progress);
         let solver = guard(spec.solver, self.ctx, &ledger, spec.max_evaluations);
         let template = solver.with_core(solver.inner.clone());
         let mut checkpoint = PhaseCheckpoint::new(file.clone(), template);
@@ -404,6 +427,42 @@ fn nonlinear_search(
     Ok((solver, budget))
 }
 
+/// Records the run's linear-stage key and, for a post-flutter run that has not started, the
+/// finished linear stage of the same key that `ctx` adopts instead of running one.
+fn adopt_linear_stage(r: &mut RunRecord, ctx: &RunContext, target: Target) {
+    r.linear_key = ctx.linear_key.clone();
+    if let (Some(adopted), true) = (&ctx.linear_stage, r.phases_done.is_empty()) {
+        if target == Target::PostFlutter {
+            r.phases_done.push(adopted.summary.clone());
+            r.linear_adopted_from = Some(adopted.from.clone());
+        }
+    }
+}
+
+/// The outcome of the run from its record `rec`: the best of the last phase on the study
+/// objective (none after the linear stage alone: the start point, infinite cost).
+fn outcome(
+    objective: &BridgeObjective,
+    rec: RunRecord,
+    interrupted: Option<usize>,
+    elapsed_s: f64,
+) -> RunOutcome {
+    let last = rec
+        .phases_done
+        .last()
+        .filter(|p| p.name != StagedPhase::Linear.name());
+    RunOutcome {
+        best_param: last
+            .map(|b| b.best_param.clone())
+            .unwrap_or_else(|| objective.space.start_point()),
+        best_cost: last.map(|b| b.best_cost).unwrap_or(f64::INFINITY),
+        iterations: rec.phases_done.iter().map(|p| p.iterations).sum(),
+        record: rec,
+        interrupted,
+        elapsed_s,
+    }
+}
+
 /// Runs (or resumes) the staged search of `objective` (module documentation); `start` is the
 /// base design's coordinates (or the first seed's), `ctx.seeds` the study's seeds.
 pub fn run_staged(
@@ -428,16 +487,11 @@ pub fn run_staged(
     };
     let no_best: BestCallback = Arc::new(|_: &[f64], _: f64| {});
     let describe_linear = describe_linear_cost(g.linear_criterion);
-    {
-        let mut r = record.lock().expect("record lock");
-        r.linear_key = ctx.linear_key.clone();
-        if let (Some(adopted), true) = (&ctx.linear_stage, r.phases_done.is_empty()) {
-            if objective.target == Target::PostFlutter {
-                r.phases_done.push(adopted.summary.clone());
-                r.linear_adopted_from = Some(adopted.from.clone());
-            }
-        }
-    }
+    adopt_linear_stage(
+        &mut record.lock().expect("record lock"),
+        ctx,
+        objective.target,
+    );
     let mut interrupted = None;
     for (index, &phase) in StagedPhase::plan(objective.target).iter().enumerate() {
         let done: Vec<PhaseSummary> = record.lock().expect("record lock").phases_done.clone();
@@ -522,18 +576,5 @@ pub fn run_staged(
     }
     let mut rec = record.lock().expect("record lock").clone();
     rec.ledger = ledger.counts();
-    let last = rec
-        .phases_done
-        .last()
-        .filter(|p| p.name != StagedPhase::Linear.name());
-    Ok(RunOutcome {
-        best_param: last
-            .map(|b| b.best_param.clone())
-            .unwrap_or_else(|| objective.space.start_point()),
-        best_cost: last.map(|b| b.best_cost).unwrap_or(f64::INFINITY),
-        iterations: rec.phases_done.iter().map(|p| p.iterations).sum(),
-        record: rec,
-        interrupted,
-        elapsed_s: run.clock.elapsed(),
-    })
+    Ok(outcome(objective, rec, interrupted, run.clock.elapsed()))
 }

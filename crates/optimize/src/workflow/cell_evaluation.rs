@@ -288,6 +288,62 @@ fn run_jobs(jobs: &[Job], settings: &SimulationSettings) -> model::Result<Vec<Re
         .collect()
 }
 
+/// The perturbations of a design and the bridges and arrays they make.
+type PerturbedSystems = (Vec<Perturbation>, Vec<(Bridge, AbsorberArray)>);
+
+/// Robustness: the standard perturbations of `design` (none without clusters or with the
+/// check off) and the perturbed bridges and arrays they make.
+fn perturbed_systems(
+    config: &BridgeConfig,
+    design: &DesignConfig,
+    e: &EvaluationSettings,
+) -> model::Result<PerturbedSystems> {
+    let perturbations = if e.robustness && !design.clusters.is_empty() {
+        Perturbation::standard_set(design.clusters.len())
+    } else {
+        vec![]
+    };
+    let perturbed = perturbations
+        .iter()
+        .map(|p| {
+            let b = Bridge::new(&p.bridge(config))?;
+            let a = p.design(design).build(&b)?;
+            Ok((b, a))
+        })
+        .collect::<model::Result<_>>()?;
+    Ok((perturbations, perturbed))
+}
+
+/// The long-run check at each of `study_speeds` from the next `per_speed` responses of `out`
+/// (the run lengths in order): the amplitude drifts if the first and last runs differ by more
+/// than [`DRIFT_TOLERANCE`] or the last has not settled.
+fn long_runs(
+    study_speeds: &[f64],
+    per_speed: usize,
+    out: &mut impl Iterator<Item = Response>,
+) -> Vec<LongRun> {
+    study_speeds
+        .iter()
+        .map(|&u| {
+            let runs: Vec<Response> = out.by_ref().take(per_speed).collect();
+            let drifts = match (runs.first(), runs.last()) {
+                (Some(a), Some(b)) => match (a.u_amplitude_m, b.u_amplitude_m) {
+                    (Some(x), Some(y)) => {
+                        (x - y).abs() > DRIFT_TOLERANCE * x.max(y).max(1e-12) || !b.settled
+                    }
+                    _ => true,
+                },
+                _ => false,
+            };
+            LongRun {
+                speed_m_s: u,
+                runs,
+                drifts,
+            }
+        })
+        .collect()
+}
+
 /// Evaluates `design` (`None`: the uncontrolled bridge) on the bridge of `config`;
 /// `study_speeds` are the optimization's speeds (for the long-run check).
 pub fn evaluate_design(
@@ -322,20 +378,7 @@ pub fn evaluate_design(
     for &u in study_speeds {
         jobs.extend(e.long_run_s.iter().map(|&d| job(u, d)));
     }
-    // Robustness: perturbed bridges and arrays.
-    let perturbations = if e.robustness && !design.clusters.is_empty() {
-        Perturbation::standard_set(design.clusters.len())
-    } else {
-        vec![]
-    };
-    let perturbed: Vec<(Bridge, AbsorberArray)> = perturbations
-        .iter()
-        .map(|p| {
-            let b = Bridge::new(&p.bridge(config))?;
-            let a = p.design(design).build(&b)?;
-            Ok((b, a))
-        })
-        .collect::<model::Result<_>>()?;
+    let (perturbations, perturbed) = perturbed_systems(config, design, e)?;
     jobs.extend(perturbed.iter().map(|(b, a)| Job {
         bridge: b,
         array: a,
@@ -366,26 +409,7 @@ pub fn evaluate_design(
         .map(|r| (r.speed_m_s, r.u_amplitude_m, r.theta_amplitude_deg))
         .collect();
     let sweep_settled = sweep_runs.iter().map(|r| r.settled).collect();
-    let long_run = study_speeds
-        .iter()
-        .map(|&u| {
-            let runs: Vec<Response> = out.by_ref().take(e.long_run_s.len()).collect();
-            let drifts = match (runs.first(), runs.last()) {
-                (Some(a), Some(b)) => match (a.u_amplitude_m, b.u_amplitude_m) {
-                    (Some(x), Some(y)) => {
-                        (x - y).abs() > DRIFT_TOLERANCE * x.max(y).max(1e-12) || !b.settled
-                    }
-                    _ => true,
-                },
-                _ => false,
-            };
-            LongRun {
-                speed_m_s: u,
-                runs,
-                drifts,
-            }
-        })
-        .collect();
+    let long_run = long_runs(study_speeds, e.long_run_s.len(), &mut out);
     let flutters: Vec<Option<f64>> = perturbed
         .par_iter()
         .map(|(b, a)| flutter_speed(b, a))

@@ -39,24 +39,7 @@ pub fn check_document(path: &Path, bridge: &Path) -> Result<String> {
                 cfg.deck.span_m, cfg.analysis.modes_per_field, cfg.simulation.duration_s
             )
         }
-        Some(DocumentKind::Design) => {
-            let design = DesignConfig::load(path)?;
-            let cfg = BridgeConfig::load(bridge)?;
-            let b = Bridge::new(&cfg)?;
-            design
-                .validate(&b)
-                .map_err(|e| e.in_document(&path.display().to_string()))?;
-            warnings = model::plausibility::design_warnings(&design, &b);
-            let devices: usize = design.clusters.iter().map(|c| 2 * c.pairs).sum();
-            let kg = design.total_mass_kg();
-            format!(
-                "an absorber design: {} clusters, {devices} devices, {kg:.0} kg = {:.3} % of m_d·l \
-                 (checked against {})",
-                design.clusters.len(),
-                100.0 * kg / (cfg.deck.mass_per_length_kg_m * cfg.deck.span_m),
-                bridge.display()
-            )
-        }
+        Some(DocumentKind::Design) => check_design(path, bridge, &mut warnings)?,
         Some(DocumentKind::Study) => {
             let p = PreparedStudy::load(path, Target::PostFlutter, &Overrides::default())?;
             warnings = p.warnings();
@@ -90,28 +73,7 @@ pub fn check_document(path: &Path, bridge: &Path) -> Result<String> {
                 chart.root.display()
             )
         }
-        Some(DocumentKind::Size) => {
-            let sizing = crate::sizing::Sizing::load(path, None)?;
-            let mut studies = Vec::new();
-            for &law in &sizing.spec.laws {
-                let p = sizing.level_prepared(law, sizing.spec.mass_range[1])?;
-                warnings.extend(p.warnings());
-                studies.push(format!(
-                    "{} ({} variables, N = {})",
-                    law.label(),
-                    p.study.variables.len(),
-                    p.bridge_config.analysis.modes_per_field
-                ));
-            }
-            format!(
-                "a sizing document: {}, {}, mass {} – {} % of m_d·l, output in {}",
-                sizing.spec.requirement.describe(),
-                studies.join(" and "),
-                100.0 * sizing.spec.mass_range[0],
-                100.0 * sizing.spec.mass_range[1],
-                sizing.root.display()
-            )
-        }
+        Some(DocumentKind::Size) => check_sizing(path, &mut warnings)?,
         Some(DocumentKind::Checkpoint) => {
             let doc = crate::checkpoint::read(path)?.ok_or_else(|| model::ModelError::Io {
                 path: path.display().to_string(),
@@ -136,4 +98,48 @@ pub fn check_document(path: &Path, bridge: &Path) -> Result<String> {
         line.push_str(&format!("\n  warning: {w}"));
     }
     Ok(line)
+}
+
+/// An absorber design, checked against the bridge configuration `bridge`.
+fn check_design(path: &Path, bridge: &Path, warnings: &mut Vec<String>) -> Result<String> {
+    let design = DesignConfig::load(path)?;
+    let cfg = BridgeConfig::load(bridge)?;
+    let b = Bridge::new(&cfg)?;
+    design
+        .validate(&b)
+        .map_err(|e| e.in_document(&path.display().to_string()))?;
+    *warnings = model::plausibility::design_warnings(&design, &b);
+    let devices: usize = design.clusters.iter().map(|c| 2 * c.pairs).sum();
+    let kg = design.total_mass_kg();
+    Ok(format!(
+        "an absorber design: {} clusters, {devices} devices, {kg:.0} kg = {:.3} % of m_d·l \
+         (checked against {})",
+        design.clusters.len(),
+        100.0 * kg / (cfg.deck.mass_per_length_kg_m * cfg.deck.span_m),
+        bridge.display()
+    ))
+}
+
+/// A sizing document: each law's study at the top of the mass range.
+fn check_sizing(path: &Path, warnings: &mut Vec<String>) -> Result<String> {
+    let sizing = crate::sizing::Sizing::load(path, None)?;
+    let mut studies = Vec::new();
+    for &law in &sizing.spec.laws {
+        let p = sizing.level_prepared(law, sizing.spec.mass_range[1])?;
+        warnings.extend(p.warnings());
+        studies.push(format!(
+            "{} ({} variables, N = {})",
+            law.label(),
+            p.study.variables.len(),
+            p.bridge_config.analysis.modes_per_field
+        ));
+    }
+    Ok(format!(
+        "a sizing document: {}, {}, mass {} – {} % of m_d·l, output in {}",
+        sizing.spec.requirement.describe(),
+        studies.join(" and "),
+        100.0 * sizing.spec.mass_range[0],
+        100.0 * sizing.spec.mass_range[1],
+        sizing.root.display()
+    ))
 }

@@ -7,7 +7,7 @@ use crate::monitor::Monitor;
 use crate::objective::{
     BridgeObjective, Evaluation, LedgerCounts, ObjectiveParts, Status, StudyObjective, Target,
 };
-use crate::solver::{run, RunContext};
+use crate::solver::{run, RunContext, RunOutcome};
 use crate::space::{reflect, DesignSpace};
 use crate::study::{SearchMethod, Seed, StrokeLimit, StudyConfig};
 use anyhow::{Context, Result};
@@ -336,6 +336,93 @@ pub enum Outcome {
     Interrupted { kept_evaluations: usize },
 }
 
+/// How the search of `p` runs: its checkpoint, stop and progress (`monitor`), the best so far
+/// written to `out/best_so_far.json`, the seeds, the cost's words and the linear stage.
+fn run_context(
+    p: &PreparedStudy,
+    objective: &BridgeObjective,
+    ckpt: PathBuf,
+    out: &Path,
+    monitor: &'static dyn Monitor,
+) -> RunContext {
+    let space = objective.space.clone();
+    let best_path: PathBuf = out.join("best_so_far.json");
+    let on_best = Arc::new(move |u: &[f64], cost: f64| {
+        let d = space.design(u, "best so far");
+        let _ = write_json(
+            &best_path,
+            &serde_json::json!({"objective": cost, "parameters": space.describe(u), "design": d}),
+        );
+    });
+    let target = p.target;
+    RunContext {
+        checkpoint_path: ckpt,
+        config_hash: p.config_hash.clone(),
+        monitor,
+        on_best,
+        seeds: p
+            .seeds
+            .iter()
+            .map(|d| objective.space.coordinates_of(d))
+            .collect(),
+        name: p.study.name.clone(),
+        describe_cost: {
+            let penalty = Some(objective.penalty());
+            Arc::new(move |c| describe_cost(target, c, penalty))
+        },
+        linear_key: Some(p.linear_key.clone()),
+        linear_stage: p.linear_stage.clone(),
+    }
+}
+
+/// The study's result from the search's `outcome`: the best design re-evaluated (uncounted)
+/// for its per-speed breakdown, with the user's stroke limits and the evaluation counts.
+fn study_result(
+    p: &PreparedStudy,
+    objective: &BridgeObjective,
+    outcome: RunOutcome,
+) -> (StudyResult, DesignConfig) {
+    let best_u: Vec<f64> = outcome.best_param.iter().map(|&x| reflect(x)).collect();
+    let best_design = objective
+        .space
+        .design(&best_u, &format!("{} (optimized)", p.study.name));
+    // Re-evaluate the best design (uncounted) for its per-speed breakdown.
+    let counts_before: LedgerCounts = objective.ledger().counts();
+    let e: Evaluation = objective.evaluate(&best_u);
+    objective.ledger().restore(counts_before);
+    // The user's limits (the objective's are lower by the stroke margin).
+    let stroke_limits_m = p
+        .study
+        .stroke_limit_m
+        .as_ref()
+        .map(|l| (0..p.base.clusters.len()).map(|c| l.of(c)).collect());
+    let c = outcome.record.ledger;
+    let result = StudyResult {
+        study: p.study.name.clone(),
+        target: p.target,
+        config_hash: p.config_hash.clone(),
+        best_objective: outcome.best_cost,
+        best_parameters: objective.space.describe(&best_u),
+        best_design: best_design.clone(),
+        best_values: e.values,
+        best_status: e.status,
+        best_strokes_m: e.strokes_m,
+        stroke_limits_m,
+        uncontrolled_objective: objective.uncontrolled,
+        iterations: outcome.iterations,
+        evaluations: c.evaluations,
+        diverged_evaluations: c.diverged,
+        infeasible_evaluations: c.infeasible,
+        failed_evaluations: c.failed,
+        stroke_limited_evaluations: c.stroke,
+        abandoned_evaluations: c.abandoned,
+        record: outcome.record,
+        effective_study: p.study.clone(),
+        bridge_config: p.bridge_config.clone(),
+    };
+    (result, best_design)
+}
+
 /// Runs (or resumes, or skips if finished) a prepared study into `out`.
 pub fn run_study(
     p: &PreparedStudy,
@@ -375,34 +462,7 @@ pub fn run_study(
     }
     let objective = p.objective()?;
     let s = &p.study.solver;
-    let space = objective.space.clone();
-    let best_path: PathBuf = out.join("best_so_far.json");
-    let on_best = Arc::new(move |u: &[f64], cost: f64| {
-        let d = space.design(u, "best so far");
-        let _ = write_json(
-            &best_path,
-            &serde_json::json!({"objective": cost, "parameters": space.describe(u), "design": d}),
-        );
-    });
-    let target = p.target;
-    let ctx = RunContext {
-        checkpoint_path: ckpt,
-        config_hash: p.config_hash.clone(),
-        monitor,
-        on_best,
-        seeds: p
-            .seeds
-            .iter()
-            .map(|d| objective.space.coordinates_of(d))
-            .collect(),
-        name: p.study.name.clone(),
-        describe_cost: {
-            let penalty = Some(objective.penalty());
-            Arc::new(move |c| describe_cost(target, c, penalty))
-        },
-        linear_key: Some(p.linear_key.clone()),
-        linear_stage: p.linear_stage.clone(),
-    };
+    let ctx = run_context(p, &objective, ckpt, out, monitor);
     let start = ctx
         .seeds
         .first()
@@ -418,49 +478,13 @@ pub fn run_study(
             kept_evaluations: kept,
         });
     }
-    let best_u: Vec<f64> = outcome.best_param.iter().map(|&x| reflect(x)).collect();
-    let best_design = objective
-        .space
-        .design(&best_u, &format!("{} (optimized)", p.study.name));
-    // Re-evaluate the best design (uncounted) for its per-speed breakdown.
-    let counts_before: LedgerCounts = objective.ledger().counts();
-    let e: Evaluation = objective.evaluate(&best_u);
-    objective.ledger().restore(counts_before);
-    // The user's limits (the objective's are lower by the stroke margin).
-    let stroke_limits_m = p
-        .study
-        .stroke_limit_m
-        .as_ref()
-        .map(|l| (0..p.base.clusters.len()).map(|c| l.of(c)).collect());
-    let c = outcome.record.ledger;
-    let result = StudyResult {
-        study: p.study.name.clone(),
-        target: p.target,
-        config_hash: p.config_hash.clone(),
-        best_objective: outcome.best_cost,
-        best_parameters: objective.space.describe(&best_u),
-        best_design: best_design.clone(),
-        best_values: e.values,
-        best_status: e.status,
-        best_strokes_m: e.strokes_m,
-        stroke_limits_m,
-        uncontrolled_objective: objective.uncontrolled,
-        iterations: outcome.iterations,
-        evaluations: c.evaluations,
-        diverged_evaluations: c.diverged,
-        infeasible_evaluations: c.infeasible,
-        failed_evaluations: c.failed,
-        stroke_limited_evaluations: c.stroke,
-        abandoned_evaluations: c.abandoned,
-        record: outcome.record,
-        effective_study: p.study.clone(),
-        bridge_config: p.bridge_config.clone(),
-    };
+    let seconds = outcome.elapsed_s;
+    let (result, best_design) = study_result(p, &objective, outcome);
     write_json(&out.join("best_design.json"), &best_design)?;
     write_json(&result_path, &result)?;
     Ok(Outcome::Finished {
         result: Box::new(result),
-        seconds: outcome.elapsed_s,
+        seconds,
     })
 }
 

@@ -327,6 +327,21 @@ fn write_outputs(
         })).collect::<Vec<_>>(),
     });
     write_json(&a.out.join("buffet.json"), &doc)?;
+    write_history(a, cases, speeds, all)?;
+    draw_spectra(a, bridge, cases, &all[0], settings, turbulence, speeds[0])?;
+    if speeds.len() > 1 {
+        draw_rms(a, bridge, cases, speeds, all, flutter)?;
+    }
+    Ok(())
+}
+
+/// `history.csv`: u and θ at l/4 of the first realization of every case and speed.
+fn write_history(
+    a: &Args,
+    cases: &[(String, AbsorberArray)],
+    speeds: &[f64],
+    all: &[Vec<CaseResult>],
+) -> Result<()> {
     let mut csv = Csv::new(&["configuration", "speed_m_s", "t_s", "u_m", "theta_deg"]);
     for (u, row) in speeds.iter().zip(all) {
         for ((name, _), r) in cases.iter().zip(row) {
@@ -346,11 +361,23 @@ fn write_outputs(
         }
     }
     csv.write(&a.out.join("history.csv"))?;
-    // Spectra at the first speed.
-    let speed = speeds[0];
+    Ok(())
+}
+
+/// `psd.svg`: the response spectra of the cases at `speed` (their results `row`), with the
+/// natural modes and the linear solution, beside the generated and target wind spectra.
+fn draw_spectra(
+    a: &Args,
+    bridge: &Bridge,
+    cases: &[(String, AbsorberArray)],
+    row: &[CaseResult],
+    settings: &SimulationSettings,
+    turbulence: &TurbulenceConfig,
+    speed: f64,
+) -> Result<()> {
     let responses: Vec<ResponseSpectra> = cases
         .iter()
-        .zip(&all[0])
+        .zip(row)
         .map(|((name, _), r)| {
             // Drawn over the band the time-domain estimate resolves, up to the cut-off.
             let lowest = mean_spectrum(&r.realizations, 0)
@@ -394,33 +421,43 @@ fn write_outputs(
         &modes,
     )
     .map_err(|e| anyhow::anyhow!("cannot draw psd.svg: {e}"))?;
-    if speeds.len() > 1 {
-        let curves: Vec<RmsCurve> = cases
-            .iter()
-            .enumerate()
-            .map(|(c, (name, _))| {
-                let series = |key: &str| {
-                    speeds
-                        .iter()
-                        .zip(all)
-                        .filter_map(|(u, row)| value(&row[c].over, key).map(|(m, s)| (*u, m, s)))
-                        .collect()
-                };
-                RmsCurve {
-                    name,
-                    u: series("u_quarter_m.std"),
-                    theta: series("theta_quarter_deg.std"),
-                    flutter_speed_m_s: flutter[c],
-                }
-            })
-            .collect();
-        rms_figure(
-            &a.out.join("rms.svg"),
-            &format!("Buffeting to flutter: RMS response at l/4, {}", bridge.name),
-            &curves,
-        )
-        .map_err(|e| anyhow::anyhow!("cannot draw rms.svg: {e}"))?;
-    }
+    Ok(())
+}
+
+/// `rms.svg`: σ of u and θ at l/4 against the wind speed, with the flutter speeds.
+fn draw_rms(
+    a: &Args,
+    bridge: &Bridge,
+    cases: &[(String, AbsorberArray)],
+    speeds: &[f64],
+    all: &[Vec<CaseResult>],
+    flutter: &[Option<f64>],
+) -> Result<()> {
+    let curves: Vec<RmsCurve> = cases
+        .iter()
+        .enumerate()
+        .map(|(c, (name, _))| {
+            let series = |key: &str| {
+                speeds
+                    .iter()
+                    .zip(all)
+                    .filter_map(|(u, row)| value(&row[c].over, key).map(|(m, s)| (*u, m, s)))
+                    .collect()
+            };
+            RmsCurve {
+                name,
+                u: series("u_quarter_m.std"),
+                theta: series("theta_quarter_deg.std"),
+                flutter_speed_m_s: flutter[c],
+            }
+        })
+        .collect();
+    rms_figure(
+        &a.out.join("rms.svg"),
+        &format!("Buffeting to flutter: RMS response at l/4, {}", bridge.name),
+        &curves,
+    )
+    .map_err(|e| anyhow::anyhow!("cannot draw rms.svg: {e}"))?;
     Ok(())
 }
 
