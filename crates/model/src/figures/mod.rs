@@ -9,7 +9,9 @@ pub mod branch_figure;
 pub mod buffet_figure;
 pub mod paper_figures;
 
-use plotters::coord::ranged1d::Ranged;
+use plotters::coord::ranged1d::{
+    AsRangedCoord, DefaultFormatting, KeyPointHint, Ranged, ValueFormatter,
+};
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::Path;
@@ -75,6 +77,39 @@ pub enum Marker {
     Cross,
     /// An open circle.
     Ring,
+    /// An upright cross (+).
+    Plus,
+    /// An open square.
+    OpenSquare,
+    /// An open triangle.
+    OpenTriangle,
+    /// An open diamond.
+    OpenDiamond,
+    /// A small filled circle (e.g. samples under a curve's own markers).
+    Dot,
+}
+
+impl Marker {
+    /// The open (outlined) form of a filled marker; other markers are returned unchanged.
+    pub fn open(self) -> Marker {
+        match self {
+            Marker::Circle => Marker::Ring,
+            Marker::Square => Marker::OpenSquare,
+            Marker::Triangle => Marker::OpenTriangle,
+            Marker::Diamond => Marker::OpenDiamond,
+            m => m,
+        }
+    }
+}
+
+/// Scale of a panel's y axis.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub enum Scale {
+    #[default]
+    Linear,
+    /// Base-10 logarithmic, labelled at these values (empty: at 1, 2 and 5 × 10^k, see
+    /// [`log_ticks`]); values ≤ 0 are not drawn, and a fixed range is given in data units.
+    Log(Vec<f64>),
 }
 
 /// How a series is drawn.
@@ -119,6 +154,7 @@ pub struct Panel {
     /// Fixed axis ranges (default: the data's, padded by 5 %).
     pub x_range: Option<(f64, f64)>,
     pub y_range: Option<(f64, f64)>,
+    pub y_scale: Scale,
 }
 
 /// One legend entry.
@@ -459,6 +495,79 @@ fn draw_marker<DB: DrawingBackend>(
                 c.stroke_width(2),
             ))
         }
+        Marker::Plus => {
+            let r = r + 1;
+            area.draw(&PathElement::new(
+                vec![(x - r, y), (x + r, y)],
+                c.stroke_width(2),
+            ))?;
+            area.draw(&PathElement::new(
+                vec![(x, y - r), (x, y + r)],
+                c.stroke_width(2),
+            ))
+        }
+        Marker::OpenSquare => area.draw(&Rectangle::new(
+            [(x - r, y - r), (x + r, y + r)],
+            c.stroke_width(1),
+        )),
+        Marker::OpenTriangle => area.draw(&PathElement::new(
+            vec![
+                (x, y - r - 1),
+                (x - r - 1, y + r),
+                (x + r + 1, y + r),
+                (x, y - r - 1),
+            ],
+            c.stroke_width(1),
+        )),
+        Marker::OpenDiamond => area.draw(&PathElement::new(
+            vec![
+                (x, y - r - 2),
+                (x + r + 1, y),
+                (x, y + r + 2),
+                (x - r - 1, y),
+                (x, y - r - 2),
+            ],
+            c.stroke_width(1),
+        )),
+        Marker::Dot => area.draw(&Circle::new((x, y), 2, c.filled())),
+    }
+}
+
+/// Tick values 1, 2, 5 × 10^k inside [y0, y1] (a log axis labelled between its decades).
+pub fn log_ticks(y0: f64, y1: f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    if !(y0 > 0.0 && y1 >= y0 && y1.is_finite()) {
+        return out;
+    }
+    let mut decade = 10f64.powi(y0.log10().floor() as i32);
+    while decade <= y1 {
+        for m in [1.0, 2.0, 5.0] {
+            let v = m * decade;
+            if (y0..=y1).contains(&v) {
+                out.push(v);
+            }
+        }
+        decade *= 10.0;
+    }
+    out
+}
+
+/// The panel in log₁₀ y values (values ≤ 0: NaN, not drawn), for a linear drawing.
+fn log_panel(panel: &Panel) -> Panel {
+    let log = |y: f64| if y > 0.0 { y.log10() } else { f64::NAN };
+    Panel {
+        series: panel
+            .series
+            .iter()
+            .map(|s| Series {
+                points: s.points.iter().map(|&(x, y)| (x, log(y))).collect(),
+                ..s.clone()
+            })
+            .collect(),
+        zero_line: false,
+        y_range: panel.y_range.map(|(a, b)| (log(a), log(b))),
+        y_scale: Scale::Linear,
+        ..panel.clone()
     }
 }
 
@@ -469,23 +578,99 @@ fn draw_panel<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let ((x0, x1), (y0, y1)) = data_bounds(panel);
-    let (nx, ny) = (8, 7);
+    match &panel.y_scale {
+        Scale::Linear => {
+            let (x, (y0, y1)) = data_bounds(panel);
+            let fy = tick_formatter(y0, y1, Y_TICKS);
+            draw_axes(area, panel, x, (y0, y1), y0..y1, &fy)
+        }
+        Scale::Log(ticks) => {
+            let log = log_panel(panel);
+            let (x, (y0, y1)) = data_bounds(&log);
+            let mut ticks: Vec<f64> = if ticks.is_empty() {
+                log_ticks(10f64.powf(y0), 10f64.powf(y1))
+            } else {
+                ticks.iter().copied().filter(|t| *t > 0.0).collect()
+            };
+            ticks.retain(|t| (y0..=y1).contains(&t.log10()));
+            let keys: Vec<f64> = ticks.iter().map(|t| t.log10()).collect();
+            // The label of a key point is its tick value as written ("0.05", not 10^-1.30…).
+            let fy = |v: &f64| {
+                ticks
+                    .iter()
+                    .min_by(|a, b| (a.log10() - v).abs().total_cmp(&(b.log10() - v).abs()))
+                    .map_or_else(String::new, |t| format!("{t}"))
+            };
+            let y = KeyedAxis {
+                inner: RangedCoordf64::from(y0..y1),
+                keys,
+            };
+            draw_axes(area, &log, x, (y0, y1), y, &fy)
+        }
+    }
+}
+
+/// A linear axis labelled at given values only (the log₁₀ values of a log axis's ticks).
+struct KeyedAxis {
+    inner: RangedCoordf64,
+    keys: Vec<f64>,
+}
+
+impl Ranged for KeyedAxis {
+    type FormatOption = DefaultFormatting;
+    type ValueType = f64;
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            self.keys.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.inner.range()
+    }
+}
+
+/// Tick counts asked of the x and y axes.
+const X_TICKS: usize = 8;
+const Y_TICKS: usize = 7;
+
+/// Draws a panel whose y values are already those of the linear coordinate `y` (log₁₀ values
+/// for a log axis), labelled by `fy`.
+fn draw_axes<DB: DrawingBackend, Y>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    panel: &Panel,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+    y: Y,
+    fy: &dyn Fn(&f64) -> String,
+) -> Result<(), Box<dyn std::error::Error + 'static>>
+where
+    DB::ErrorType: 'static,
+    Y: AsRangedCoord<Value = f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
+    let (nx, ny) = (X_TICKS, Y_TICKS);
     let fx = tick_formatter(x0, x1, nx);
-    let fy = tick_formatter(y0, y1, ny);
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, ("sans-serif", 17))
         .margin(10)
         .margin_right(28)
         .x_label_area_size(42)
         .y_label_area_size(70)
-        .build_cartesian_2d(x0..x1, y0..y1)?;
+        .build_cartesian_2d(x0..x1, y)?;
     chart
         .configure_mesh()
         .x_labels(nx)
         .y_labels(ny)
         .x_label_formatter(&fx)
-        .y_label_formatter(&fy)
+        .y_label_formatter(fy)
         .x_desc(panel.x_label.as_str())
         .y_desc(panel.y_label.as_str())
         .label_style(("sans-serif", 13))

@@ -460,80 +460,79 @@ fn fig5_series(
     ]
 }
 
-/// Fig. 5: LCO amplitude max|u(l/4)| (m) and max|θ(l/4)| (deg) against U_w, one point per
-/// speed and configuration; unsettled runs are open rings, diverged runs crosses at the top.
-pub fn fig5_bifurcation(
-    path: &Path,
+/// The styles of Fig. 5: [`configuration_styles`], dotted and thin for a case with a caveat.
+fn fig5_styles(cases: &[Case<&[BifurcationPoint]>], labels: &Fig5Labels) -> Vec<Style> {
+    configuration_styles(&cases.iter().map(|c| c.design).collect::<Vec<_>>())
+        .into_iter()
+        .enumerate()
+        .map(|(ci, s)| match labels.caveats.get(ci).copied().flatten() {
+            Some(_) => Style {
+                dash: Dash::Dotted,
+                width: 1,
+                ..s
+            },
+            None => s,
+        })
+        .collect()
+}
+
+/// One panel of Fig. 5 (`pick` chooses u or θ), and whether it has unsettled and diverged
+/// runs.
+fn fig5_panel(
     speeds: &[f64],
     cases: &[Case<&[BifurcationPoint]>],
-    labels: Fig5Labels,
-) -> Result<(), String> {
-    let caveat = |ci: usize| labels.caveats.get(ci).copied().flatten();
-    let styles: Vec<Style> =
-        configuration_styles(&cases.iter().map(|c| c.design).collect::<Vec<_>>())
-            .into_iter()
-            .enumerate()
-            .map(|(ci, s)| match caveat(ci) {
-                Some(_) => Style {
-                    dash: Dash::Dotted,
-                    width: 1,
-                    ..s
-                },
-                None => s,
-            })
-            .collect();
-    let mut panels = Vec::new();
-    let mut any_diverged = false;
-    let mut any_unsettled = false;
-    for (title, y_label, pick) in [
-        (
-            "LCO amplitude max|u(l/4)|",
-            "u [m]",
-            (|u: f64, _: f64| u) as fn(f64, f64) -> f64,
-        ),
-        ("LCO amplitude max|θ(l/4)|", "θ [deg]", |_: f64, t: f64| t),
-    ] {
-        let top = cases
-            .iter()
-            .flat_map(|c| c.data.iter())
-            .filter_map(|p| match *p {
-                BifurcationPoint::Lco { u_m, theta_deg, .. } => Some(pick(u_m, theta_deg)),
-                _ => None,
-            })
-            .fold(0.0_f64, f64::max)
-            .max(1e-3);
-        let diverged_here = cases
-            .iter()
-            .any(|c| c.data.contains(&BifurcationPoint::Diverged));
-        // Crosses of diverged runs sit above the data, one row per configuration.
-        let cross_row = |ci: usize| top * (1.05 + 0.04 * ci as f64);
-        let mut series = Vec::new();
-        for (ci, (case, style)) in cases.iter().zip(&styles).enumerate() {
-            let s = fig5_series(speeds, case.data, style, pick, cross_row(ci));
-            any_unsettled |= !s[2].points.is_empty();
-            any_diverged |= !s[3].points.is_empty();
-            series.extend(s);
-        }
-        panels.push(Panel {
-            title: title.into(),
-            x_label: "U_w [m/s]".into(),
-            y_label: y_label.into(),
-            series,
-            zero_line: false,
-            x_range: Some((
-                speeds.first().copied().unwrap_or(0.0),
-                speeds.last().copied().unwrap_or(1.0),
-            )),
-            y_range: Some((
-                0.0,
-                if diverged_here {
-                    cross_row(cases.len())
-                } else {
-                    1.08 * top
-                },
-            )),
-        });
+    styles: &[Style],
+    (title, y_label): (&str, &str),
+    pick: fn(f64, f64) -> f64,
+) -> (Panel, bool, bool) {
+    let top = cases
+        .iter()
+        .flat_map(|c| c.data.iter())
+        .filter_map(|p| match *p {
+            BifurcationPoint::Lco { u_m, theta_deg, .. } => Some(pick(u_m, theta_deg)),
+            _ => None,
+        })
+        .fold(0.0_f64, f64::max)
+        .max(1e-3);
+    let diverged_here = cases
+        .iter()
+        .any(|c| c.data.contains(&BifurcationPoint::Diverged));
+    // Crosses of diverged runs sit above the data, one row per configuration.
+    let cross_row = |ci: usize| top * (1.05 + 0.04 * ci as f64);
+    let (mut any_unsettled, mut any_diverged) = (false, false);
+    let mut series = Vec::new();
+    for (ci, (case, style)) in cases.iter().zip(styles).enumerate() {
+        let s = fig5_series(speeds, case.data, style, pick, cross_row(ci));
+        any_unsettled |= !s[2].points.is_empty();
+        any_diverged |= !s[3].points.is_empty();
+        series.extend(s);
     }
+    let panel = Panel {
+        title: title.into(),
+        x_label: "U_w [m/s]".into(),
+        y_label: y_label.into(),
+        series,
+        zero_line: false,
+        x_range: Some((
+            speeds.first().copied().unwrap_or(0.0),
+            speeds.last().copied().unwrap_or(1.0),
+        )),
+        y_range: Some((
+            0.0,
+            if diverged_here {
+                cross_row(cases.len())
+            } else {
+                1.08 * top
+            },
+        )),
+        ..Panel::default()
+    };
+    (panel, any_unsettled, any_diverged)
+}
+
+/// The notes of Fig. 5: what open rings, crosses, dotted lines and missing speeds mean, for
+/// those that occur.
+fn fig5_notes(any_unsettled: bool, any_diverged: bool, labels: &Fig5Labels) -> Vec<String> {
     let mut notes = Vec::new();
     if any_unsettled {
         notes.push("○  open: not settled (the".into());
@@ -551,12 +550,39 @@ pub fn fig5_bifurcation(
     if labels.partial.is_some() {
         notes.push("Speeds not computed are not drawn.".into());
     }
+    notes
+}
+
+/// Fig. 5: LCO amplitude max|u(l/4)| (m) and max|θ(l/4)| (deg) against U_w, one point per
+/// speed and configuration; unsettled runs are open rings, diverged runs crosses at the top.
+pub fn fig5_bifurcation(
+    path: &Path,
+    speeds: &[f64],
+    cases: &[Case<&[BifurcationPoint]>],
+    labels: Fig5Labels,
+) -> Result<(), String> {
+    let styles = fig5_styles(cases, &labels);
+    let mut panels = Vec::new();
+    let mut any_diverged = false;
+    let mut any_unsettled = false;
+    for (text, pick) in [
+        (
+            ("LCO amplitude max|u(l/4)|", "u [m]"),
+            (|u: f64, _: f64| u) as fn(f64, f64) -> f64,
+        ),
+        (("LCO amplitude max|θ(l/4)|", "θ [deg]"), |_: f64, t: f64| t),
+    ] {
+        let (panel, unsettled, diverged) = fig5_panel(speeds, cases, &styles, text, pick);
+        any_unsettled |= unsettled;
+        any_diverged |= diverged;
+        panels.push(panel);
+    }
     let mut legend = legend(cases, &styles, true);
     for (ci, entry) in legend.iter_mut().enumerate() {
         if labels.subject.is_some() {
             entry.label = cases[ci].name.to_string();
         }
-        if let Some(c) = caveat(ci) {
+        if let Some(c) = labels.caveats.get(ci).copied().flatten() {
             entry.label = format!("{} — {c}", entry.label);
         }
     }
@@ -572,7 +598,7 @@ pub fn fig5_bifurcation(
         columns: 2,
         panel_size: (560, 420),
         legend,
-        notes,
+        notes: fig5_notes(any_unsettled, any_diverged, &labels),
     };
     write_svg(path, &figure)
 }
@@ -619,7 +645,7 @@ pub fn fig6_histories(path: &Path, speed_m_s: f64, cases: &[Case<&History>]) -> 
                 .collect(),
             zero_line: true,
             x_range,
-            y_range: None,
+            ..Panel::default()
         });
     }
     for (c, s) in cases.iter().zip(&styles) {
@@ -635,7 +661,7 @@ pub fn fig6_histories(path: &Path, speed_m_s: f64, cases: &[Case<&History>]) -> 
                 }],
                 zero_line: true,
                 x_range,
-                y_range: None,
+                ..Panel::default()
             });
         }
     }

@@ -203,40 +203,55 @@ pub fn markdown(r: &SizeResult) -> String {
     s
 }
 
-/// `front.svg`.
-pub fn front_figure(path: &Path, r: &SizeResult) -> Result<(), String> {
-    let spec = &r.spec;
-    let speed = spec.requirement.speeds_m_s().first().copied();
-    let pct = |m: f64| 100.0 * m;
-    // The interesting part of the front is around the answers: the axis ends at 2.5× the
-    // largest answer (levels beyond are in size.md), the whole range where there is none.
+/// The style of the k-th law's levels tried.
+fn level_style(k: usize) -> Style {
+    let dashes = [Dash::Solid, Dash::Dashed, Dash::DashDot, Dash::Dotted];
+    let markers = [
+        Marker::Circle,
+        Marker::Square,
+        Marker::Triangle,
+        Marker::Cross,
+    ];
+    Style {
+        color: series_color(k),
+        dash: dashes[k % dashes.len()],
+        width: 2,
+        marker: markers[k % markers.len()],
+    }
+}
+
+/// The style of the k-th law's answer (a diamond).
+fn answer_style(k: usize) -> Style {
+    Style {
+        color: series_color(k),
+        dash: Dash::Solid,
+        width: 0,
+        marker: Marker::Diamond,
+    }
+}
+
+/// The style of a requirement's line.
+const LIMIT_STYLE: Style = Style::line((90, 90, 90), Dash::Dashed, 2);
+
+/// The top of the mass axis (a fraction): the interesting part of the front is around the
+/// answers, so the axis ends at 2.5× the largest answer (levels beyond are in size.md), the
+/// whole range where there is none.
+fn front_top(r: &SizeResult) -> f64 {
     let answers: Vec<f64> = r
         .answers
         .iter()
         .filter_map(|a| a.least_mass_fraction)
         .collect();
-    let top = if answers.len() == r.answers.len() && !answers.is_empty() {
-        (2.5 * answers.iter().copied().fold(0.0, f64::max)).min(spec.mass_range[1])
+    if answers.len() == r.answers.len() && !answers.is_empty() {
+        (2.5 * answers.iter().copied().fold(0.0, f64::max)).min(r.spec.mass_range[1])
     } else {
-        spec.mass_range[1]
-    };
-    let x_range = (0.0, pct(top) * 1.02);
-    let clipped = top < spec.mass_range[1];
-    let (dashes, markers) = (
-        [Dash::Solid, Dash::Dashed, Dash::DashDot, Dash::Dotted],
-        [
-            Marker::Circle,
-            Marker::Square,
-            Marker::Triangle,
-            Marker::Cross,
-        ],
-    );
-    let style = |k: usize, _: Marker| Style {
-        color: series_color(k),
-        dash: dashes[k % dashes.len()],
-        width: 2,
-        marker: markers[k % markers.len()],
-    };
+        r.spec.mass_range[1]
+    }
+}
+
+/// The three empty panels of `front.svg` (flutter speed, amplitude, stroke).
+fn front_panels(r: &SizeResult, speed: Option<f64>, x_range: (f64, f64)) -> Vec<Panel> {
+    let spec = &r.spec;
     // Strokes and amplitudes of the levels far below the answer are tens of metres: the axes
     // show a few times the limit and the answers' amplitudes.
     let answer_u: f64 = r
@@ -258,14 +273,7 @@ pub fn front_figure(path: &Path, r: &SizeResult) -> Result<(), String> {
         .max(10.0 * answer_u)
         .max(0.1);
     let stroke_top = spec.stroke_limit_m.map(|l| 4.0 * l);
-    let answer_style = |k: usize| Style {
-        color: series_color(k),
-        dash: Dash::Solid,
-        width: 0,
-        marker: Marker::Diamond,
-    };
-    let limit_style = Style::line((90, 90, 90), Dash::Dashed, 2);
-    let mut panels = vec![
+    vec![
         Panel {
             title: "Achievable flutter speed".into(),
             x_label: "absorber mass (% of m_d·l)".into(),
@@ -291,8 +299,17 @@ pub fn front_figure(path: &Path, r: &SizeResult) -> Result<(), String> {
             y_range: stroke_top.map(|t| (0.0, t)),
             ..Panel::default()
         },
-    ];
-    let mut legend = Vec::new();
+    ]
+}
+
+/// Per law: its levels tried in every panel and its answer marked, with their legend entries.
+fn add_laws(
+    panels: &mut [Panel],
+    legend: &mut Vec<LegendEntry>,
+    r: &SizeResult,
+    speed: Option<f64>,
+) {
+    let pct = |m: f64| 100.0 * m;
     for (k, a) in r.answers.iter().enumerate() {
         let mut levels = crate::sizing::best_attempts(&a.levels);
         levels.sort_by(|x, y| x.mass_fraction.total_cmp(&y.mass_fraction));
@@ -317,12 +334,12 @@ pub fn front_figure(path: &Path, r: &SizeResult) -> Result<(), String> {
             panel.series.push(Series {
                 name: name.clone(),
                 points,
-                style: style(k, Marker::Circle),
+                style: level_style(k),
             });
         }
         legend.push(LegendEntry {
             label: format!("{name}: levels tried"),
-            style: style(k, Marker::Circle),
+            style: level_style(k),
         });
         if let Some(m) = a.least_mass_fraction {
             let l = levels
@@ -350,7 +367,16 @@ pub fn front_figure(path: &Path, r: &SizeResult) -> Result<(), String> {
             });
         }
     }
-    // The requirement's lines: per panel the value, and the legend entry if any.
+}
+
+/// The requirement's lines: per panel the value, and the legend entry if any.
+fn add_requirements(
+    panels: &mut [Panel],
+    legend: &mut Vec<LegendEntry>,
+    r: &SizeResult,
+    x_range: (f64, f64),
+) {
+    let spec = &r.spec;
     let lines = [
         (
             0,
@@ -372,15 +398,28 @@ pub fn front_figure(path: &Path, r: &SizeResult) -> Result<(), String> {
         panels[panel].series.push(Series {
             name: String::new(),
             points: vec![(x_range.0, y), (x_range.1, y)],
-            style: limit_style,
+            style: LIMIT_STYLE,
         });
         if let Some(label) = label {
             legend.push(LegendEntry {
                 label,
-                style: limit_style,
+                style: LIMIT_STYLE,
             });
         }
     }
+}
+
+/// `front.svg`.
+pub fn front_figure(path: &Path, r: &SizeResult) -> Result<(), String> {
+    let spec = &r.spec;
+    let speed = spec.requirement.speeds_m_s().first().copied();
+    let top = front_top(r);
+    let x_range = (0.0, 100.0 * top * 1.02);
+    let clipped = top < spec.mass_range[1];
+    let mut panels = front_panels(r, speed, x_range);
+    let mut legend = Vec::new();
+    add_laws(&mut panels, &mut legend, r, speed);
+    add_requirements(&mut panels, &mut legend, r, x_range);
     let figure = Figure {
         title: Some(format!(
             "{}: least mass for {}",
