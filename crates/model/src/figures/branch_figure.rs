@@ -2,12 +2,15 @@
 //! and max |θ(l/4)| (deg) of every limit-cycle branch against the wind speed, stable parts
 //! solid and unstable parts dashed, special points marked (Hopf ●, fold ▲, branch point ✕,
 //! period doubling +, Neimark–Sacker ■), optionally over the points of a time-domain sweep
-//! (● settled, ○ not settled). Built with plotters' SVG backend, in the colours and layout of
-//! [`crate::figures`].
+//! (small ● settled, ○ not settled). Drawn through [`crate::figures`] (its layout and its
+//! Okabe–Ito palette).
 
+use super::{
+    series_color, write_svg, Dash, Figure, LegendEntry, Marker, Panel, Rgb, Series, Style,
+    OKABE_ITO,
+};
 use crate::orbits::lco::LcoPoint;
 use crate::orbits::SpecialKind;
-use plotters::prelude::*;
 use std::path::Path;
 
 /// One point of a time-domain sweep (`aeroelastic sweep`), for the overlay.
@@ -29,7 +32,7 @@ pub struct DiagramCase<'a> {
 }
 
 /// A panel: title, y label, and the quantity drawn from a branch point and a sweep point.
-type Panel = (
+type Quantity = (
     &'static str,
     &'static str,
     fn(&LcoPoint) -> f64,
@@ -37,14 +40,39 @@ type Panel = (
 );
 
 /// The uncontrolled bridge black, then the Okabe–Ito series colours of every other figure
-/// ([`super::series_color`]), so that a design has one colour throughout a report.
-fn colour(case: usize) -> RGBColor {
+/// ([`series_color`]), so that a design has one colour throughout a report.
+fn colour(case: usize) -> Rgb {
     match case {
-        0 => BLACK,
-        k => {
-            let (r, g, b) = super::series_color(k - 1);
-            RGBColor(r, g, b)
-        }
+        0 => OKABE_ITO[0],
+        k => series_color(k - 1),
+    }
+}
+
+/// The special points, in legend order, and their markers.
+const SPECIAL: [(SpecialKind, Marker); 5] = [
+    (SpecialKind::Hopf, Marker::Circle),
+    (SpecialKind::Fold, Marker::Triangle),
+    (SpecialKind::BranchPoint, Marker::Cross),
+    (SpecialKind::PeriodDoubling, Marker::Plus),
+    (SpecialKind::NeimarkSacker, Marker::Square),
+];
+
+/// Markers of the sweep's settled and unsettled points.
+const SETTLED: Marker = Marker::Dot;
+const UNSETTLED: Marker = Marker::Ring;
+
+/// The neutral grey of the legend's line-style and marker keys.
+const KEY_GREY: Rgb = (90, 90, 90);
+
+/// A series of markers only.
+fn markers(points: Vec<(f64, f64)>, color: Rgb, marker: Marker) -> Series {
+    Series {
+        name: String::new(),
+        points,
+        style: Style {
+            marker,
+            ..Style::line(color, Dash::Solid, 0)
+        },
     }
 }
 
@@ -73,12 +101,7 @@ fn runs(points: &[LcoPoint]) -> Vec<(bool, Vec<&LcoPoint>)> {
 
 /// Writes the two-panel diagram over `range` (m/s) into `path`.
 pub fn branch_diagram(path: &Path, range: (f64, f64), cases: &[DiagramCase]) -> Result<(), String> {
-    let root = SVGBackend::new(path, (1120, 540)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    // The legend below the panels, where it cannot cover a branch.
-    let (top, strip) = root.split_vertically(460);
-    let areas = top.split_evenly((1, 2));
-    let panels: [Panel; 2] = [
+    let quantities: [Quantity; 2] = [
         (
             "LCO amplitude max|u(l/4)| (continued)",
             "u [m]",
@@ -92,136 +115,61 @@ pub fn branch_diagram(path: &Path, range: (f64, f64), cases: &[DiagramCase]) -> 
             |s| s.theta_amplitude_deg,
         ),
     ];
-    for (area, (title, label, pick, pick_sweep)) in areas.iter().zip(panels) {
-        draw_panel(area, range, title, label, pick, pick_sweep, cases)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-    }
-    draw_legend(&strip, cases).map_err(|e| format!("{}: {e}", path.display()))?;
-    root.present()
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(())
+    let figure = Figure {
+        title: None,
+        banner: None,
+        panels: quantities.iter().map(|q| panel(range, q, cases)).collect(),
+        columns: 2,
+        panel_size: (560, 460),
+        legend: legend(cases),
+        notes: Vec::new(),
+    };
+    write_svg(path, &figure)
 }
 
-/// Draws a legend key at a pixel position of the strip.
-type KeyDrawer<'a, DB> = dyn Fn(
-        &DrawingArea<DB, plotters::coord::Shift>,
-        (i32, i32),
-    ) -> Result<(), Box<dyn std::error::Error + 'static>>
-    + 'a;
-
-/// The legend strip: one entry per configuration (its colour), the line styles, the special
-/// points that occur and the sweep markers, laid out in rows.
-fn draw_legend<DB: DrawingBackend>(
-    area: &DrawingArea<DB, plotters::coord::Shift>,
-    cases: &[DiagramCase],
-) -> Result<(), Box<dyn std::error::Error + 'static>>
-where
-    DB::ErrorType: 'static,
-{
-    let grey = RGBColor(90, 90, 90);
-    let width = area.dim_in_pixel().0 as i32;
-    let font = ("sans-serif", 14).into_font();
-    let (mut x, mut y) = (70, 14);
-    let mut entry = |draw_key: &KeyDrawer<'_, DB>,
-                     text: &str|
-     -> Result<(), Box<dyn std::error::Error + 'static>> {
-        let w = 34 + 7 * text.chars().count() as i32 + 24;
-        if x + w > width - 10 {
-            x = 70;
-            y += 22;
-        }
-        draw_key(area, (x, y))?;
-        area.draw(&Text::new(
-            text.to_string(),
-            (x + 30, y - 7),
-            font.clone().color(&BLACK),
-        ))?;
-        x += w;
-        Ok(())
+/// The legend: one entry per configuration (its colour), the line styles, the special points
+/// that occur and the sweep markers, if any.
+fn legend(cases: &[DiagramCase]) -> Vec<LegendEntry> {
+    let entry = |label: &str, style: Style| LegendEntry {
+        label: label.into(),
+        style,
     };
-    for (ci, c) in cases.iter().enumerate() {
-        let col = colour(ci);
-        entry(
-            &|a, (x, y)| {
-                a.draw(&PathElement::new(
-                    vec![(x, y), (x + 24, y)],
-                    col.stroke_width(3),
-                ))?;
-                Ok(())
-            },
-            c.name,
-        )?;
-    }
-    entry(
-        &|a, (x, y)| {
-            a.draw(&PathElement::new(
-                vec![(x, y), (x + 24, y)],
-                grey.stroke_width(2),
-            ))?;
-            Ok(())
-        },
-        "stable",
-    )?;
-    entry(
-        &|a, (x, y)| {
-            for k in 0..3 {
-                let x0 = x + 9 * k;
-                a.draw(&PathElement::new(
-                    vec![(x0, y), (x0 + 5, y)],
-                    grey.stroke_width(2),
-                ))?;
-            }
-            Ok(())
-        },
-        "unstable",
-    )?;
-    for kind in [
-        SpecialKind::Hopf,
-        SpecialKind::Fold,
-        SpecialKind::BranchPoint,
-        SpecialKind::PeriodDoubling,
-        SpecialKind::NeimarkSacker,
-    ] {
+    let key = |marker: Marker| Style {
+        marker,
+        ..Style::line(KEY_GREY, Dash::Solid, 0)
+    };
+    let mut out: Vec<LegendEntry> = cases
+        .iter()
+        .enumerate()
+        .map(|(ci, c)| entry(c.name, Style::line(colour(ci), Dash::Solid, 3)))
+        .collect();
+    out.push(entry("stable", Style::line(KEY_GREY, Dash::Solid, 2)));
+    out.push(entry("unstable", Style::line(KEY_GREY, Dash::Dashed, 2)));
+    for (kind, marker) in SPECIAL {
         let used = cases.iter().any(|c| {
             c.branches
                 .iter()
                 .any(|b| b.iter().any(|p| p.special == Some(kind)))
         });
         if used {
-            entry(
-                &|a, (x, y)| {
-                    a.draw(&marker_element::<DB>(kind, (x + 12, y), grey))?;
-                    Ok(())
-                },
-                kind.display_name(),
-            )?;
+            out.push(entry(kind.display_name(), key(marker)));
         }
     }
     if cases.iter().any(|c| !c.sweep.is_empty()) {
-        entry(
-            &|a, (x, y)| {
-                a.draw(&Circle::new((x + 6, y), 3, grey.mix(0.5).filled()))?;
-                a.draw(&Circle::new((x + 18, y), 3, grey.mix(0.6).stroke_width(1)))?;
-                Ok(())
-            },
-            "sweep: settled, not settled",
-        )?;
+        out.push(entry("sweep: settled", key(SETTLED)));
+        out.push(entry("sweep: not settled", key(UNSETTLED)));
     }
-    Ok(())
+    out
 }
 
-fn draw_panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, plotters::coord::Shift>,
+/// One panel: every configuration's branches (a line per run of equal stability, the special
+/// points marked) and its sweep points, over `(x0, x1)` and from 0 to just above the largest
+/// value there.
+fn panel(
     (x0, x1): (f64, f64),
-    title: &str,
-    y_label: &str,
-    pick: fn(&LcoPoint) -> f64,
-    pick_sweep: fn(&SweepPoint) -> f64,
+    &(title, y_label, pick, pick_sweep): &Quantity,
     cases: &[DiagramCase],
-) -> Result<(), Box<dyn std::error::Error + 'static>>
-where
-    DB::ErrorType: 'static,
-{
+) -> Panel {
     let inside = |x: f64| x >= x0 - 1e-9 && x <= x1 + 1e-9;
     let mut y1 = 0.0f64;
     for c in cases {
@@ -239,124 +187,56 @@ where
     } else {
         1.0
     };
-    let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(64)
-        .build_cartesian_2d(x0..x1, 0.0..y1)?;
-    chart
-        .configure_mesh()
-        .x_desc("U_w [m/s]")
-        .y_desc(y_label)
-        .light_line_style(WHITE.mix(0.0))
-        .draw()?;
     let clip = |v: f64| v.clamp(0.0, y1);
+    let mut series = Vec::new();
     for (ci, c) in cases.iter().enumerate() {
         let col = colour(ci);
         for b in &c.branches {
             for (stable, run) in runs(b) {
-                let pts: Vec<(f64, f64)> = run
+                let points: Vec<(f64, f64)> = run
                     .iter()
                     .filter(|p| inside(p.speed_m_s))
                     .map(|p| (p.speed_m_s, clip(pick(p))))
                     .collect();
-                if pts.len() < 2 {
-                    continue;
-                }
-                let style = col.stroke_width(2);
-                if stable {
-                    chart.draw_series(LineSeries::new(pts, style))?;
-                } else {
-                    chart.draw_series(DashedLineSeries::new(pts, 6, 4, style))?;
+                if points.len() >= 2 {
+                    let dash = if stable { Dash::Solid } else { Dash::Dashed };
+                    series.push(Series {
+                        name: String::new(),
+                        points,
+                        style: Style::line(col, dash, 2),
+                    });
                 }
             }
-            // Special points.
-            for p in b.iter().filter(|p| inside(p.speed_m_s)) {
-                let Some(kind) = p.special else { continue };
-                let at = (p.speed_m_s, clip(pick(p)));
-                marker(&mut chart, kind, at, col)?;
+            for (kind, marker) in SPECIAL {
+                let points: Vec<(f64, f64)> = b
+                    .iter()
+                    .filter(|p| p.special == Some(kind) && inside(p.speed_m_s))
+                    .map(|p| (p.speed_m_s, clip(pick(p))))
+                    .collect();
+                if !points.is_empty() {
+                    series.push(markers(points, col, marker));
+                }
             }
         }
-        // Sweep points.
-        for s in c.sweep.iter().filter(|s| inside(s.speed_m_s)) {
-            let at = (s.speed_m_s, clip(pick_sweep(s)));
-            let style = if s.settled {
-                col.mix(0.5).filled()
-            } else {
-                col.mix(0.6).stroke_width(1)
-            };
-            chart.draw_series(std::iter::once(Circle::new(at, 3, style)))?;
+        for (settled, marker) in [(true, SETTLED), (false, UNSETTLED)] {
+            let points: Vec<(f64, f64)> = c
+                .sweep
+                .iter()
+                .filter(|s| s.settled == settled && inside(s.speed_m_s))
+                .map(|s| (s.speed_m_s, clip(pick_sweep(s))))
+                .collect();
+            if !points.is_empty() {
+                series.push(markers(points, col, marker));
+            }
         }
     }
-    Ok(())
-}
-
-/// The marker of a special point, in pixel coordinates around `c`.
-fn marker_element<DB: DrawingBackend>(
-    kind: SpecialKind,
-    c: (i32, i32),
-    col: RGBColor,
-) -> DynElement<'static, DB, (i32, i32)> {
-    let filled = col.filled();
-    let line = col.stroke_width(2);
-    match kind {
-        SpecialKind::Hopf => Circle::new(c, 5, filled).into_dyn(),
-        SpecialKind::Fold => TriangleMarker::new(c, 6, filled).into_dyn(),
-        SpecialKind::NeimarkSacker => {
-            Rectangle::new([(c.0 - 5, c.1 - 5), (c.0 + 5, c.1 + 5)], filled).into_dyn()
-        }
-        SpecialKind::PeriodDoubling => PathElement::new(
-            vec![
-                (c.0 - 6, c.1),
-                (c.0 + 6, c.1),
-                (c.0, c.1),
-                (c.0, c.1 - 6),
-                (c.0, c.1 + 6),
-            ],
-            line,
-        )
-        .into_dyn(),
-        SpecialKind::BranchPoint => Cross::new(c, 5, line).into_dyn(),
+    Panel {
+        title: title.into(),
+        x_label: "U_w [m/s]".into(),
+        y_label: y_label.into(),
+        series,
+        x_range: Some((x0, x1)),
+        y_range: Some((0.0, y1)),
+        ..Panel::default()
     }
-}
-
-fn marker<DB: DrawingBackend>(
-    chart: &mut ChartContext<
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
-    kind: SpecialKind,
-    at: (f64, f64),
-    col: RGBColor,
-) -> Result<(), Box<dyn std::error::Error + 'static>>
-where
-    DB::ErrorType: 'static,
-{
-    let filled = col.filled();
-    let line = col.stroke_width(2);
-    match kind {
-        SpecialKind::Hopf => {
-            chart.draw_series(std::iter::once(Circle::new(at, 5, filled)))?;
-        }
-        SpecialKind::Fold => {
-            chart.draw_series(std::iter::once(TriangleMarker::new(at, 6, filled)))?;
-        }
-        SpecialKind::NeimarkSacker => {
-            chart.draw_series(std::iter::once(
-                EmptyElement::at(at) + Rectangle::new([(-5, -5), (5, 5)], filled),
-            ))?;
-        }
-        SpecialKind::PeriodDoubling => {
-            chart.draw_series(std::iter::once(
-                EmptyElement::at(at)
-                    + PathElement::new(vec![(-6, 0), (6, 0)], line)
-                    + PathElement::new(vec![(0, -6), (0, 6)], line),
-            ))?;
-        }
-        SpecialKind::BranchPoint => {
-            chart.draw_series(std::iter::once(Cross::new(at, 5, line)))?;
-        }
-    }
-    Ok(())
 }
