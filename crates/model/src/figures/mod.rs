@@ -811,4 +811,72 @@ mod tests {
         assert_eq!(d[0], vec![(0.0, 0.0), (9.0, 0.0)]);
         assert_eq!(d[1], vec![(14.0, 0.0), (23.0, 0.0)]);
     }
+    #[test]
+    fn log_ticks_are_one_two_five_per_decade() {
+        assert_eq!(
+            log_ticks(0.03, 6.0),
+            vec![0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0]
+        );
+        assert!(log_ticks(0.0, 1.0).is_empty());
+    }
+
+    /// A log axis is labelled at its ticks as written, draws nothing at y ≤ 0, and every
+    /// marker (open ones included) is drawn.
+    #[test]
+    fn log_axis_is_labelled_at_its_ticks() {
+        let markers = [
+            Marker::Circle,
+            Marker::Ring,
+            Marker::Plus,
+            Marker::OpenSquare,
+            Marker::OpenTriangle,
+            Marker::OpenDiamond,
+            Marker::Dot,
+        ];
+        let series = markers
+            .iter()
+            .enumerate()
+            .map(|(k, &marker)| Series {
+                name: String::new(),
+                points: vec![
+                    (k as f64, 0.04 * 10f64.powi(k as i32 % 3)),
+                    (k as f64, -1.0),
+                ],
+                style: Style {
+                    marker,
+                    ..Style::line(series_color(k), Dash::Dashed, 2)
+                },
+            })
+            .collect();
+        let figure = Figure {
+            title: None,
+            banner: None,
+            panels: vec![Panel {
+                series,
+                y_range: Some((0.03, 6.0)),
+                y_scale: Scale::Log(log_ticks(0.03, 6.0)),
+                ..Panel::default()
+            }],
+            columns: 1,
+            panel_size: (500, 400),
+            legend: Vec::new(),
+            notes: Vec::new(),
+        };
+        let path = std::env::temp_dir().join(format!("log-axis-{}.svg", std::process::id()));
+        write_svg(&path, &figure).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_file(&path).ok();
+        let texts: Vec<&str> = svg
+            .split("<text")
+            .skip(1)
+            .filter_map(|t| t.split_once('>'))
+            .map(|(_, r)| r.split("</text>").next().unwrap_or("").trim())
+            .collect();
+        for label in ["0.05", "0.1", "0.2", "0.5", "1", "2", "5"] {
+            assert!(texts.contains(&label), "{label} in {texts:?}");
+        }
+        assert_eq!(Marker::Triangle.open(), Marker::OpenTriangle);
+        assert_eq!(Marker::Circle.open(), Marker::Ring);
+        assert_eq!(Marker::Cross.open(), Marker::Cross);
+    }
 }
