@@ -3,7 +3,9 @@
 //! (e.g. for a partial sweep) and notes under the legend. Colours come from the Okabe–Ito
 //! colour-blind-safe palette; every series also has its own dash pattern (and, where points
 //! matter, its own marker), so that curves stay apart in grey print and for colour-blind readers.
-//! Tick labels of an axis all have the same number of decimals, and never read "-0".
+//! Tick labels of an axis all have the same number of decimals, and never read "-0". A panel's
+//! y axis may be logarithmic ([`Scale::Log`], labelled at given or 1-2-5 ticks); a series with
+//! a line width of 0 is drawn as markers only, filled or open ([`Marker::open`]).
 
 pub mod branch_figure;
 pub mod buffet_figure;
@@ -154,6 +156,7 @@ pub struct Panel {
     /// Fixed axis ranges (default: the data's, padded by 5 %).
     pub x_range: Option<(f64, f64)>,
     pub y_range: Option<(f64, f64)>,
+    /// Linear (default) or logarithmic y axis.
     pub y_scale: Scale,
 }
 
