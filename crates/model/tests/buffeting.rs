@@ -213,7 +213,13 @@ fn buffeting_rms_bound_only_grows_to_the_final_value() {
         false
     };
     let run = simulator
-        .run_watched(40.0, None, false, None, Some(&mut watch))
+        .run_with(
+            40.0,
+            model::simulate::RunOptions {
+                watch: Some(&mut watch),
+                ..Default::default()
+            },
+        )
         .unwrap();
     let last = run.summary.buffeting_rms_m.unwrap();
     assert!(

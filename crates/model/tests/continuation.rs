@@ -307,7 +307,7 @@ use model::orbits::lco::{
     LcoPoint, Origin,
 };
 use model::orbits::AeroelasticField;
-use model::simulate::Simulator;
+use model::simulate::{RunOptions, Simulator};
 use model::Bridge;
 use std::sync::OnceLock;
 
@@ -488,7 +488,7 @@ fn uncontrolled_stable_branch_agrees_with_the_sweep_where_it_settles() {
 }
 
 /// A multiplier reported unstable is confirmed by a time simulation
-/// ([`Simulator::run_from`]) started on the orbit: on the unstable upper branch (after the
+/// ([`Simulator::run_with`] from a given state) started on the orbit: on the unstable upper branch (after the
 /// fold, largest multiplier > 1.2) the response leaves the orbit within 600 s, while from a
 /// stable orbit of the same branch (56 m/s) it stays on it (amplitudes within 0.5 %).
 #[test]
@@ -520,7 +520,16 @@ fn unstable_multiplier_is_confirmed_by_a_simulation_leaving_the_orbit() {
     let sim = Simulator::new(b, &none, &simulation(600.0)).unwrap();
     let run = |p: &LcoPoint| {
         let x0 = field.full_state(&p.state);
-        let r = sim.run_from(p.speed_m_s, Some(&x0), true, None).unwrap();
+        let r = sim
+            .run_with(
+                p.speed_m_s,
+                RunOptions {
+                    initial: Some(&x0),
+                    record: true,
+                    ..RunOptions::default()
+                },
+            )
+            .unwrap();
         (r.summary, r.history.unwrap())
     };
     let (s, h) = run(unstable);
@@ -653,11 +662,13 @@ fn h_design_subcritical_branch_with_fold_and_bistability() {
     let field = AeroelasticField::new(&b, &arr, b.scales.speed(v));
     let (_, hist) = {
         let r = sim
-            .run_from(
+            .run_with(
                 big.speed_m_s,
-                Some(&field.full_state(&big.state)),
-                true,
-                None,
+                RunOptions {
+                    initial: Some(&field.full_state(&big.state)),
+                    record: true,
+                    ..RunOptions::default()
+                },
             )
             .unwrap();
         (r.summary, r.history.unwrap())
@@ -683,7 +694,14 @@ fn h_design_subcritical_branch_with_fold_and_bistability() {
             .map(|(v, e)| e + factor * (v - e))
             .collect();
         let r = sim
-            .run_from(small.speed_m_s, Some(&field.full_state(&x)), true, None)
+            .run_with(
+                small.speed_m_s,
+                RunOptions {
+                    initial: Some(&field.full_state(&x)),
+                    record: true,
+                    ..RunOptions::default()
+                },
+            )
             .unwrap();
         let (u, _) = amplitudes_after(&r.history.unwrap(), 1050.0);
         let (start, end) = ((factor - 1.0) * cycle_half, u - eq_u - cycle_half);

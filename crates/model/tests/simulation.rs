@@ -8,7 +8,7 @@ use model::assembly::AeroelasticSystem;
 use model::config::{CoefficientSource, HysteresisForm, IntegratorChoice, SimulationSettings};
 use model::flutter::FlutterAnalysis;
 use model::integrate::{integrate, OdeSystem, RungeKuttaPair, Settings, StepControl};
-use model::simulate::Simulator;
+use model::simulate::{RunOptions, Simulator};
 use model::Bridge;
 
 /// One device of mass ratio μ on a fixed base: μ ÿ + f(y, ẏ) = 0.
@@ -120,7 +120,14 @@ fn decay_rate_matches_eigen_analysis_below_flutter() {
     s.sample_interval_s = 0.05;
     let r = Simulator::new(&bridge, &none, &s)
         .unwrap()
-        .run_from(speed, Some(&x0), true, None)
+        .run_with(
+            speed,
+            RunOptions {
+                initial: Some(&x0),
+                record: true,
+                ..RunOptions::default()
+            },
+        )
         .unwrap();
     let h = r.history.unwrap();
     // Peaks of |θ(l/4)|, then a least-squares fit of ln(peak) against t.
@@ -255,7 +262,16 @@ fn time_domain_hopf_point_matches_linear_flutter_speed() {
             x0[sys.layout.q() + k] = 0.0;
             x0[sys.layout.p() + k] = 0.0;
         }
-        let s = sim.run_from(u, Some(&x0), false, None).unwrap().summary;
+        let s = sim
+            .run_with(
+                u,
+                RunOptions {
+                    initial: Some(&x0),
+                    ..RunOptions::default()
+                },
+            )
+            .unwrap()
+            .summary;
         assert!(s.settled, "not settled at {u} m/s");
         pts.push((d, s.theta_amplitude_deg.unwrap().powi(2)));
     }

@@ -83,7 +83,7 @@ pub struct SimulationSummary {
     /// `turbulence.statistics_start_s` (m); absent in smooth wind, null if the run diverged.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub buffeting_rms_m: Option<f64>,
-    /// Set when a watcher ended the run early ([`Simulator::run_watched`]): the time reached;
+    /// Set when a watcher ended the run early ([`RunOptions::watch`]): the time reached;
     /// the amplitudes and distances then cover the run up to there.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub abandoned_at_s: Option<f64>,
@@ -103,7 +103,7 @@ pub struct SimulationSummary {
     pub energy_last_quarter: EnergyBalance,
 }
 
-/// The response so far, as seen by a [`Simulator::run_watched`] watcher.
+/// The response so far, as seen by a [`RunOptions::watch`] watcher.
 pub struct RunProgress<'a> {
     /// Simulated time reached (s).
     pub time_s: f64,
@@ -180,6 +180,23 @@ pub struct Simulator<'a> {
     /// Realization k of the turbulent wind (seed + k; MODEL.md §9).
     realization: u64,
     record_states: bool,
+}
+
+/// How a run starts and is watched ([`Simulator::run_with`]); the default starts from MODEL.md
+/// §8's perturbation, keeps no history, has no interrupt and no watcher.
+#[derive(Default)]
+pub struct RunOptions<'o> {
+    /// A nondimensional initial state (the layout of [`AeroelasticSystem`]; running integrals
+    /// should start at zero) instead of MODEL.md §8's.
+    pub initial: Option<&'o [f64]>,
+    /// Keep the sampled history.
+    pub record: bool,
+    /// Ctrl-C: ends the run with [`ModelError::Interrupted`].
+    pub interrupt: Option<&'o AtomicBool>,
+    /// Called after every accepted step with the response so far; when it returns true the
+    /// run ends there with [`SimulationSummary::abandoned_at_s`] set (an optimizer's early
+    /// abandonment: the traveled distance and the strokes only grow).
+    pub watch: Option<&'o mut dyn FnMut(&RunProgress) -> bool>,
 }
 
 /// What a run's step observer keeps: the amplitude windows, the largest strokes, the sampled
@@ -393,33 +410,25 @@ impl<'a> Simulator<'a> {
         record: bool,
         interrupt: Option<&AtomicBool>,
     ) -> Result<SimulationResult> {
-        self.run_from(speed_m_s, None, record, interrupt)
+        self.run_with(
+            speed_m_s,
+            RunOptions {
+                record,
+                interrupt,
+                ..RunOptions::default()
+            },
+        )
     }
 
-    /// As [`Simulator::run`], from a given nondimensional initial state (the layout of
-    /// [`AeroelasticSystem`]; running integrals should start at zero) instead of MODEL.md §8's.
-    pub fn run_from(
-        &self,
-        speed_m_s: f64,
-        initial: Option<&[f64]>,
-        record: bool,
-        interrupt: Option<&AtomicBool>,
-    ) -> Result<SimulationResult> {
-        self.run_watched(speed_m_s, initial, record, interrupt, None)
-    }
-
-    /// As [`Simulator::run_from`], with a watcher called after every accepted step with the
-    /// response so far; when it returns true the run ends there with
-    /// [`SimulationSummary::abandoned_at_s`] set (an optimizer's early abandonment: the traveled
-    /// distance and the strokes only grow).
-    pub fn run_watched(
-        &self,
-        speed_m_s: f64,
-        initial: Option<&[f64]>,
-        record: bool,
-        interrupt: Option<&AtomicBool>,
-        mut watch: Option<&mut dyn FnMut(&RunProgress) -> bool>,
-    ) -> Result<SimulationResult> {
+    /// As [`Simulator::run`], with the start, the history, the interrupt and a watcher set
+    /// by `options`.
+    pub fn run_with(&self, speed_m_s: f64, options: RunOptions) -> Result<SimulationResult> {
+        let RunOptions {
+            initial,
+            record,
+            interrupt,
+            mut watch,
+        } = options;
         let started = Instant::now();
         let sc = &self.bridge.scales;
         let (mut system, mut x, settings) = self.prepare(speed_m_s, initial)?;

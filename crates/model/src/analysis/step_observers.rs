@@ -1,4 +1,4 @@
-//! The pieces a time simulation ([`crate::simulate::Simulator::run_watched`]) runs after each
+//! The pieces a time simulation ([`crate::simulate::Simulator::run_with`]) runs after each
 //! accepted step, one job each (MODEL.md §8): the deck outputs at l/4, the divergence check,
 //! the device-stroke tracker, and the fixed-interval sampler with the amplitude window. They
 //! hold their buffers, so that a step allocates nothing.

@@ -35,7 +35,7 @@ use model::absorber::AbsorberArray;
 use model::config::SimulationSettings;
 use model::flutter::FlutterAnalysis;
 use model::orbits::lco::{stable_lco_amplitudes, LcoOptions};
-use model::simulate::{RunProgress, SimulationSummary, Simulator};
+use model::simulate::{RunOptions, RunProgress, SimulationSummary, Simulator};
 use model::Bridge;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -468,10 +468,13 @@ impl BridgeObjective {
                 };
                 let watcher: Option<&mut dyn FnMut(&RunProgress) -> bool> =
                     threshold.is_finite().then_some(&mut watch as _);
-                let run = sim
-                    .clone()
-                    .with_realization(realization)
-                    .run_watched(u, None, false, None, watcher);
+                let run = sim.clone().with_realization(realization).run_with(
+                    u,
+                    RunOptions {
+                        watch: watcher,
+                        ..RunOptions::default()
+                    },
+                );
                 let summary = match run {
                     Ok(r) => r.summary,
                     Err(_) => return Evaluation::penalty(self.worst(), Status::Failed),

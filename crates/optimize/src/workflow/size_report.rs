@@ -4,7 +4,7 @@
 //! line and the answer marked) and the terminal summary.
 
 use crate::chart_cells::trim;
-use crate::sizing::{LevelStage, SizeResult, VariantAnswer};
+use crate::sizing::{Level, LevelStage, SizeResult, VariantAnswer};
 use anyhow::Result;
 use model::figures::{series_color, Dash, Figure, LegendEntry, Marker, Panel, Series, Style};
 use model::io::write_atomic;
@@ -107,91 +107,7 @@ pub fn markdown(r: &SizeResult) -> String {
     }
     let speed = spec.requirement.speeds_m_s().first().copied();
     for a in &r.answers {
-        let _ = writeln!(s, "\n## {}: the levels tried\n", a.variant.label());
-        let _ = writeln!(
-            s,
-            "In the order tried. A rerun repeats a mass whose best linear flutter speed fell \
-             more than {} m/s below a lower mass's, seeded with the lower masses' linear optima; \
-             each mass counts with its best attempt.\n",
-            crate::sizing::FRONT_TOLERANCE_M_S
-        );
-        let u_col = speed.map_or(String::new(), |u| {
-            format!(" max abs u(l/4) at {u} m/s (m) |")
-        });
-        let robust = a.variant.robust;
-        if robust {
-            let _ = writeln!(
-                s,
-                "Robust: the linear stage and the search take the worst case over the bridge \
-                 stiffness and the device tuning ± the document's fractions (and the nominal \
-                 case); the flutter speed must hold on every perturbed bridge.\n"
-            );
-        }
-        let (worst_col, worst_sep) = if robust {
-            (" worst perturbed flutter speed (m/s) |", "---|")
-        } else {
-            ("", "")
-        };
-        let linear_col = if robust {
-            "linear-stage flutter speed, worst case (m/s)"
-        } else {
-            "linear-stage flutter speed (m/s)"
-        };
-        let _ = writeln!(
-            s,
-            "| order | mass (%) | mass (t) | {linear_col} | design flutter speed (m/s) |{worst_col}{u_col} largest stroke (m) | design from | feasible |"
-        );
-        let _ = writeln!(
-            s,
-            "|---|---|---|---|---|{worst_sep}{}---|---|---|",
-            if speed.is_some() { "---|" } else { "" }
-        );
-        for (k, l) in a.levels.iter().enumerate() {
-            let v = &l.verification;
-            let flutter = v
-                .flutter_speed_m_s
-                .map_or(format!("> {}", trim(v.flutter_range_top_m_s)), |f| {
-                    format!("{f:.2}")
-                });
-            let u = speed.map_or(String::new(), |u| {
-                format!(
-                    " {} |",
-                    v.u_amplitude_at(u)
-                        .map_or("diverged".into(), |x| format!("{x:.4}"))
-                )
-            });
-            let worst = if robust {
-                format!(
-                    " {} |",
-                    v.worst_perturbed_flutter_speed_m_s
-                        .map_or("-".into(), |x| format!("{x:.2}"))
-                )
-            } else {
-                String::new()
-            };
-            let order = match l.attempt {
-                0 => format!("{}", k + 1),
-                n => format!("{} (rerun {n})", k + 1),
-            };
-            let _ = writeln!(
-                s,
-                "| {order} | {} | {:.0} | {} | {flutter} |{worst}{u} {:.3} | {} | {} |",
-                trim(100.0 * l.mass_fraction),
-                l.mass_kg / 1000.0,
-                l.linear_flutter_speed_m_s
-                    .map_or("-".into(), |x| format!("{x:.2}")),
-                v.largest_stroke_m(),
-                match l.stage {
-                    LevelStage::Linear => "linear stage",
-                    LevelStage::Nonlinear => "nonlinear search",
-                },
-                if l.feasible {
-                    "yes".to_string()
-                } else {
-                    format!("no: {}", l.reasons.join("; "))
-                }
-            );
-        }
+        levels_section(&mut s, a, speed);
     }
     let _ = writeln!(
         s,
@@ -201,6 +117,101 @@ pub fn markdown(r: &SizeResult) -> String {
          best_design_<law>.json --modes <the study's N> --speed <U> --duration 2400`."
     );
     s
+}
+
+/// The `size.md` section of the levels tried for the law of `a` (`speed`: the first
+/// requirement speed, whose amplitude is tabulated).
+fn levels_section(s: &mut String, a: &VariantAnswer, speed: Option<f64>) {
+    let _ = writeln!(s, "\n## {}: the levels tried\n", a.variant.label());
+    let _ = writeln!(
+        s,
+        "In the order tried. A rerun repeats a mass whose best linear flutter speed fell \
+         more than {} m/s below a lower mass's, seeded with the lower masses' linear optima; \
+         each mass counts with its best attempt.\n",
+        crate::sizing::FRONT_TOLERANCE_M_S
+    );
+    let u_col = speed.map_or(String::new(), |u| {
+        format!(" max abs u(l/4) at {u} m/s (m) |")
+    });
+    let robust = a.variant.robust;
+    if robust {
+        let _ = writeln!(
+            s,
+            "Robust: the linear stage and the search take the worst case over the bridge \
+             stiffness and the device tuning ± the document's fractions (and the nominal \
+             case); the flutter speed must hold on every perturbed bridge.\n"
+        );
+    }
+    let (worst_col, worst_sep) = if robust {
+        (" worst perturbed flutter speed (m/s) |", "---|")
+    } else {
+        ("", "")
+    };
+    let linear_col = if robust {
+        "linear-stage flutter speed, worst case (m/s)"
+    } else {
+        "linear-stage flutter speed (m/s)"
+    };
+    let _ = writeln!(
+        s,
+        "| order | mass (%) | mass (t) | {linear_col} | design flutter speed (m/s) |{worst_col}{u_col} largest stroke (m) | design from | feasible |"
+    );
+    let _ = writeln!(
+        s,
+        "|---|---|---|---|---|{worst_sep}{}---|---|---|",
+        if speed.is_some() { "---|" } else { "" }
+    );
+    for (k, l) in a.levels.iter().enumerate() {
+        level_row(s, k, l, speed, robust);
+    }
+}
+
+/// The table row of level `l`, the k-th tried.
+fn level_row(s: &mut String, k: usize, l: &Level, speed: Option<f64>, robust: bool) {
+    let v = &l.verification;
+    let flutter = v
+        .flutter_speed_m_s
+        .map_or(format!("> {}", trim(v.flutter_range_top_m_s)), |f| {
+            format!("{f:.2}")
+        });
+    let u = speed.map_or(String::new(), |u| {
+        format!(
+            " {} |",
+            v.u_amplitude_at(u)
+                .map_or("diverged".into(), |x| format!("{x:.4}"))
+        )
+    });
+    let worst = if robust {
+        format!(
+            " {} |",
+            v.worst_perturbed_flutter_speed_m_s
+                .map_or("-".into(), |x| format!("{x:.2}"))
+        )
+    } else {
+        String::new()
+    };
+    let order = match l.attempt {
+        0 => format!("{}", k + 1),
+        n => format!("{} (rerun {n})", k + 1),
+    };
+    let _ = writeln!(
+        s,
+        "| {order} | {} | {:.0} | {} | {flutter} |{worst}{u} {:.3} | {} | {} |",
+        trim(100.0 * l.mass_fraction),
+        l.mass_kg / 1000.0,
+        l.linear_flutter_speed_m_s
+            .map_or("-".into(), |x| format!("{x:.2}")),
+        v.largest_stroke_m(),
+        match l.stage {
+            LevelStage::Linear => "linear stage",
+            LevelStage::Nonlinear => "nonlinear search",
+        },
+        if l.feasible {
+            "yes".to_string()
+        } else {
+            format!("no: {}", l.reasons.join("; "))
+        }
+    );
 }
 
 /// The style of the k-th law's levels tried.
@@ -454,4 +465,18 @@ pub fn write(root: &Path, r: &SizeResult) -> Result<()> {
     write_atomic(&root.join("size.md"), markdown(r).as_bytes())?;
     front_figure(&root.join("front.svg"), r).map_err(anyhow::Error::msg)?;
     Ok(())
+}
+/// The committed `results/size/size.md` is what [`markdown`] writes from the committed
+/// `size.json` (byte for byte): the report and its data cannot drift apart.
+#[cfg(test)]
+mod committed_report {
+    #[test]
+    fn size_md_is_rendered_from_size_json() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../results/size");
+        let r: crate::sizing::SizeResult =
+            serde_json::from_str(&std::fs::read_to_string(root.join("size.json")).unwrap())
+                .unwrap();
+        let md = super::markdown(&r);
+        assert_eq!(md, std::fs::read_to_string(root.join("size.md")).unwrap());
+    }
 }
