@@ -1,7 +1,7 @@
 //! A study's result in the quantities an engineer thinks in: the objective as a traveled
 //! distance or an LCO amplitude in m, or a flutter speed in m/s (never the solver's negated
 //! cost), cluster positions in m and as fractions of the span l, every parameter with its unit.
-//! Used by the console summary ([`print_result`]) and by `report.md`.
+//! Used by the console summary ([`result_text`]) and by `report.md`.
 
 use crate::objective::{Status, Target};
 use crate::study::Metric;

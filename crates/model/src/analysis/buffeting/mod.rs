@@ -1,6 +1,6 @@
 //! Buffeting: the bridge in turbulent wind (MODEL.md §9). Time-domain runs of the nonlinear
 //! model in seeded realizations of the wind field ([`run_realizations`]), their response
-//! statistics ([`statistics`]) and spectra ([`welch`]), the mean ± std over realizations
+//! statistics ([`statistics`]) and spectra ([`welch`](mod@welch)), the mean ± std over realizations
 //! ([`Aggregate`]), and the frequency-domain solution of the linearized bridge
 //! ([`frequency_domain`]) that checks them.
 
