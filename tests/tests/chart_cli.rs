@@ -185,6 +185,25 @@ fn chart_runs_draws_and_resumes_after_a_kill_with_identical_results() {
         );
     }
 
+    // The whole folder moved (copied) elsewhere and the chart rerun there: every run is found
+    // finished (a study's hash takes its seeds by content, not by path), nothing is rerun.
+    let b = temp_dir("chart-b");
+    copy_dir(&a, &b);
+    let status = chart_cmd(&b.join("chart.json")).status().unwrap();
+    assert!(status.success());
+    for cell in ["ve-0.5pct-3m", "h-0.5pct-3m"] {
+        for seed in ["seed-1", "seed-2"] {
+            for f in ["result.json", "checkpoint.json"] {
+                let rel = format!("{cell}/{seed}/{f}");
+                assert!(
+                    std::fs::read(out_a.join(&rel)).unwrap()
+                        == std::fs::read(b.join("out").join(&rel)).unwrap(),
+                    "{rel} was rewritten after the folder moved"
+                );
+            }
+        }
+    }
+
     // The same chart again in the same folder (result files name their seed by path), killed
     // during the H cell (after the VE cell has finished), then rerun.
     let reference = files(&out_a);
@@ -203,6 +222,20 @@ fn chart_runs_draws_and_resumes_after_a_kill_with_identical_results() {
     assert!(status.success());
     for ((name, x), (_, y)) in reference.iter().zip(files(&out_a).iter()) {
         assert!(x == y, "{name} differs after the kill and resume");
+    }
+}
+
+/// Copies the tree `from` into `to`.
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), &target).unwrap();
+        }
     }
 }
 

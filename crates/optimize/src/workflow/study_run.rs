@@ -216,8 +216,15 @@ impl PreparedStudy {
             }
             seeds.push(load_seed(path, seed, &space)?);
         }
+        // The seeds enter by content (`seeds`), not by where their files are: a study whose
+        // seed files moved with their folder (a chart's cells, a sizing's levels) keeps its
+        // hash, so its finished runs and checkpoints are found again.
+        let mut study_by_content = study.clone();
+        for s in &mut study_by_content.seeds {
+            s.design = PathBuf::new();
+        }
         let hashed = serde_json::json!({
-            "study": study, "target": target, "bridge": bridge_config, "base_design": base,
+            "study": study_by_content, "target": target, "bridge": bridge_config, "base_design": base,
             "seeds": seeds, "program": env!("CARGO_PKG_VERSION"),
         });
         let config_hash = hash_of(&hashed)?;
