@@ -492,19 +492,9 @@ impl<'a> Simulator<'a> {
     }
 
     /// The result of a finished (or abandoned, or diverged) run from what its observer saw.
-    fn conclude(&self, speed_m_s: f64, run: Finished) -> Result<SimulationResult> {
-        let Finished {
-            mut system,
-            x,
-            stats,
-            stop,
-            seen,
-            started,
-            record,
-            t_end,
-        } = run;
+    fn conclude(&self, speed_m_s: f64, mut run: Finished) -> Result<SimulationResult> {
         let sc = &self.bridge.scales;
-        let layout = system.layout;
+        let layout = run.system.layout;
         let Observed {
             windows,
             strokes,
@@ -513,21 +503,23 @@ impl<'a> Simulator<'a> {
             t_last,
             ended,
             ..
-        } = seen;
-        let t_reached = match &stop {
+        } = run.seen;
+        let t_reached = match &run.stop {
             Some(Stop::StepTooSmall { t, .. } | Stop::StepBudget { t } | Stop::NonFinite { t }) => {
                 *t
             }
             Some(Stop::Observer(_)) => t_last,
-            None => t_end,
+            None => run.t_end,
         };
         let abandoned = ended == Some(RunEnd::Abandoned);
-        let divergence = self.divergence_of(&stop, speed_m_s)?.filter(|_| !abandoned);
+        let divergence = self
+            .divergence_of(&run.stop, speed_m_s)?
+            .filter(|_| !abandoned);
         let diverged = divergence.is_some();
         let (u_amp, th_amp) = windows.amplitudes();
-        let clusters = self.cluster_responses(&system, &x, &strokes.strokes);
+        let clusters = self.cluster_responses(&run.system, &run.x, &strokes.strokes);
         let energy_last_quarter = match (&sampler.window_start, diverged) {
-            (Some((start, _)), false) => self.energy_balance(&mut system, start, &x),
+            (Some((start, _)), false) => self.energy_balance(&mut run.system, start, &run.x),
             _ => EnergyBalance::default(),
         };
         let summary = SimulationSummary {
@@ -552,18 +544,18 @@ impl<'a> Simulator<'a> {
                 reason,
             }),
             integrator: self.method(),
-            steps: stats.accepted_steps,
-            rejected_steps: stats.rejected_steps,
-            switch_landings: stats.switch_landings,
-            deferred_switches: system.deferred_switches(),
-            rhs_evaluations: system.evaluations(),
-            wall_time_s: started.elapsed().as_secs_f64(),
+            steps: run.stats.accepted_steps,
+            rejected_steps: run.stats.rejected_steps,
+            switch_landings: run.stats.switch_landings,
+            deferred_switches: run.system.deferred_switches(),
+            rhs_evaluations: run.system.evaluations(),
+            wall_time_s: run.started.elapsed().as_secs_f64(),
             clusters,
             energy_last_quarter,
         };
         Ok(SimulationResult {
             summary,
-            history: record.then_some(sampler.history),
+            history: run.record.then_some(sampler.history),
             states: sampler.states.map(|values| SampledStates {
                 interval_s: self.settings.sample_interval_s,
                 dimension: layout.len(),
