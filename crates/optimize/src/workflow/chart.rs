@@ -383,12 +383,15 @@ impl Chart {
             })
     }
 
-    /// The largest yield displacement of the hysteretic design space (m).
-    fn largest_yield_m(&self, cells: &[(Cell, Vec<CellRun>)]) -> f64 {
+    /// The stroke up to which the hysteretic design space contains the visco-elastic one (m).
+    fn ve_contained_up_to_m(&self, cells: &[(Cell, Vec<CellRun>)]) -> f64 {
         cells
             .iter()
             .find(|(c, _)| c.law == Law::Hysteretic)
-            .map(|(_, runs)| largest_yield_m(&runs[0].result))
+            .map(|(_, runs)| {
+                let r = &runs[0].result;
+                ve_contained_up_to_m(&r.effective_study, &r.best_design)
+            })
             .unwrap_or(0.0)
     }
 
@@ -505,7 +508,7 @@ impl Chart {
         monitor: &'static dyn Monitor,
     ) -> Result<Option<Vec<Vec<String>>>> {
         let mut repairs: Vec<Vec<String>> = vec![Vec::new(); cells.len()];
-        let largest_yield = self.largest_yield_m(cells);
+        let contained = self.ve_contained_up_to_m(cells);
         for pass in 1..=REPAIR_PASSES {
             let previous = if pass == 1 {
                 "seeds".to_string()
@@ -513,7 +516,7 @@ impl Chart {
                 format!("pass-{}", pass - 1)
             };
             let rows = Self::rows(cells);
-            let found = violations(&rows, largest_yield);
+            let found = violations(&rows, contained);
             if found.is_empty() {
                 break;
             }
@@ -578,7 +581,7 @@ impl Chart {
                 self.write_answer(cell, runs, &format!("pass-{pass}"))?;
             }
         }
-        let remaining = violations(&Self::rows(cells), largest_yield);
+        let remaining = violations(&Self::rows(cells), contained);
         let rows = Self::rows(cells);
         for v in &remaining {
             let (target, _) = v.repair();

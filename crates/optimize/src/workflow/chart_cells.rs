@@ -5,8 +5,9 @@
 //! neither of those depends on the runner.
 
 use crate::cell_evaluation::{DesignEvaluation, EvaluationSettings};
-use crate::study::Parameter;
+use crate::study::{Parameter, StudyConfig, Variable};
 use crate::study_run::StudyResult;
+use model::design::DesignConfig;
 use model::hysteretic_tuning::YieldingVe;
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -176,17 +177,74 @@ impl CellOutcome {
     }
 }
 
+/// Post-yield stiffness ratio k_b/k_a from which a hysteretic design space contains the
+/// visco-elastic one at any stroke below the hardening's reach ([`ve_contained_up_to_m`]).
+pub const STIFF_POST_YIELD_RATIO: f64 = 0.99;
+
+/// Share of the spring force up to which the hardening of the non-yielding form is negligible:
+/// k_3 y³ = (y/y_h)² k_b y (MODEL.md §7) stays below it for strokes y ≤ 0.1 y_h.
+pub const HARDENING_SHARE: f64 = 0.01;
+
+/// The stroke (m) up to which a hysteretic design space contains the visco-elastic one, as the
+/// H ≤ VE invariant uses it ([`crate::chart_invariants`]). A VE design written as non-yielding
+/// H-TMDs ([`crate::seed_designs::non_yielding`]) is that VE design while its strokes stay below
+/// y_y, so in general up to the space's largest y_y. When the space reaches k_b/k_a ≥
+/// [`STIFF_POST_YIELD_RATIO`] the yield no longer matters (the hysteretic part z of the force,
+/// MODEL.md §7, is then at most 1 − k_b/k_a of the spring force however far the device
+/// yields), and only the weakest hardening the space allows (the largest hardening stroke y_h)
+/// bounds it: up to the stroke where it adds [`HARDENING_SHARE`] of the spring force.
+pub fn ve_contained_up_to_m(study: &StudyConfig, optimum: &DesignConfig) -> f64 {
+    let yield_bound = match stiffest_post_yield_ratio(&study.variables) {
+        Some(k) if k >= STIFF_POST_YIELD_RATIO => f64::INFINITY,
+        _ => largest_yield_m(study, optimum),
+    };
+    yield_bound.min(HARDENING_SHARE.sqrt() * weakest_hardening_stroke_m(study, optimum))
+}
+
+/// The largest hardening stroke y_h of a study's design space (m; ∞ without hardening): the
+/// top of its `hardening_stroke_m` variable, else the smallest of its optimum's clusters.
+pub fn weakest_hardening_stroke_m(study: &StudyConfig, optimum: &DesignConfig) -> f64 {
+    study
+        .variables
+        .iter()
+        .filter(|v| v.parameter == Parameter::HardeningStrokeM)
+        .map(|v| v.max)
+        .reduce(f64::max)
+        .unwrap_or_else(|| {
+            optimum
+                .clusters
+                .iter()
+                .filter_map(|c| model::hysteretic_tuning::HystereticTuning::of(&c.law))
+                .map(|t| t.hardening_stroke_m)
+                .fold(f64::INFINITY, f64::min)
+        })
+}
+
+/// The largest k_b/k_a that every cluster of a design space can reach: the smallest over its
+/// `pre_to_post_frequency_ratio` (k_b/k_a = 1/r², at the variable's smallest r) and
+/// `post_yield_stiffness_ratio` variables; `None` without such a variable.
+pub fn stiffest_post_yield_ratio(variables: &[Variable]) -> Option<f64> {
+    variables
+        .iter()
+        .filter_map(|v| match v.parameter {
+            Parameter::PreToPostFrequencyRatio => Some(1.0 / (v.min * v.min)),
+            Parameter::PostYieldStiffnessRatio => Some(v.max),
+            _ => None,
+        })
+        .reduce(f64::min)
+}
+
 /// The largest yield displacement of a study's design space (m): the top of its
 /// `yield_displacement_m` variable, else the base design's largest y_y (as in its optimum).
-pub fn largest_yield_m(r: &StudyResult) -> f64 {
-    r.effective_study
+pub fn largest_yield_m(study: &StudyConfig, optimum: &DesignConfig) -> f64 {
+    study
         .variables
         .iter()
         .filter(|v| v.parameter == Parameter::YieldDisplacementM)
         .map(|v| v.max)
         .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))))
         .unwrap_or_else(|| {
-            r.best_design
+            optimum
                 .clusters
                 .iter()
                 .filter_map(|c| match c.law {
@@ -209,4 +267,30 @@ pub fn best_run(runs: &[CellRun]) -> usize {
             b
         }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    /// The chart's H space (`configs/optimize/chart-h.json`: r ≥ 1.001, y_y ≤ 5 m, y_h ≤ 1000 m)
+    /// contains the VE one up to 100 m of stroke, where its weakest hardening adds 1 % of the
+    /// spring force ((100/1000)² = 0.01, MODEL.md §7); stopped at r ≥ 1.05 (k_b/k_a = 0.907) it
+    /// contains it only below y_y = 5 m.
+    #[test]
+    fn the_chart_h_space_contains_the_ve_one_up_to_its_hardening_reach() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let mut study = StudyConfig::load(&root.join("configs/optimize/chart-h.json")).unwrap();
+        let base = DesignConfig::load(&root.join("configs/designs/h-paper.json")).unwrap();
+        assert_eq!(weakest_hardening_stroke_m(&study, &base), 1000.0);
+        assert_eq!(largest_yield_m(&study, &base), 5.0);
+        assert!((ve_contained_up_to_m(&study, &base) - 100.0).abs() < 1e-9);
+        for v in &mut study.variables {
+            if v.parameter == Parameter::PreToPostFrequencyRatio {
+                v.min = 1.05;
+            }
+        }
+        assert_eq!(ve_contained_up_to_m(&study, &base), 5.0);
+    }
 }

@@ -4,8 +4,10 @@
 //! - **H ≤ VE** (within [`H_VERSUS_VE_TOLERANCE`]): the hysteretic design space contains the
 //!   visco-elastic one — an H-TMD whose strokes stay below its yield displacement is a linear
 //!   spring-dashpot at its pre-yield frequency — so wherever the VE optimum's strokes are below
-//!   the largest y_y of the H space, the H optimum of the same mass and stroke limit must be at
-//!   least as good;
+//!   the stroke up to which the H space contains the VE one (its largest y_y, or, when it
+//!   reaches k_b/k_a ≈ 1, the reach of its weakest hardening:
+//!   [`crate::chart_cells::ve_contained_up_to_m`]), the H optimum of the
+//!   same mass and stroke limit must be at least as good;
 //! - **a looser stroke limit is never worse**: the optimum under a tighter limit is feasible
 //!   under the looser one;
 //! - **no optimum is worse than one of its starting designs** (they are evaluated).
@@ -92,9 +94,9 @@ fn worse(a: f64, b: f64, tolerance: f64) -> bool {
     a > b + tolerance * b.abs().max(1e-300)
 }
 
-/// Every violated invariant of the table (module documentation); `largest_yield_m` is the
-/// largest yield displacement of the H design space.
-pub fn violations(rows: &[CellRow], largest_yield_m: f64) -> Vec<Violation> {
+/// Every violated invariant of the table (module documentation); `ve_contained_up_to_m` is the
+/// stroke up to which the H design space contains the VE one (m, may be infinite).
+pub fn violations(rows: &[CellRow], ve_contained_up_to_m: f64) -> Vec<Violation> {
     let mut v = Vec::new();
     let looseness = |l: Option<f64>| l.unwrap_or(f64::INFINITY);
     for (i, a) in rows.iter().enumerate() {
@@ -111,7 +113,7 @@ pub fn violations(rows: &[CellRow], largest_yield_m: f64) -> Vec<Violation> {
             if a.law == Law::Hysteretic
                 && b.law == Law::Viscoelastic
                 && a.stroke_limit_m == b.stroke_limit_m
-                && b.largest_stroke_m < largest_yield_m
+                && b.largest_stroke_m < ve_contained_up_to_m
                 && worse(a.objective, b.objective, H_VERSUS_VE_TOLERANCE)
             {
                 v.push(Violation::HysteresisWorse { h: i, ve: j });
@@ -209,5 +211,36 @@ mod tests {
             vec![Violation::WorseThanSeed { cell: 3 }]
         );
         assert_eq!(Violation::WorseThanSeed { cell: 3 }.repair(), (3, None));
+    }
+
+    /// A space that reaches k_b/k_a ≥ 0.99 (the chart's H space: r ≥ 1.001, k_b/k_a = 1/r² =
+    /// 0.998) contains the VE one beyond every y_y, so an H cell worse than a VE optimum with
+    /// strokes of 50 m is caught (checked up to 100 m, where a hardening stroke of 1000 m adds
+    /// 1 %); one stopping at r ≥ 1.05 (k_b/k_a = 0.907) does not contain it beyond y_y.
+    #[test]
+    fn a_stiff_post_yield_space_checks_every_stroke() {
+        use crate::chart_cells::{stiffest_post_yield_ratio, STIFF_POST_YIELD_RATIO};
+        use crate::study::{ClusterSelection, Parameter, Scale, SelectionKeyword, Variable};
+        let ratio = |min: f64| Variable {
+            parameter: Parameter::PreToPostFrequencyRatio,
+            clusters: ClusterSelection::Keyword(SelectionKeyword::All),
+            min,
+            max: 6.0,
+            scale: Scale::Linear,
+        };
+        let k = stiffest_post_yield_ratio(&[ratio(1.001)]).unwrap();
+        assert!((k - 1.0 / 1.001f64.powi(2)).abs() < 1e-15 && k >= STIFF_POST_YIELD_RATIO);
+        let k = stiffest_post_yield_ratio(&[ratio(1.001), ratio(1.05)]).unwrap();
+        assert!((k - 1.0 / 1.05f64.powi(2)).abs() < 1e-15 && k < STIFF_POST_YIELD_RATIO);
+        assert_eq!(stiffest_post_yield_ratio(&[]), None);
+        let rows = vec![
+            row(Law::Viscoelastic, None, 1252.0, 50.0),
+            row(Law::Hysteretic, None, 1566.0, 60.0),
+        ];
+        assert!(violations(&rows, 5.0).is_empty());
+        assert_eq!(
+            violations(&rows, 100.0),
+            vec![Violation::HysteresisWorse { h: 1, ve: 0 }]
+        );
     }
 }

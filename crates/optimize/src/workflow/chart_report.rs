@@ -8,7 +8,8 @@
 
 use crate::cell_evaluation::{DesignEvaluation, Onset, Response};
 use crate::chart_cells::{
-    largest_yield_m, mass_label, stroke_label, CellOutcome, ChartConfig, Law, CONVERGENCE_SPREAD,
+    largest_yield_m, mass_label, stiffest_post_yield_ratio, stroke_label, ve_contained_up_to_m,
+    weakest_hardening_stroke_m, CellOutcome, ChartConfig, Law, CONVERGENCE_SPREAD, HARDENING_SHARE,
 };
 use crate::chart_invariants::{invariant_rows, violations, H_VERSUS_VE_TOLERANCE};
 use crate::objective::Status;
@@ -500,11 +501,13 @@ fn convergence(s: &mut String, cells: &[CellOutcome]) {
 fn invariants(s: &mut String, cells: &[CellOutcome]) {
     let _ = writeln!(s, "\n## Invariants\n");
     let rows = invariant_rows(cells.iter().map(|x| (&x.cell, x.runs.as_slice())));
-    let yield_m = cells
+    let h_result = cells
         .iter()
         .find(|x| x.cell.law == Law::Hysteretic)
-        .map(|x| largest_yield_m(x.result()))
-        .unwrap_or(0.0);
+        .map(|x| x.result());
+    let contained = h_result.map_or(0.0, |r| {
+        ve_contained_up_to_m(&r.effective_study, &r.best_design)
+    });
     let pairs = |f: &dyn Fn(&CellOutcome, &CellOutcome) -> bool| {
         cells
             .iter()
@@ -522,7 +525,7 @@ fn invariants(s: &mut String, cells: &[CellOutcome]) {
                 .iter()
                 .copied()
                 .fold(0.0, f64::max)
-                < yield_m
+                < contained
     });
     let loose = pairs(&|a, b| {
         a.cell.law == b.cell.law
@@ -530,11 +533,28 @@ fn invariants(s: &mut String, cells: &[CellOutcome]) {
             && a.cell.stroke_limit_m.unwrap_or(f64::INFINITY)
                 > b.cell.stroke_limit_m.unwrap_or(f64::INFINITY)
     });
-    let found = violations(&rows, yield_m);
+    let found = violations(&rows, contained);
+    let where_checked = match h_result {
+        Some(r) if contained > largest_yield_m(&r.effective_study, &r.best_design) => format!(
+            "checked where the VE optimum's strokes stay below {contained:.0} m: the H space \
+             reaches k_b/k_a = {:.3}, whose hysteretic part is at most {:.1} % of the spring force \
+             however far the device yields, and its weakest hardening (y_h = {} m) adds {:.0} % at \
+             that stroke",
+            stiffest_post_yield_ratio(&r.effective_study.variables).unwrap_or(f64::NAN),
+            100.0 * (1.0 - stiffest_post_yield_ratio(&r.effective_study.variables).unwrap_or(0.0)),
+            weakest_hardening_stroke_m(&r.effective_study, &r.best_design),
+            100.0 * HARDENING_SHARE
+        ),
+        Some(r) => format!(
+            "checked where the VE optimum's strokes stay below the H space's largest yield \
+             displacement, {} m",
+            largest_yield_m(&r.effective_study, &r.best_design)
+        ),
+        None => "no H cells".to_string(),
+    };
     let _ = writeln!(
         s,
-        "- H ≤ VE within {:.0} % (the H space contains the VE one: checked where the VE optimum's \
-         strokes stay below the H space's largest yield displacement, {yield_m} m): {h_ve} cell \
+        "- H ≤ VE within {:.0} % (the H space contains the VE one: {where_checked}): {h_ve} cell \
          pairs;",
         100.0 * H_VERSUS_VE_TOLERANCE
     );
