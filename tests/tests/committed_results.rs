@@ -3,7 +3,9 @@
 //! `results/chart/chart.md` (to their last printed digit), and those numbers meet the
 //! acceptance of issue 16: VE at 0.3 % without a stroke limit u(65) ≤ 0.045 m; VE at 0.5 % with
 //! a 1-m limit within the limit with u(65) ≤ 0.05 m; H at 0.3 % without a limit ≤ 0.312 m and
-//! ≤ the VE cell + 2 %. The chart's own invariant check holds in the committed chart.
+//! ≤ the VE cell + 2 %; and at 0.2 % without a limit, where the earlier H space (k_b/k_a ≤ 0.907)
+//! left H 14 % worse than VE, H within 2 % of VE. The chart's own invariant check holds in the
+//! committed chart.
 
 use e2e::{repo_root, run, stdout_json, temp_dir};
 
@@ -86,7 +88,13 @@ fn check(cell: &str) -> (f64, f64, f64, f64) {
 fn committed_chart_numbers_are_what_the_tool_computes_and_meet_the_acceptance() {
     let md = std::fs::read_to_string(repo_root().join("results/chart/chart.md")).unwrap();
     let mut u65 = std::collections::HashMap::new();
-    for cell in ["ve-0.3pct-none", "h-0.3pct-none", "ve-0.5pct-1m"] {
+    for cell in [
+        "ve-0.3pct-none",
+        "h-0.3pct-none",
+        "ve-0.5pct-1m",
+        "ve-0.2pct-none",
+        "h-0.2pct-none",
+    ] {
         let r = row(&md, cell);
         // | cell | flutter | u/θ at 57 | u/θ at 65 | ...
         let printed_flutter: f64 = r[2].parse().unwrap();
@@ -115,17 +123,20 @@ fn committed_chart_numbers_are_what_the_tool_computes_and_meet_the_acceptance() 
     assert!(u65["ve-0.3pct-none"] <= 0.045, "{u65:?}");
     assert!(u65["ve-0.5pct-1m"] <= 0.05, "{u65:?}");
     assert!(u65["h-0.3pct-none"] <= 0.312, "{u65:?}");
-    assert!(
-        u65["h-0.3pct-none"] <= 1.02 * u65["ve-0.3pct-none"],
-        "{u65:?}"
-    );
+    for mass in ["0.3pct", "0.2pct"] {
+        assert!(
+            u65[format!("h-{mass}-none").as_str()]
+                <= 1.02 * u65[format!("ve-{mass}-none").as_str()],
+            "{u65:?}"
+        );
+    }
     assert!(
         md.contains("All hold in the final optima."),
         "chart.md: invariants violated"
     );
 }
 
-/// `optimize status results/chart` names the committed chart for what it is: 18 cells whose
+/// `optimize status results/chart` names the committed chart for what it is: 30 cells whose
 /// answers and evaluations were kept without their runs (issue 19, item 5).
 #[test]
 fn status_of_the_committed_chart() {
@@ -134,7 +145,7 @@ fn status_of_the_committed_chart() {
     assert!(out.status.success(), "{text}");
     assert_eq!(
         text.lines().next().unwrap(),
-        "results/chart: 18 chart cells, 18 runs: 18 evaluated",
+        "results/chart: 30 chart cells, 30 runs: 30 evaluated",
         "{text}"
     );
 }
