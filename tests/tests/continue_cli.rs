@@ -201,7 +201,9 @@ fn continue_interrupted_keeps_the_branches_so_far() {
     assert!(out.join("branch.csv").exists() && out.join("branch.svg").exists());
 }
 
-/// The chart's H optimum at 1 % of the deck mass without a stroke limit (issue 18, item 3):
+/// The chart's H optimum at 1 % of the deck mass without a stroke limit as the chart found it
+/// while its H space stopped at k_b/k_a = 0.907 (`tests/fixtures/h-1pct-chart-k090.json`,
+/// k_b/k_a = 0.901, y_y = 4.6 m; issue 18, item 3):
 /// its Hopf branch at 67.45 m/s bends back at once (a fold at the Hopf speed: a hard onset),
 /// so no orbit is found from the Hopf predictor; the branch is reported as not started, and
 /// the branch through the orbit a 1200-s simulation settles on 2 m/s higher is continued
@@ -215,7 +217,7 @@ fn continue_finds_the_branches_of_the_chart_h_optimum() {
             "continue",
             "configs/runyang.json",
             "--design",
-            "results/chart/h-1pct-none/best_design.json",
+            "tests/fixtures/h-1pct-chart-k090.json",
             "--modes",
             "6",
             "--from",
@@ -235,7 +237,7 @@ fn continue_finds_the_branches_of_the_chart_h_optimum() {
         .find(|b| b["origin"]["kind"] == "hopf")
         .expect("a Hopf branch");
     let u_hopf = hopf["origin"]["speed_m_s"].as_f64().unwrap();
-    // The design's flutter speed (results/chart/chart.md: 67.35 m/s by the linear analysis).
+    // The design's flutter speed (67.35 m/s by the linear analysis, `aeroelastic flutter`).
     assert!((u_hopf - 67.45).abs() < 0.1, "Hopf at {u_hopf} m/s");
     let transient = branches
         .iter()
