@@ -204,20 +204,14 @@ pub fn ve_contained_up_to_m(study: &StudyConfig, optimum: &DesignConfig) -> f64 
 /// The largest hardening stroke y_h of a study's design space (m; ∞ without hardening): the
 /// top of its `hardening_stroke_m` variable, else the smallest of its optimum's clusters.
 pub fn weakest_hardening_stroke_m(study: &StudyConfig, optimum: &DesignConfig) -> f64 {
-    study
-        .variables
-        .iter()
-        .filter(|v| v.parameter == Parameter::HardeningStrokeM)
-        .map(|v| v.max)
-        .reduce(f64::max)
-        .unwrap_or_else(|| {
-            optimum
-                .clusters
-                .iter()
-                .filter_map(|c| model::hysteretic_tuning::HystereticTuning::of(&c.law))
-                .map(|t| t.hardening_stroke_m)
-                .fold(f64::INFINITY, f64::min)
-        })
+    variable_top(study, Parameter::HardeningStrokeM).unwrap_or_else(|| {
+        optimum
+            .clusters
+            .iter()
+            .filter_map(|c| model::hysteretic_tuning::HystereticTuning::of(&c.law))
+            .map(|t| t.hardening_stroke_m)
+            .fold(f64::INFINITY, f64::min)
+    })
 }
 
 /// The largest k_b/k_a that every cluster of a design space can reach: the smallest over its
@@ -237,25 +231,29 @@ pub fn stiffest_post_yield_ratio(variables: &[Variable]) -> Option<f64> {
 /// The largest yield displacement of a study's design space (m): the top of its
 /// `yield_displacement_m` variable, else the base design's largest y_y (as in its optimum).
 pub fn largest_yield_m(study: &StudyConfig, optimum: &DesignConfig) -> f64 {
+    variable_top(study, Parameter::YieldDisplacementM).unwrap_or_else(|| {
+        optimum
+            .clusters
+            .iter()
+            .filter_map(|c| match c.law {
+                model::design::LawConfig::Hysteretic {
+                    yield_displacement_m,
+                    ..
+                } => Some(yield_displacement_m),
+                _ => None,
+            })
+            .fold(0.0, f64::max)
+    })
+}
+
+/// The largest upper bound of a study's variables of `parameter`, if it has any.
+fn variable_top(study: &StudyConfig, parameter: Parameter) -> Option<f64> {
     study
         .variables
         .iter()
-        .filter(|v| v.parameter == Parameter::YieldDisplacementM)
+        .filter(|v| v.parameter == parameter)
         .map(|v| v.max)
-        .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))))
-        .unwrap_or_else(|| {
-            optimum
-                .clusters
-                .iter()
-                .filter_map(|c| match c.law {
-                    model::design::LawConfig::Hysteretic {
-                        yield_displacement_m,
-                        ..
-                    } => Some(yield_displacement_m),
-                    _ => None,
-                })
-                .fold(0.0, f64::max)
-        })
+        .reduce(f64::max)
 }
 
 /// The index of the best of `runs` (lowest objective, the first on ties).
