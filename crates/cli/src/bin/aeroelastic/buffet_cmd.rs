@@ -161,16 +161,17 @@ pub fn run(a: Args) -> Result<()> {
                 .flatten()
         })
         .collect();
-    write_outputs(
-        &a,
-        &bridge,
-        &cases,
-        &speeds,
-        &all,
-        &flutter,
-        &settings,
-        &turbulence,
-    )?;
+    BuffetOutputs {
+        a: &a,
+        bridge: &bridge,
+        cases: &cases,
+        speeds: &speeds,
+        all: &all,
+        flutter: &flutter,
+        settings: &settings,
+        turbulence: &turbulence,
+    }
+    .write()?;
     println!(
         "\nwrote {}/{{buffet.json, history.csv, psd.svg{}}}",
         a.out.display(),
@@ -286,179 +287,200 @@ fn print_case(name: &str, speed: f64, r: &CaseResult) {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn write_outputs(
-    a: &Args,
-    bridge: &Bridge,
-    cases: &[(String, AbsorberArray)],
-    speeds: &[f64],
-    all: &[Vec<CaseResult>],
-    flutter: &[Option<f64>],
-    settings: &SimulationSettings,
-    turbulence: &TurbulenceConfig,
-) -> Result<()> {
-    let doc = json!({
-        "bridge": bridge.name,
-        "turbulence": turbulence,
-        "modes_per_field": bridge.modes_per_field(),
-        "duration_s": settings.duration_s,
-        "relative_tolerance": settings.relative_tolerance,
-        "realizations": a.seeds,
-        "speeds": speeds.iter().zip(all).map(|(u, row)| json!({
-            "speed_m_s": u,
-            "cases": cases.iter().zip(row).zip(flutter).map(|(((name, _), r), f)| json!({
-                "configuration": name,
-                "flutter_speed_m_s": f,
-                "over_realizations": r.over,
-                "linear_theory": r.linear.as_ref().map(|l| json!({
-                    "u_quarter_std_m": l.u_variance.sqrt(),
-                    "theta_quarter_std_deg": l.theta_variance.sqrt(),
-                })),
-                "realizations": r.realizations.iter().map(|x| json!({
-                    "index": x.index,
-                    "seed": turbulence.seed.wrapping_add(x.index),
-                    "diverged": x.summary.diverged,
-                    "divergence": x.summary.divergence,
-                    "statistics": x.statistics,
-                    "rhs_evaluations": x.summary.rhs_evaluations,
-                    "wall_time_s": x.summary.wall_time_s,
+/// What a run writes its outputs from: the command line, the bridge, the cases, and per speed
+/// (rows of `all`) each case's result, with the cases' flutter speeds.
+struct BuffetOutputs<'r> {
+    a: &'r Args,
+    bridge: &'r Bridge,
+    cases: &'r [(String, AbsorberArray)],
+    speeds: &'r [f64],
+    all: &'r [Vec<CaseResult>],
+    flutter: &'r [Option<f64>],
+    settings: &'r SimulationSettings,
+    turbulence: &'r TurbulenceConfig,
+}
+
+impl BuffetOutputs<'_> {
+    /// `buffet.json`, `history.csv`, `psd.svg` and (over several speeds) `rms.svg`.
+    fn write(&self) -> Result<()> {
+        let BuffetOutputs {
+            a,
+            bridge,
+            cases,
+            speeds,
+            all,
+            flutter,
+            settings,
+            turbulence,
+        } = *self;
+        let doc = json!({
+            "bridge": bridge.name,
+            "turbulence": turbulence,
+            "modes_per_field": bridge.modes_per_field(),
+            "duration_s": settings.duration_s,
+            "relative_tolerance": settings.relative_tolerance,
+            "realizations": a.seeds,
+            "speeds": speeds.iter().zip(all).map(|(u, row)| json!({
+                "speed_m_s": u,
+                "cases": cases.iter().zip(row).zip(flutter).map(|(((name, _), r), f)| json!({
+                    "configuration": name,
+                    "flutter_speed_m_s": f,
+                    "over_realizations": r.over,
+                    "linear_theory": r.linear.as_ref().map(|l| json!({
+                        "u_quarter_std_m": l.u_variance.sqrt(),
+                        "theta_quarter_std_deg": l.theta_variance.sqrt(),
+                    })),
+                    "realizations": r.realizations.iter().map(|x| json!({
+                        "index": x.index,
+                        "seed": turbulence.seed.wrapping_add(x.index),
+                        "diverged": x.summary.diverged,
+                        "divergence": x.summary.divergence,
+                        "statistics": x.statistics,
+                        "rhs_evaluations": x.summary.rhs_evaluations,
+                        "wall_time_s": x.summary.wall_time_s,
+                    })).collect::<Vec<_>>(),
                 })).collect::<Vec<_>>(),
             })).collect::<Vec<_>>(),
-        })).collect::<Vec<_>>(),
-    });
-    write_json(&a.out.join("buffet.json"), &doc)?;
-    write_history(a, cases, speeds, all)?;
-    draw_spectra(a, bridge, cases, &all[0], settings, turbulence, speeds[0])?;
-    if speeds.len() > 1 {
-        draw_rms(a, bridge, cases, speeds, all, flutter)?;
+        });
+        write_json(&a.out.join("buffet.json"), &doc)?;
+        self.write_history()?;
+        self.draw_spectra()?;
+        if speeds.len() > 1 {
+            self.draw_rms()?;
+        }
+        Ok(())
     }
-    Ok(())
-}
 
-/// `history.csv`: u and θ at l/4 of the first realization of every case and speed.
-fn write_history(
-    a: &Args,
-    cases: &[(String, AbsorberArray)],
-    speeds: &[f64],
-    all: &[Vec<CaseResult>],
-) -> Result<()> {
-    let mut csv = Csv::new(&["configuration", "speed_m_s", "t_s", "u_m", "theta_deg"]);
-    for (u, row) in speeds.iter().zip(all) {
-        for ((name, _), r) in cases.iter().zip(row) {
-            let Some((dt, us, ths)) = r.realizations.first().and_then(|x| x.history.as_ref())
-            else {
-                continue;
-            };
-            for (n, (x, th)) in us.iter().zip(ths).enumerate() {
-                csv.row(&[
-                    name.replace(',', ";"),
-                    num(*u),
-                    format!("{:.3}", (n + 1) as f64 * dt),
-                    num(*x),
-                    num(*th),
-                ]);
+    /// `history.csv`: u and θ at l/4 of the first realization of every case and speed.
+    fn write_history(&self) -> Result<()> {
+        let BuffetOutputs {
+            a,
+            cases,
+            speeds,
+            all,
+            ..
+        } = *self;
+        let mut csv = Csv::new(&["configuration", "speed_m_s", "t_s", "u_m", "theta_deg"]);
+        for (u, row) in speeds.iter().zip(all) {
+            for ((name, _), r) in cases.iter().zip(row) {
+                let Some((dt, us, ths)) = r.realizations.first().and_then(|x| x.history.as_ref())
+                else {
+                    continue;
+                };
+                for (n, (x, th)) in us.iter().zip(ths).enumerate() {
+                    csv.row(&[
+                        name.replace(',', ";"),
+                        num(*u),
+                        format!("{:.3}", (n + 1) as f64 * dt),
+                        num(*x),
+                        num(*th),
+                    ]);
+                }
             }
         }
+        csv.write(&a.out.join("history.csv"))?;
+        Ok(())
     }
-    csv.write(&a.out.join("history.csv"))?;
-    Ok(())
-}
 
-/// `psd.svg`: the response spectra of the cases at `speed` (their results `row`), with the
-/// natural modes and the linear solution, beside the generated and target wind spectra.
-fn draw_spectra(
-    a: &Args,
-    bridge: &Bridge,
-    cases: &[(String, AbsorberArray)],
-    row: &[CaseResult],
-    settings: &SimulationSettings,
-    turbulence: &TurbulenceConfig,
-    speed: f64,
-) -> Result<()> {
-    let responses: Vec<ResponseSpectra> = cases
-        .iter()
-        .zip(row)
-        .map(|((name, _), r)| {
-            // Drawn over the band the time-domain estimate resolves, up to the cut-off.
-            let lowest = mean_spectrum(&r.realizations, 0)
-                .frequency_hz
-                .first()
-                .copied()
-                .unwrap_or(0.0);
-            let band = |v: Vec<(f64, f64)>| -> Vec<(f64, f64)> {
-                v.into_iter()
-                    .filter(|(f, _)| *f >= lowest && *f <= turbulence.cutoff_frequency_hz)
-                    .collect()
-            };
-            let pairs = |c: usize| {
-                let s = mean_spectrum(&r.realizations, c);
-                band(s.frequency_hz.into_iter().zip(s.density).collect())
-            };
-            let linear = |f: fn(&LinearSolution) -> &Vec<(f64, f64)>| {
-                band(r.linear.as_ref().map(|l| f(l).clone()).unwrap_or_default())
-            };
-            ResponseSpectra {
-                name,
-                u: pairs(0),
-                theta: pairs(1),
-                u_linear: linear(|l| &l.u),
-                theta_linear: linear(|l| &l.theta),
-            }
-        })
-        .collect();
-    let wind = wind_spectra(bridge, settings, turbulence, speed)?;
-    let modes: Vec<f64> = model::modes::natural_modes(bridge)
-        .iter()
-        .map(|m| m.frequency_hz)
-        .filter(|f| *f <= turbulence.cutoff_frequency_hz)
-        .take(8)
-        .collect();
-    spectra_figure(
-        &a.out.join("psd.svg"),
-        &format!("Buffeting spectra at U = {speed} m/s, {}", bridge.name),
-        &responses,
-        &wind,
-        &modes,
-    )
-    .map_err(|e| anyhow::anyhow!("cannot draw psd.svg: {e}"))?;
-    Ok(())
-}
+    /// `psd.svg`: the response spectra of the cases at the first speed, with the natural modes
+    /// and the linear solution, beside the generated and target wind spectra.
+    fn draw_spectra(&self) -> Result<()> {
+        let BuffetOutputs {
+            a,
+            bridge,
+            cases,
+            settings,
+            turbulence,
+            ..
+        } = *self;
+        let (row, speed) = (&self.all[0], self.speeds[0]);
+        let responses: Vec<ResponseSpectra> = cases
+            .iter()
+            .zip(row)
+            .map(|((name, _), r)| {
+                // Drawn over the band the time-domain estimate resolves, up to the cut-off.
+                let lowest = mean_spectrum(&r.realizations, 0)
+                    .frequency_hz
+                    .first()
+                    .copied()
+                    .unwrap_or(0.0);
+                let band = |v: Vec<(f64, f64)>| -> Vec<(f64, f64)> {
+                    v.into_iter()
+                        .filter(|(f, _)| *f >= lowest && *f <= turbulence.cutoff_frequency_hz)
+                        .collect()
+                };
+                let pairs = |c: usize| {
+                    let s = mean_spectrum(&r.realizations, c);
+                    band(s.frequency_hz.into_iter().zip(s.density).collect())
+                };
+                let linear = |f: fn(&LinearSolution) -> &Vec<(f64, f64)>| {
+                    band(r.linear.as_ref().map(|l| f(l).clone()).unwrap_or_default())
+                };
+                ResponseSpectra {
+                    name,
+                    u: pairs(0),
+                    theta: pairs(1),
+                    u_linear: linear(|l| &l.u),
+                    theta_linear: linear(|l| &l.theta),
+                }
+            })
+            .collect();
+        let wind = wind_spectra(bridge, settings, turbulence, speed)?;
+        let modes: Vec<f64> = model::modes::natural_modes(bridge)
+            .iter()
+            .map(|m| m.frequency_hz)
+            .filter(|f| *f <= turbulence.cutoff_frequency_hz)
+            .take(8)
+            .collect();
+        spectra_figure(
+            &a.out.join("psd.svg"),
+            &format!("Buffeting spectra at U = {speed} m/s, {}", bridge.name),
+            &responses,
+            &wind,
+            &modes,
+        )
+        .map_err(|e| anyhow::anyhow!("cannot draw psd.svg: {e}"))?;
+        Ok(())
+    }
 
-/// `rms.svg`: σ of u and θ at l/4 against the wind speed, with the flutter speeds.
-fn draw_rms(
-    a: &Args,
-    bridge: &Bridge,
-    cases: &[(String, AbsorberArray)],
-    speeds: &[f64],
-    all: &[Vec<CaseResult>],
-    flutter: &[Option<f64>],
-) -> Result<()> {
-    let curves: Vec<RmsCurve> = cases
-        .iter()
-        .enumerate()
-        .map(|(c, (name, _))| {
-            let series = |key: &str| {
-                speeds
-                    .iter()
-                    .zip(all)
-                    .filter_map(|(u, row)| value(&row[c].over, key).map(|(m, s)| (*u, m, s)))
-                    .collect()
-            };
-            RmsCurve {
-                name,
-                u: series("u_quarter_m.std"),
-                theta: series("theta_quarter_deg.std"),
-                flutter_speed_m_s: flutter[c],
-            }
-        })
-        .collect();
-    rms_figure(
-        &a.out.join("rms.svg"),
-        &format!("Buffeting to flutter: RMS response at l/4, {}", bridge.name),
-        &curves,
-    )
-    .map_err(|e| anyhow::anyhow!("cannot draw rms.svg: {e}"))?;
-    Ok(())
+    /// `rms.svg`: σ of u and θ at l/4 against the wind speed, with the flutter speeds.
+    fn draw_rms(&self) -> Result<()> {
+        let BuffetOutputs {
+            a,
+            bridge,
+            cases,
+            speeds,
+            all,
+            flutter,
+            ..
+        } = *self;
+        let curves: Vec<RmsCurve> = cases
+            .iter()
+            .enumerate()
+            .map(|(c, (name, _))| {
+                let series = |key: &str| {
+                    speeds
+                        .iter()
+                        .zip(all)
+                        .filter_map(|(u, row)| value(&row[c].over, key).map(|(m, s)| (*u, m, s)))
+                        .collect()
+                };
+                RmsCurve {
+                    name,
+                    u: series("u_quarter_m.std"),
+                    theta: series("theta_quarter_deg.std"),
+                    flutter_speed_m_s: flutter[c],
+                }
+            })
+            .collect();
+        rms_figure(
+            &a.out.join("rms.svg"),
+            &format!("Buffeting to flutter: RMS response at l/4, {}", bridge.name),
+            &curves,
+        )
+        .map_err(|e| anyhow::anyhow!("cannot draw rms.svg: {e}"))?;
+        Ok(())
+    }
 }
 
 /// The generated (realization 0, averaged over the Gauss points) and target wind spectra.
